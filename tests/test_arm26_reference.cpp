@@ -155,28 +155,37 @@ std::array<double, 3> moment_arm_errors(const std::string &load_options,
 // OpenSim's own wrap algorithms it is not quite: the cylinder's tangent points are refined only
 // to within 0.1 degree and the ellipsoid's "hybrid" path lies in a plane chosen from the end
 // points. Sinew reproduces OpenSim's dynamics by default, and offers exact cylinder geodesics
-// (cylinder_wrap=geodesic); the ellipsoid's planar path stays OpenSim's.
-TEST(Arm26Paths, MomentArmsEqualMinusDLdqWhereThePathIsAShortestPath) {
+// (cylinder_wrap=geodesic) and ellipsoid geodesics (ellipsoid_wrap=geodesic); with both, every
+// arm26 path is a shortest path and the identity must hold to 1e-7 m.
+TEST(Arm26Paths, MomentArmsEqualMinusDLdqWithGeodesicWrapping) {
     const double tolerance = 1e-7;  // m
-    std::array<int, 3> n_open{}, n_geo{};
+    std::array<int, 3> n_open{}, n_cyl{}, n_geo{};
     std::array<double, 3> open = moment_arm_errors("", n_open);
-    std::array<double, 3> geo = moment_arm_errors("cylinder_wrap=geodesic", n_geo);
+    std::array<double, 3> cyl = moment_arm_errors("cylinder_wrap=geodesic", n_cyl);
+    std::array<double, 3> geo =
+        moment_arm_errors("cylinder_wrap=geodesic;ellipsoid_wrap=geodesic", n_geo);
     std::printf("moment arms vs -dL/dq at 50 poses (6 muscles x 2 coordinates = 600):\n");
-    std::printf(
-        "  OpenSim wraps:     no wrap %3d max %.1e m | cylinder %3d max %.1e m | "
-        "ellipsoid %3d max %.1e m\n",
-        n_open[0], open[0], n_open[1], open[1], n_open[2], open[2]);
-    std::printf(
-        "  geodesic cylinder: no wrap %3d max %.1e m | cylinder %3d max %.1e m | "
-        "ellipsoid %3d max %.1e m\n",
-        n_geo[0], geo[0], n_geo[1], geo[1], n_geo[2], geo[2]);
+    auto row = [](const char *label, const std::array<int, 3> &n, const std::array<double, 3> &e) {
+        std::printf(
+            "  %-20s no wrap %3d max %.1e m | cylinder %3d max %.1e m | ellipsoid %3d max "
+            "%.1e m\n",
+            label, n[0], e[0], n[1], e[1], n[2], e[2]);
+    };
+    row("OpenSim wraps:", n_open, open);
+    row("geodesic cylinders:", n_cyl, cyl);
+    row("all geodesic:", n_geo, geo);
     EXPECT_EQ(n_open[0] + n_open[1] + n_open[2], 600);
+    EXPECT_EQ(n_geo[0] + n_geo[1] + n_geo[2], 600);
     ASSERT_GT(n_open[0], 50);
     ASSERT_GT(n_geo[1], 50);
+    ASSERT_GT(n_geo[2], 50);
     EXPECT_LT(open[0], tolerance);  // straight paths: exact
+    EXPECT_LT(cyl[1], tolerance);   // exact cylinder geodesics: exact
+    // Every muscle at every pose, each path a shortest path.
     EXPECT_LT(geo[0], tolerance);
-    EXPECT_LT(geo[1], tolerance);  // exact cylinder geodesics: exact
-    // OpenSim's approximate tangents: small but above the tolerance; recorded so a change shows.
+    EXPECT_LT(geo[1], tolerance);
+    EXPECT_LT(geo[2], tolerance);
+    // OpenSim's approximate paths: above the tolerance; recorded so a change shows.
     EXPECT_LT(open[1], 1e-3);
     EXPECT_LT(open[2], 1e-2);
 }

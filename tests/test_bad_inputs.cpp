@@ -351,6 +351,9 @@ std::vector<Case> catalogue() {
     add("unknown Thelen variant in the load options", "sinew_model_load_ex", "ERROR",
         {"load options", "thelen must be modern or deprecated", "'new'"},
         [] { return load(source_path("models/arm26.osim"), "thelen=new"); });
+    add("unknown ellipsoid wrap method in the load options", "sinew_model_load_ex", "ERROR",
+        {"load options", "ellipsoid_wrap must be opensim or geodesic", "'exact'"},
+        [] { return load(source_path("models/arm26.osim"), "ellipsoid_wrap=exact"); });
     add("output selection names no output", "sinew_model_load_ex", "ERROR",
         {"arm26.osim", "output 'elbow_torque'"},
         [] { return load(source_path("models/arm26.osim"), "outputs=states,elbow_torque"); });

@@ -512,6 +512,94 @@ TEST(PathWrapping, EnvelopeGradientIsSegmentDirection) {
     }
 }
 
+// With geodesic wrapping the path is a true shortest path: its length's gradient with respect to
+// an end is that end's segment direction, to finite-difference accuracy, for prolate and
+// three-axis ellipsoids and the cylinder's helix; on a sphere-shaped ellipsoid the geodesic is
+// the great circle; and compute() still allocates nothing.
+TEST(PathWrapping, GeodesicWrapsAreShortestPaths) {
+    sinew::path::PathOptions exact;
+    exact.wrap.cylinder_geodesic = true;
+    exact.wrap.ellipsoid_geodesic = true;
+    exact.pass_tolerance = 1e-14;
+    exact.max_passes = 100;
+    struct Case {
+        const char *what;
+        WrapType type;
+        Vec3 a, b, dims;
+    };
+    const Case cases[] = {
+        {"cylinder, helix", WrapType::Cylinder, Vec3(-0.08, 0.01, -0.03), Vec3(0.07, 0.005, 0.04),
+         Vec3(0)},
+        {"prolate ellipsoid", WrapType::Ellipsoid, Vec3(-0.06, 0.01, 0.01),
+         Vec3(0.05, 0.005, -0.02), Vec3(0.035, 0.02, 0.02)},
+        {"three-axis ellipsoid", WrapType::Ellipsoid, Vec3(-0.05, 0.02, 0.015),
+         Vec3(0.045, -0.01, -0.025), Vec3(0.03, 0.022, 0.015)},
+        {"round the long axis's end", WrapType::Ellipsoid, Vec3(-0.0344, 0.0151, -0.0076),
+         Vec3(0.056, -0.093, 0.0281), Vec3(0.035, 0.02, 0.02)},
+    };
+    for (const Case &c : cases) {
+        ModelSpec m = base_model();
+        const int w = add_wrap(m, c.type, 0);
+        m.wrap_objects[w].radius = 0.02;
+        m.wrap_objects[w].length = 0.2;
+        m.wrap_objects[w].dimensions = {c.dims[0], c.dims[1], c.dims[2]};
+        GeometryPath path(m, muscle({fixed_point(0, c.a), fixed_point(2, c.b)}, {path_wrap(w)}),
+                          exact);
+        GeometryPath opensim(m, muscle({fixed_point(0, c.a), fixed_point(2, c.b)}, {path_wrap(w)}));
+        Poses P;
+        PathResult r = path.make_result();
+        const double q = 0;
+        path.compute(P.X, &q, r);
+        ASSERT_EQ(r.nodes.size(), 4u) << c.what;
+        const Vec3 expected = unit(r.nodes[3].position - r.nodes[2].position);
+        const double eps = 1e-6;
+        Vec3 grad;
+        for (int k = 0; k < 3; ++k) {
+            Vec3 d(0, 0, 0);
+            d[k] = eps;
+            P.X[2] = Transform(d);
+            const double lp = length_of(path, P);
+            P.X[2] = Transform(-d);
+            const double lm = length_of(path, P);
+            grad[k] = (lp - lm) / (2 * eps);
+        }
+        P.X[2] = Transform();
+        std::printf("%s: geodesic length %.9f m (OpenSim's %.9f), |grad - unit| = %.3g\n", c.what,
+                    r.length, length_of(opensim, P), (grad - expected).norm());
+        EXPECT_LT((grad - expected).norm(), 1e-7) << c.what;
+    }
+
+    // Equal semi-axes: the great circle of the sphere wrap.
+    const double R = 0.025;
+    const Vec3 a(-0.07, 0.01, 0.02), b(0.06, 0.004, -0.01);
+    ModelSpec m = base_model();
+    const int e = add_wrap(m, WrapType::Ellipsoid, 0);
+    m.wrap_objects[e].dimensions = {R, R, R};
+    GeometryPath round(m, muscle({fixed_point(0, a), fixed_point(0, b)}, {path_wrap(e)}), exact);
+    Poses P;
+    const double expected = planar_wrap_length(R, a, b, std::acos(SimTK::dot(unit(a), unit(b))));
+    EXPECT_NEAR(length_of(round, P), expected, 1e-10);
+
+    // No allocation, with an ellipsoid and a cylinder on one path (the passes to the fixed point).
+    const int c = add_wrap(m, WrapType::Cylinder, 0);
+    m.wrap_objects[c].radius = 0.02;
+    m.wrap_objects[c].length = 0.1;
+    m.wrap_objects[e].dimensions = {0.03, 0.02, 0.02};
+    m.wrap_objects[e].placement.translation = {0.15, 0, 0};
+    GeometryPath two(
+        m,
+        muscle({fixed_point(0, Vec3(-0.08, 0.01, 0)), fixed_point(0, Vec3(0.22, 0.005, 0))},
+               {path_wrap(c), path_wrap(e)}),
+        exact);
+    PathResult r = two.make_result();
+    g_allocations = 0;
+    g_count_allocations = true;
+    for (double q : {0.5, -0.5}) two.compute(P.X, &q, r);
+    g_count_allocations = false;
+    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_EQ(count_arcs(r), 2);
+}
+
 // Two wraps on one path (multi-pass), conditional point changing the count, no allocation.
 TEST(PathWrapping, ComputeDoesNotAllocate) {
     ModelSpec m = base_model();

@@ -234,7 +234,8 @@ struct LoadOptions {
     Vec3d gravity{0, 0, 0};
     std::string outputs = "states";                // output selection, comma separated
     std::vector<ExternalLoadSpec> external_loads;  // inputs after the actuators'
-    bool cylinder_geodesic = false;  // exact cylinder geodesics instead of OpenSim's tangents
+    bool cylinder_geodesic = false;   // exact cylinder geodesics instead of OpenSim's tangents
+    bool ellipsoid_geodesic = false;  // ellipsoid geodesics instead of OpenSim's planar path
 };
 
 }  // namespace sinew

@@ -16,9 +16,6 @@ namespace {
 
 // OpenSim's slack on a ConditionalPathPoint's range.
 constexpr double kConditionalSlack = 1e-5;
-// With two or more wraps, passes stop when the length changes by less than this (m).
-constexpr double kPassTolerance = 0.0005;
-constexpr int kMaxPasses = 8;
 
 const char *wrap_type_name(WrapType t) {
     switch (t) {
@@ -259,7 +256,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     int *status = out.wrap_status_.data();
     for (int i = 0; i < nw; ++i) order[i] = i;
 
-    const int max_passes = nw < 2 ? 1 : kMaxPasses;
+    const int max_passes = nw < 2 ? 1 : options_.max_passes;
     double last_length = std::numeric_limits<double>::infinity();
     for (int pass = 0; pass < max_passes; ++pass) {
         for (int i = 0; i < nw; ++i) {
@@ -332,7 +329,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
         }
 
         const double length = path_length(nodes);
-        if (std::fabs(length - last_length) < kPassTolerance) break;
+        if (std::fabs(length - last_length) < options_.pass_tolerance) break;
         last_length = length;
 
         // If the first wrap did not wrap and the second failed because an end was inside

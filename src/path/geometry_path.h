@@ -48,6 +48,12 @@ struct PathResult {
 // Choices that differ between OpenSim releases (the defaults reproduce OpenSim 4.1).
 struct PathOptions {
     WrapOptions wrap;
+    // Several wraps on one path are applied in turn, pass after pass, each to the segment its
+    // neighbours leave it. OpenSim stops when a pass changes the length by less than 0.5 mm;
+    // with geodesic wraps the passes go on to the fixed point, where every segment between two
+    // obstacles is tangent to both and the whole path is a shortest path.
+    double pass_tolerance = 0.0005;  // m
+    int max_passes = 8;
 };
 
 class GeometryPath {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "path/ellipsoid_geodesic.h"
+
 namespace sinew::path {
 
 using SimTK::Vec3;
@@ -829,8 +831,57 @@ int ellipsoid_surface_path(const Vec3 &r1, const Vec3 &r2, const Vec3 &m, const 
     return pieces + 1;
 }
 
+// Starts for the geodesic search where OpenSim's own path is too far from the geodesic for
+// Newton's method: the planar paths (as OpenSim lays them) in six planes through p1 and p2, each
+// round both sides of the chord. Polishes each into a geodesic path and keeps the shortest.
+// Scaled coordinates as in wrap_ellipsoid; `mid` is the chord's midpoint (inside), `n0` a
+// normal of one plane through p1 and p2.
+bool shortest_geodesic_from_planes(const Vec3 &dims, double factor, const Vec3 &P1, const Vec3 &P2,
+                                   const Vec3 &a, double p1e, double p2e, const Vec3 &mid,
+                                   const Vec3 &n0, WrapSegmentResult &out) {
+    const Vec3 m(0, 0, 0), p1 = P1 * factor, p2 = P2 * factor;
+    Vec3 chord;
+    unit_or_zero(p2 - p1, chord);
+    const Vec3 n1 = cross3(chord, n0);
+    double best = kInf;
+    for (int k = 0; k < 6; ++k) {
+        const double phi = k * kPi / 6.0;
+        const Vec3 vs = std::cos(phi) * n0 + std::sin(phi) * n1;
+        const double vs4 = -dot3(vs, p1);
+        Vec3 across;
+        if (unit_or_zero(cross3(vs, chord), across) == 0.0) continue;
+        for (double side : {1.0, -1.0}) {
+            // Where the ray from the chord's midpoint across the chord leaves the surface.
+            Vec3 f1, f2;
+            for (int i = 0; i < 3; ++i) {
+                f1[i] = side * across[i] / a[i];
+                f2[i] = mid[i] / a[i];
+            }
+            const double aa = dot3(f1, f1), bb = 2.0 * dot3(f1, f2), cc = dot3(f2, f2) - 1.0;
+            const double reach = (-bb + std::sqrt(bb * bb - 4.0 * aa * cc)) / (2.0 * aa);
+            if (!std::isfinite(reach)) continue;
+            Vec3 r1 = mid + reach * side * across, r2 = r1, w1, w2;
+            ellipsoid_tangent(p1e, r1, p1, m, a, vs, vs4);
+            ellipsoid_tangent(p2e, r2, p2, m, a, vs, vs4);
+            double length = 0;
+            ellipsoid_surface_path(r1, r2, m, a, vs, vs4, false, factor, length, w1, w2);
+            Vec3 g1 = r1 / factor, g2;
+            double arc = length / factor;
+            if (!ellipsoid_geodesic_path(dims, P1, P2, g1, g2, arc)) continue;
+            const double total = (P1 - g1).norm() + arc + (P2 - g2).norm();
+            if (total < best) {
+                best = total;
+                out.r1 = g1;
+                out.r2 = g2;
+                out.arc_length = arc;
+            }
+        }
+    }
+    return best < kInf;
+}
+
 WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 &P1, const Vec3 &P2,
-                          WrapSegmentResult &out) {
+                          bool geodesic, WrapSegmentResult &out) {
     const Vec3 &dims = ell.dimensions;
     const double factor = 3.0 / (dims[0] + dims[1] + dims[2]);
     const Vec3 p1 = P1 * factor, p2 = P2 * factor, m(0, 0, 0), a = dims * factor;
@@ -865,6 +916,7 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
     Vec3 r1 = p2 + l1 * p21;  // entry and exit points of the segment
     Vec3 r2 = p2 + l2 * p21;
     const Vec3 r12 = r2 - r1;
+    const Vec3 chord_mid = r1 + 0.5 * r12;
 
     // ---- The wrap plane: a surface point c1 that, with p1 and p2, fixes the plane. ----
     // (1) Axis-plane estimate: where the chord crosses the coordinate plane normal to the axis
@@ -992,6 +1044,14 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
     out.arc_length = length / factor;
     out.r1 = r1 / factor;
     out.r2 = r2 / factor;
+    if (geodesic) {
+        // The true shortest path, from OpenSim's; from other starts where that fails. If none
+        // converges (not seen on arm26), OpenSim's path stays.
+        WrapSegmentResult g = out;
+        if (ellipsoid_geodesic_path(dims, P1, P2, g.r1, g.r2, g.arc_length) ||
+            shortest_geodesic_from_planes(dims, factor, P1, P2, a, p1e, p2e, chord_mid, vs, g))
+            out = g;
+    }
     return WrapStatus::Mandatory;
 }
 
@@ -1129,7 +1189,7 @@ WrapStatus wrap_segment(const WrapSurface &surface, WrapMethod method, const Vec
         case WrapType::Sphere:
             return wrap_sphere(surface, p1, p2, out);
         case WrapType::Ellipsoid:
-            return wrap_ellipsoid(surface, method, p1, p2, out);
+            return wrap_ellipsoid(surface, method, p1, p2, options.ellipsoid_geodesic, out);
         case WrapType::Torus:
             return wrap_torus(surface, p1, p2, true, options.cylinder_geodesic, out);
     }

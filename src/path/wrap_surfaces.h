@@ -49,6 +49,10 @@ struct WrapOptions {
     // by up to ~1e-4 of the moment arm, which moves arm26's elbow by ~0.01 deg over 1 s, so the
     // default stays OpenSim's.
     bool cylinder_geodesic = false;
+    // Replace the ellipsoid's planar "hybrid" path by the true shortest path (a surface
+    // geodesic between tangent segments; ellipsoid_geodesic.h), started from OpenSim's path.
+    // OpenSim's path is kept where the geodesic search does not converge.
+    bool ellipsoid_geodesic = false;
 };
 
 // Parses OpenSim's quadrant names ("all", "x", "+x", "-x", "X", ...). Returns false if the

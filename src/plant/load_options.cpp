@@ -99,12 +99,18 @@ LoadOptions parse_load_options(const std::string &text) {
                 throw Error("load options: cylinder_wrap must be opensim or geodesic, got '" +
                             value + "'");
             o.cylinder_geodesic = value == "geodesic";
+        } else if (key == "ellipsoid_wrap") {
+            if (value != "opensim" && value != "geodesic")
+                throw Error("load options: ellipsoid_wrap must be opensim or geodesic, got '" +
+                            value + "'");
+            o.ellipsoid_geodesic = value == "geodesic";
         } else if (key == "outputs") {
             o.outputs = value;
         } else {
             throw Error(
                 "load options: unknown key '" + key +
-                "' (known: muscles, thelen, gravity, outputs, external_force, cylinder_wrap)");
+                "' (known: muscles, thelen, gravity, outputs, external_force, cylinder_wrap, "
+                "ellipsoid_wrap)");
         }
     }
     return o;

@@ -597,6 +597,11 @@ void Plant::build_constraints(
 void Plant::build_muscles() {
     path::PathOptions path_options;
     path_options.wrap.cylinder_geodesic = options_.cylinder_geodesic;
+    path_options.wrap.ellipsoid_geodesic = options_.ellipsoid_geodesic;
+    if (options_.cylinder_geodesic && options_.ellipsoid_geodesic) {
+        path_options.pass_tolerance = 1e-14;
+        path_options.max_passes = 100;
+    }
     for (size_t f = 0; f < spec_.forces.size(); ++f) {
         const ForceSpec &fs = spec_.forces[f];
         if (fs.is_muscle && !options_.muscles) continue;
