@@ -583,6 +583,62 @@ void nearest_on_ellipse(double a, double b, double u, double v, double &x, doubl
     y = b2 * v / Q;
 }
 
+// Closest points on the ellipsoid with semi-axes `ax` to count <= K points off the coordinate
+// planes: OpenSim's Newton iteration on the degree-6 polynomial in the Lagrange multiplier t,
+// for K points side by side. Each point's arithmetic is exactly the one-point iteration's (a
+// point stops when it converges); running K independent iterations together keeps the
+// processor busy while each waits on its division.
+template <int K>
+void nearest_off_planes(const Vec3 &ax, const Vec3 *p, Vec3 *out, int count) {
+    const double a = ax[0], b = ax[1], c = ax[2];
+    const double a2 = a * a, b2 = b * b, c2 = c * c;
+    double a2u2[K], b2v2[K], c2w2[K], t[K], P[K], Q[K], R[K];
+    bool done[K];
+    for (int k = 0; k < count; ++k) {
+        a2u2[k] = a2 * p[k][0] * p[k][0];
+        b2v2[k] = b2 * p[k][1] * p[k][1];
+        c2w2[k] = c2 * p[k][2] * p[k][2];
+        if (sq(p[k][0] / a) + sq(p[k][1] / b) + sq(p[k][2] / c) < 1.0)
+            t[k] = 0.0;
+        else
+            t[k] = std::max(a, std::max(b, c)) * p[k].norm();
+        P[k] = Q[k] = R[k] = 0;
+        done[k] = false;
+    }
+    int running = count;
+    for (int i = 0; i < 64 && running > 0; ++i) {
+        for (int k = 0; k < count; ++k) {
+            if (done[k]) continue;
+            P[k] = t[k] + a2;
+            Q[k] = t[k] + b2;
+            R[k] = t[k] + c2;
+            const double P2 = P[k] * P[k], Q2 = Q[k] * Q[k], R2 = R[k] * R[k];
+            const double f =
+                P2 * Q2 * R2 - a2u2[k] * Q2 * R2 - b2v2[k] * P2 * R2 - c2w2[k] * P2 * Q2;
+            if (std::fabs(f) < 1e-9) {
+                done[k] = true;
+                --running;
+                continue;
+            }
+            const double fp =
+                2.0 *
+                (P[k] * Q[k] * R[k] * (Q[k] * R[k] + P[k] * R[k] + P[k] * Q[k]) -
+                 a2u2[k] * Q[k] * R[k] * (Q[k] + R[k]) - b2v2[k] * P[k] * R[k] * (P[k] + R[k]) -
+                 c2w2[k] * P[k] * Q[k] * (P[k] + Q[k]));
+            t[k] -= f / fp;
+        }
+    }
+    // (OpenSim leaves the output untouched if 64 iterations do not converge; this returns the
+    // last iterate.)
+    for (int k = 0; k < count; ++k)
+        out[k] = Vec3(a2 * p[k][0] / P[k], b2 * p[k][1] / Q[k], c2 * p[k][2] / R[k]);
+}
+
+bool on_a_coordinate_plane(const Vec3 &p) {
+    return std::fabs(p[0]) <= kRoundoff || std::fabs(p[1]) <= kRoundoff ||
+           std::fabs(p[2]) <= kRoundoff;
+}
+
 // Closest point on the ellipsoid with semi-axes `ax` to p. Points on a coordinate plane (or
 // `plane` >= 0, which forces one) reduce to the ellipse in that plane.
 Vec3 nearest_on_ellipsoid(const Vec3 &ax, const Vec3 &p, int plane = -1) {
@@ -616,29 +672,8 @@ Vec3 nearest_on_ellipsoid(const Vec3 &ax, const Vec3 &p, int plane = -1) {
         nearest_on_ellipse(ax[0], ax[1], p[0], p[1], q[0], q[1]);
         return q;
     }
-    const double a = ax[0], b = ax[1], c = ax[2];
-    const double a2 = a * a, b2 = b * b, c2 = c * c;
-    const double a2u2 = a2 * p[0] * p[0], b2v2 = b2 * p[1] * p[1], c2w2 = c2 * p[2] * p[2];
-    double t;
-    if (sq(p[0] / a) + sq(p[1] / b) + sq(p[2] / c) < 1.0)
-        t = 0.0;
-    else
-        t = std::max(a, std::max(b, c)) * p.norm();
-    double P = 0, Q = 0, R = 0;
-    for (int i = 0; i < 64; ++i) {
-        P = t + a2;
-        Q = t + b2;
-        R = t + c2;
-        const double P2 = P * P, Q2 = Q * Q, R2 = R * R;
-        const double f = P2 * Q2 * R2 - a2u2 * Q2 * R2 - b2v2 * P2 * R2 - c2w2 * P2 * Q2;
-        if (std::fabs(f) < 1e-9) break;
-        const double fp = 2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2 * Q * R * (Q + R) -
-                                 b2v2 * P * R * (P + R) - c2w2 * P * Q * (P + Q));
-        t -= f / fp;
-    }
-    // (OpenSim leaves the output untouched if 64 iterations do not converge; this returns the
-    // last iterate.)
-    return Vec3(a2 * p[0] / P, b2 * p[1] / Q, c2 * p[2] / R);
+    nearest_off_planes<1>(ax, &p, &q, 1);
+    return q;
 }
 
 // Inverse of a 4x4 matrix by Gauss-Jordan elimination, swapping rows only on a zero pivot.
@@ -956,14 +991,33 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
         if (method == WrapMethod::Hybrid && mu[best] < kMuBlendMax) {
             // (2) Fan estimate: average direction from chord samples to their nearest surface
             // points.
-            Vec3 v_sum(0, 0, 0);
             const Vec3 sv_mid = r1 + 0.5 * r12;
-            for (int i = 1; i < kFanSamples - 1; ++i) {
-                const double tt = static_cast<double>(i) / kFanSamples;
-                const Vec3 sample = r1 + tt * r12;
-                const Vec3 nearest = nearest_on_ellipsoid(a, sample);
+            // The samples' closest points, four at a time (off the coordinate planes), then
+            // summed in sample order as OpenSim does.
+            constexpr int kLanes = 4, kSamples = kFanSamples - 2;
+            Vec3 sample[kSamples], nearest[kSamples], batch[kLanes], found[kLanes];
+            int batch_index[kLanes], in_batch = 0;
+            auto flush = [&]() {
+                nearest_off_planes<kLanes>(a, batch, found, in_batch);
+                for (int k = 0; k < in_batch; ++k) nearest[batch_index[k]] = found[k];
+                in_batch = 0;
+            };
+            for (int j = 0; j < kSamples; ++j) {
+                const double tt = static_cast<double>(j + 1) / kFanSamples;
+                sample[j] = r1 + tt * r12;
+                if (on_a_coordinate_plane(sample[j])) {
+                    nearest[j] = nearest_on_ellipsoid(a, sample[j]);
+                    continue;
+                }
+                batch[in_batch] = sample[j];
+                batch_index[in_batch++] = j;
+                if (in_batch == kLanes) flush();
+            }
+            if (in_batch > 0) flush();
+            Vec3 v_sum(0, 0, 0);
+            for (int j = 0; j < kSamples; ++j) {
                 Vec3 v;
-                unit_or_zero(nearest - sample, v);
+                unit_or_zero(nearest[j] - sample[j], v);
                 v_sum += v;
             }
             unit_or_zero(v_sum, v_sum);
