@@ -244,13 +244,16 @@ int main(int argc, char **argv) {
             if (form_key != "both" && form_key != form.key) continue;
             std::printf("\n=== %s ===\n", form.label);
             const std::string start = write_start_state(form, dir);
-            // Start-up cost (model loads, controls, first evaluations): the same runs to 1 us.
+            // Start-up cost (model loads, controls, the t = 0 row). The host's run has zero
+            // length: a run to 1 us would take 50 steps, Simulink's default largest step being
+            // a fiftieth of the span. The forward tool needs a span; 1 us is one or two steps.
             Timing fwd0 = time_forward(form, 1e-5, runs, dir, 1e-6);
-            Timing host0 = time_host(form, "ode45", 1e-5, runs, start, dir, 1e-6);
+            Timing host0 = time_host(form, "ode45", 1e-5, runs, start, dir, 0.0);
             std::printf(
-                "start-up (a run to t = 1 us): forward tool %.1f ms (cpu %.1f), host %.1f ms "
-                "(cpu %.1f)\n",
-                1e3 * fwd0.seconds, 1e3 * fwd0.cpu, 1e3 * host0.seconds, 1e3 * host0.cpu);
+                "start-up: forward tool (a run to t = 1 us, %ld evaluations) %.1f ms (cpu %.1f), "
+                "host (a run of zero length, %ld evaluations) %.1f ms (cpu %.1f)\n",
+                static_cast<long>(fwd0.evals), 1e3 * fwd0.seconds, 1e3 * fwd0.cpu,
+                static_cast<long>(host0.evals), 1e3 * host0.seconds, 1e3 * host0.cpu);
             for (double tol : tols) {
                 std::printf(
                     "tolerance %g (host: reltol %g, abstol auto; forward tool: accuracy "
