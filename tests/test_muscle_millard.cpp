@@ -4,7 +4,10 @@
 // dynamics, equilibrium, state layout and property errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -214,6 +217,73 @@ TEST(MillardCurves, BadCornerIsAnError) {
     // Tangents that meet far outside the chord: no C-shaped corner.
     EXPECT_THROW(corner_segment(0, 0, 10.0, 1, 1, 10.0, 0.5, "test"), Error);
     EXPECT_NO_THROW(corner_segment(0, 0, 0.0, 1, 1, 10.0, 0.5, "test"));
+}
+
+// The table-guided inversion against plain bisection of x(u), run to adjacent doubles, over
+// many x on every segment of every curve a muscle builds (damped and undamped adjustments,
+// given optional properties). It must stop where the iteration it replaced stopped,
+// |x(u) - x| <= 100 eps max(1, |x|), and the guess must almost always need one step only.
+TEST(MillardCurves, FastInversionMatchesBisection) {
+    ForceSpec undamped = millard_spec("m");
+    undamped.properties["fiber_damping"] = "0";
+    ForceSpec stiff = millard_spec("m");
+    stiff.properties["FiberForceLengthCurve.strain_at_zero_force"] = "0.1";
+    stiff.properties["FiberForceLengthCurve.strain_at_one_norm_force"] = "0.4";
+    stiff.properties["FiberForceLengthCurve.stiffness_at_low_force"] = "0.5";
+    stiff.properties["FiberForceLengthCurve.stiffness_at_one_norm_force"] = "30";
+    stiff.properties["FiberForceLengthCurve.curviness"] = "0.0";
+    stiff.properties["TendonForceLengthCurve.strain_at_one_norm_force"] = "0.1";
+    stiff.properties["TendonForceLengthCurve.stiffness_at_one_norm_force"] = "40";
+    stiff.properties["TendonForceLengthCurve.norm_force_at_toe_end"] = "0.9";
+    stiff.properties["TendonForceLengthCurve.curviness"] = "1.0";
+    int checked = 0, most_evaluations = 0, repeated = 0;
+    double worst_residual = 0, worst_y = 0;
+    for (const ForceSpec &spec : {millard_spec("m"), undamped, stiff}) {
+        auto m = build(spec);
+        ASSERT_TRUE(m);
+        for (const SmoothCurve *c :
+             {&m->active_force_length_curve(), &m->force_velocity_curve(),
+              &m->force_velocity_inverse_curve(), &m->fiber_force_length_curve(),
+              &m->tendon_force_length_curve()}) {
+            for (int s = 0; s < c->num_segments(); ++s) {
+                const auto &g = c->segment(s);
+                const int n = 3001;
+                for (int i = 0; i < n; ++i) {
+                    const double x = g.x[0] + (g.x[5] - g.x[0]) * i / (n - 1);
+                    double lo = 0, hi = 1;
+                    for (int it = 0; it < 200; ++it) {
+                        const double mid = 0.5 * (lo + hi);
+                        if (mid <= lo || mid >= hi) break;
+                        (SmoothCurve::bezier(g.x, mid) < x ? lo : hi) = mid;
+                    }
+                    const double u_ref = 0.5 * (lo + hi);
+                    int evaluations = 0;
+                    const double u = c->parameter(s, x, &evaluations);
+                    most_evaluations = std::max(most_evaluations, evaluations);
+                    if (evaluations > 1) ++repeated;
+                    const double residual = std::fabs(SmoothCurve::bezier(g.x, u) - x);
+                    worst_residual = std::max(worst_residual, residual / std::max(1.0, x));
+                    // The curve's value, against y at the bisected u (x_last belongs to the
+                    // next segment).
+                    if (i < n - 1 || s == c->num_segments() - 1) {
+                        const double y_ref = SmoothCurve::bezier(g.y, u_ref);
+                        worst_y = std::max(
+                            worst_y, std::fabs(c->value(x) - y_ref) / (1 + std::fabs(c->slope(x))));
+                    }
+                    ++checked;
+                }
+            }
+        }
+    }
+    std::printf(
+        "fast inversion: %d points; largest |x(u) - x| / max(1, x) %.1e, |y - "
+        "y_bisection| / (1 + |dy/dx|) %.1e; %d needed more than one evaluation of "
+        "x(u) (at most %d)\n",
+        checked, worst_residual, worst_y, repeated, most_evaluations);
+    EXPECT_LE(worst_residual, 110 * DBL_EPSILON);  // + rounding of x(u) itself
+    EXPECT_LT(worst_y, 1e-13);
+    EXPECT_LT(repeated, checked / 50);
+    EXPECT_LE(most_evaluations, 8);
 }
 
 // ---- The muscle ---------------------------------------------------------------------------

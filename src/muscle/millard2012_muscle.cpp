@@ -118,6 +118,7 @@ Millard2012Muscle::Millard2012Muscle(std::string name, const Millard2012Params &
     height_ = lopt * std::sin(p_.pennation_angle_at_optimal);
     max_pennation_ = std::acos(0.1);
     max_sin_pennation_ = std::sin(max_pennation_);
+    cos_max_pennation_ = std::cos(max_pennation_);
     pen_min_fiber_length_ =
         max_pennation_ > kSignificant ? height_ / max_sin_pennation_ : 0.01 * lopt;
     pen_min_fiber_length_along_tendon_ = pen_min_fiber_length_ * std::cos(max_pennation_);
@@ -143,6 +144,23 @@ double Millard2012Muscle::pennation_angle(double lce) const {
         return s < max_sin_pennation_ ? std::asin(s) : max_pennation_;
     }
     return max_pennation_;
+}
+
+void Millard2012Muscle::pennation(double lce, double &phi, double &cosphi) const {
+    // As pennation_angle, with cos(asin(s)) as sqrt(1 - s^2): no cosine in the hot path.
+    phi = 0.0;
+    cosphi = 1.0;
+    if (!(p_.pennation_angle_at_optimal > kEps)) return;
+    if (lce > pen_min_fiber_length_) {
+        const double s = height_ / lce;
+        if (s < max_sin_pennation_) {
+            phi = std::asin(s);
+            cosphi = std::sqrt(1.0 - s * s);
+            return;
+        }
+    }
+    phi = max_pennation_;
+    cosphi = cos_max_pennation_;
 }
 
 double Millard2012Muscle::fiber_length_for(double mt_length, double tendon_length) const {
@@ -172,7 +190,7 @@ double Millard2012Muscle::activation_rate(double activation, double excitation) 
 }
 
 bool Millard2012Muscle::damped_velocity(double a, double fal, double fpe, double fse, double cosphi,
-                                        double &dlceN) const {
+                                        double &dlceN, double *fv_out) const {
     const double fiso = p_.max_isometric_force;
     const double beta = p_.fiber_damping;
     const double tol = std::max(1e-10 * fiso, kSignificant * 100);
@@ -180,9 +198,9 @@ bool Millard2012Muscle::damped_velocity(double a, double fal, double fpe, double
     const double fv_guess =
         (fse / std::max(cosphi, 0.01) - fpe) / (std::max(a, 0.01) * std::max(fal, 0.01));
     double v = clamp(-1.0, fv_inv_.value(fv_guess), 1.0);
-    double err = 1e10;
+    double err = 1e10, fv = 1.0;
     for (int iter = 0; iter < 20 && std::fabs(err) > tol; ++iter) {
-        double fv, dfv;
+        double dfv;
         fv_.evaluate(v, fv, dfv);
         err = fiso * (a * fal * fv + fpe + beta * v) * cosphi - fse * fiso;
         const double derr = fiso * (a * fal * dfv + beta) * cosphi;
@@ -192,6 +210,8 @@ bool Millard2012Muscle::damped_velocity(double a, double fal, double fpe, double
         }
     }
     dlceN = v;
+    // Converged means the last evaluation was at v: its fv spares the caller another one.
+    if (fv_out) *fv_out = fv;
     return std::fabs(err) <= tol && std::isfinite(v);
 }
 
@@ -214,8 +234,8 @@ EvalStatus Millard2012Muscle::evaluate(const double *z, double excitation, doubl
     if (!std::isfinite(lce) || !std::isfinite(mt_length) || !std::isfinite(a))
         return EvalStatus::NotFinite;
     const double lceN = lce / lopt;
-    const double phi = pennation_angle(lce);
-    const double cosphi = std::cos(phi);
+    double phi, cosphi;
+    pennation(lce, phi, cosphi);
     const double tl = mt_length - lce * cosphi;
     const double tlN = tl / tsl;
     const double fpe = fpe_.value(lceN);
@@ -241,9 +261,8 @@ EvalStatus Millard2012Muscle::evaluate(const double *z, double excitation, doubl
         dlceN = fv_inv_.value(fv);
         dlce = dlceN * vmax * lopt;
     } else {
-        if (!damped_velocity(a, fal, fpe, fse, cosphi, dlceN)) return EvalStatus::NotFinite;
+        if (!damped_velocity(a, fal, fpe, fse, cosphi, dlceN, &fv)) return EvalStatus::NotFinite;
         dlce = dlceN * lopt * vmax;
-        fv = fv_.value(dlceN);
     }
 
     // At the fiber-length floor and shortening, the fiber holds and develops no force.

@@ -88,9 +88,10 @@ class Millard2012Muscle final : public MuscleModel {
     bool has_fiber_state() const { return !p_.ignore_tendon_compliance; }
 
     // Damped fiber velocity (normalized): Newton on the force balance along the tendon.
-    // Returns false if it does not converge in 20 iterations (tolerance 1e-10 F_max).
-    bool damped_velocity(double a, double fal, double fpe, double fse, double cosphi,
-                         double &dlceN) const;
+    // Returns false if it does not converge in 20 iterations (tolerance 1e-10 F_max). If it
+    // does, fv_out (if given) receives the force-velocity multiplier at dlceN.
+    bool damped_velocity(double a, double fal, double fpe, double fse, double cosphi, double &dlceN,
+                         double *fv_out = nullptr) const;
 
     enum class EquilibriumStatus { Converged, AtLowerBound, Diverged };
     struct EquilibriumResult {
@@ -115,12 +116,15 @@ class Millard2012Muscle final : public MuscleModel {
     double height_ = 0;         // l_opt sin(phi_opt)
     double max_pennation_ = 0;  // acos(0.1)
     double max_sin_pennation_ = 0;
+    double cos_max_pennation_ = 1;
     double min_fiber_length_ = 0;  // the floor: max(active-curve minimum, pennation limit)
     double pen_min_fiber_length_ = 0;
     double pen_min_fiber_length_along_tendon_ = 0;
     SmoothCurve fal_, fv_, fv_inv_, fpe_, fse_;
 
     double dphi_dlce(double lce) const;
+    // pennation_angle(lce) and its cosine.
+    void pennation(double lce, double &phi, double &cosphi) const;
 };
 
 }  // namespace sinew::muscle

@@ -32,15 +32,13 @@ inline void bernstein5(double u, double b[6]) {
     b[5] = u2 * u2 * u;
 }
 
-}  // namespace
-
-double SmoothCurve::bezier(const std::array<double, 6> &p, double u) {
+// A quintic Bezier curve and its derivative, from its control points (exact at the ends).
+inline double bezier5(const std::array<double, 6> &p, double u) {
     double b[6];
     bernstein5(u, b);
     return b[0] * p[0] + b[1] * p[1] + b[2] * p[2] + b[3] * p[3] + b[4] * p[4] + b[5] * p[5];
 }
-
-double SmoothCurve::bezier_d1(const std::array<double, 6> &p, double u) {
+inline double bezier5_d1(const std::array<double, 6> &p, double u) {
     // 5 * sum over the quartic basis of the forward differences.
     const double v = 1.0 - u;
     const double u2 = u * u, v2 = v * v;
@@ -48,6 +46,73 @@ double SmoothCurve::bezier_d1(const std::array<double, 6> &p, double u) {
                  q4 = u2 * u2;
     return 5.0 * (q0 * (p[1] - p[0]) + q1 * (p[2] - p[1]) + q2 * (p[3] - p[2]) +
                   q3 * (p[4] - p[3]) + q4 * (p[5] - p[4]));
+}
+
+// A quintic in power form and its derivatives, by Estrin's scheme (shorter dependency chains
+// than Horner's); u2 = u * u. The derivatives' constant factors do not wait for u.
+inline double quintic(const std::array<double, 6> &a, double u, double u2) {
+    return (a[0] + a[1] * u) + u2 * ((a[2] + a[3] * u) + u2 * (a[4] + a[5] * u));
+}
+inline double quintic_d1(const std::array<double, 6> &a, double u, double u2) {
+    return (a[1] + 2.0 * a[2] * u) + u2 * ((3.0 * a[3] + 4.0 * a[4] * u) + u2 * (5.0 * a[5]));
+}
+inline double quintic_d2(const std::array<double, 6> &a, double u, double u2) {
+    return (2.0 * a[2] + 6.0 * a[3] * u) + u2 * (12.0 * a[4] + 20.0 * a[5] * u);
+}
+inline double quintic_d3(const std::array<double, 6> &a, double u, double u2) {
+    return (6.0 * a[3] + 24.0 * a[4] * u) + u2 * (60.0 * a[5]);
+}
+
+// Power-basis coefficients of a quintic Bezier curve.
+void power_basis(const std::array<double, 6> &p, std::array<double, 6> &a) {
+    a[0] = p[0];
+    a[1] = 5.0 * (p[1] - p[0]);
+    a[2] = 10.0 * (p[2] - 2.0 * p[1] + p[0]);
+    a[3] = 10.0 * (p[3] - 3.0 * p[2] + 3.0 * p[1] - p[0]);
+    a[4] = 5.0 * (p[4] - 4.0 * p[3] + 6.0 * p[2] - 4.0 * p[1] + p[0]);
+    a[5] = p[5] - 5.0 * p[4] + 10.0 * p[3] - 10.0 * p[2] + 5.0 * p[1] - p[0];
+}
+
+// The tolerance on |x(u) - x| at which the inversion stops.
+inline double inversion_tolerance(double x) {
+    return 100.0 * DBL_EPSILON * std::max(1.0, std::fabs(x));
+}
+
+// Safeguarded Newton for x(u) = x (a: x's power-basis coefficients) with the root in
+// [ua, ub], from uu: a step leaving the bracket bisects instead. Returns u in [0, 1]; counts
+// the evaluations of x(u).
+double solve_parameter(const std::array<double, 6> &a, double x, double ua, double ub, double uu,
+                       int max_iter, int &evaluations) {
+    const double tol = inversion_tolerance(x);
+    for (int iter = 0; iter < max_iter; ++iter) {
+        const double u2 = uu * uu;
+        const double f = quintic(a, uu, u2) - x;
+        ++evaluations;
+        if (std::fabs(f) <= tol) break;
+        if (f > 0)
+            ub = uu;
+        else
+            ua = uu;
+        const double df = quintic_d1(a, uu, u2);
+        double next = df > 0 ? uu - f / df : -1.0;
+        if (!(next > ua && next < ub)) next = 0.5 * (ua + ub);  // safeguard: bisect
+        if (next == uu || ub - ua <= 4 * DBL_EPSILON) {
+            uu = next;
+            break;
+        }
+        uu = next;
+    }
+    return std::min(1.0, std::max(0.0, uu));
+}
+
+}  // namespace
+
+double SmoothCurve::bezier(const std::array<double, 6> &p, double u) {
+    return bezier5(p, u);
+}
+
+double SmoothCurve::bezier_d1(const std::array<double, 6> &p, double u) {
+    return bezier5_d1(p, u);
 }
 
 double SmoothCurve::bezier_d2(const std::array<double, 6> &p, double u) {
@@ -59,86 +124,127 @@ double SmoothCurve::bezier_d2(const std::array<double, 6> &p, double u) {
 
 SmoothCurve::SmoothCurve(const Segment *segments, int count, double x_lo, double x_hi, double y_lo,
                          double y_hi, double slope_lo, double slope_hi)
-    : count_(count),
-      x_lo_(x_lo),
+    : x_lo_(x_lo),
       x_hi_(x_hi),
+      count_(count),
       y_lo_(y_lo),
       y_hi_(y_hi),
       slope_lo_(slope_lo),
       slope_hi_(slope_hi) {
     if (count < 1 || count > kMaxSegments) throw Error("SmoothCurve: bad segment count");
+    const int n = kTableIntervals;
+    start_.fill(HUGE_VAL);
     for (int s = 0; s < count; ++s) {
         seg_[s] = segments[s];
+        const auto &px = seg_[s].x;
         for (int i = 0; i < 5; ++i)
-            if (!(seg_[s].x[i + 1] >= seg_[s].x[i]))
+            if (!(px[i + 1] >= px[i]))
                 throw Error("SmoothCurve: segment control points are not increasing in x");
-        if (s > 0 && std::fabs(seg_[s].x[0] - seg_[s - 1].x[5]) > 1e-12)
+        if (s > 0 && std::fabs(px[0] - seg_[s - 1].x[5]) > 1e-12)
             throw Error("SmoothCurve: segments do not join");
-        for (int k = 0; k <= kTableIntervals; ++k)
-            table_[s][k] = bezier(seg_[s].x, double(k) / kTableIntervals);
+        if (s > 0) start_[s - 1] = px[0];
+        Poly &g = poly_[s];
+        power_basis(px, g.x);
+        g.y = seg_[s].y;
+        // u at evenly spaced x, solved to full precision (x(u) is monotone).
+        const double width = px[5] - px[0];
+        g.x_first = px[0];
+        g.scale = width > 0 ? n / width : 0.0;
+        std::array<double, kTableIntervals + 1> u{};
+        int evaluations = 0;
+        for (int k = 1; k < n; ++k)
+            u[k] = solve_parameter(g.x, px[0] + width * k / n, u[k - 1], 1.0,
+                                   std::max(u[k - 1], double(k) / n), 200, evaluations);
+        u[n] = 1.0;
+        // h du/dx = h / x'(u) at each node, capped where x' nearly vanishes.
+        for (int k = 0; k <= n; ++k) {
+            const double left = k > 0 ? u[k] - u[k - 1] : 0.0;
+            const double right = k < n ? u[k + 1] - u[k] : 0.0;
+            const double cap = 3.0 * std::max(left, right);
+            const double dxdu = bezier_d1(px, u[k]);
+            g.table[2 * k] = static_cast<float>(u[k]);
+            g.table[2 * k + 1] =
+                static_cast<float>(dxdu > 0 ? std::min((width / n) / dxdu, cap) : cap);
+        }
+        // |x''''| <= 120 max |fourth differences| (a Bezier curve's derivatives lie in the
+        // convex hull of its control differences).
+        double d4 = 0;
+        for (int i = 0; i < 2; ++i)
+            d4 = std::max(
+                d4, std::fabs(px[i + 4] - 4 * px[i + 3] + 6 * px[i + 2] - 4 * px[i + 1] + px[i]));
+        g.fourth = 120.0 * d4 / 24.0;
     }
 }
 
-void SmoothCurve::locate(double x, int &segment, double &u) const {
-    // The segment whose [x_first, x_last) holds x; the very last point belongs to the last.
-    int s = count_ - 1;
-    for (int i = 0; i < count_; ++i) {
-        if (x >= seg_[i].x[0] && x < seg_[i].x[5]) {
-            s = i;
-            break;
-        }
+inline int SmoothCurve::find_segment(double x) const {
+    // Count the segment starts at or below x (branch free: x varies from call to call).
+    if (x != x) return count_ - 1;
+    int s = 0;
+    for (int i = 0; i < kMaxSegments - 1; ++i) s += x >= start_[i];
+    return s;
+}
+
+inline double SmoothCurve::invert(int s, double x, int *evaluations) const {
+    const Poly &g = poly_[s];
+    int evals = 0;
+    double u = 0.0;  // for NaN, as the table bisection this replaced gave
+    if (x == x) {
+        const int n = kTableIntervals;
+        // Table interval and position t in it, clamped to the segment.
+        const double t_all = (x - g.x_first) * g.scale;
+        const int k = t_all >= 1.0 ? (t_all < n - 1 ? static_cast<int>(t_all) : n - 1) : 0;
+        const double t = t_all - k;
+        const float *node = &g.table[2 * k];
+        const double ua = node[0], da = node[1], ub = node[2], db = node[3];
+        // Cubic Hermite interpolant of u(x) as the first guess.
+        const double du = ub - ua;
+        const double c2 = 3.0 * du - 2.0 * da - db, c3 = da + db - 2.0 * du;
+        const double hermite = (ua + t * da) + (t * t) * (c2 + t * c3);
+        const double u0 = std::min(1.0, std::max(0.0, hermite));
+        // One third-order step (the cubic Taylor model of x inverted by series reversion),
+        // accepted if the remainder bound proves |x(u1) - x| within the tolerance the
+        // iteration below stops at. With this guess it almost always is.
+        const double u02 = u0 * u0;
+        const double f = quintic(g.x, u0, u02) - x;
+        const double d1 = quintic_d1(g.x, u0, u02);
+        const double b2 = 0.5 * quintic_d2(g.x, u0, u02), b3 = quintic_d3(g.x, u0, u02) / 6.0;
+        evals = 1;
+        const double tol = inversion_tolerance(x);
+        const double inv_d1 = 1.0 / d1;  // one division: it sits on the critical path
+        const double n1 = -f * inv_d1, r2 = b2 * inv_d1, r3 = b3 * inv_d1;
+        const double step = n1 + n1 * n1 * ((2.0 * r2 * r2 - r3) * n1 - r2);
+        const double u1 = u0 + step;
+        // x(u0 + h) = x(u0) + h x' + h^2 x'' / 2 + h^3 x''' / 6 + x''''(xi) h^4 / 24.
+        const double model = f + step * (d1 + step * (b2 + step * b3));
+        const double h2 = step * step;
+        if (std::fabs(f) <= tol)
+            u = u0;
+        else if (d1 > 0 && u1 >= 0.0 && u1 <= 1.0 && std::fabs(model) + g.fourth * h2 * h2 <= tol)
+            u = u1;
+        else  // the bracket is the whole segment: the table is only single precision
+            u = solve_parameter(g.x, x, 0.0, 1.0, u0, 100, evals);
     }
-    segment = s;
-    const auto &tab = table_[s];
-    // Bracketing table interval.
-    int lo = 0, hi = kTableIntervals;
-    while (hi - lo > 1) {
-        const int mid = (lo + hi) / 2;
-        if (tab[mid] <= x)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double ua = double(lo) / kTableIntervals, ub = double(hi) / kTableIntervals;
-    const double dx = tab[hi] - tab[lo];
-    double uu = dx > 0 ? ua + (ub - ua) * (x - tab[lo]) / dx : ua;
-    const auto &px = seg_[s].x;
-    const double tol = 100.0 * DBL_EPSILON * std::max(1.0, std::fabs(x));
-    for (int iter = 0; iter < 40; ++iter) {
-        const double f = bezier(px, uu) - x;
-        if (std::fabs(f) <= tol) break;
-        if (f > 0)
-            ub = uu;
-        else
-            ua = uu;
-        const double df = bezier_d1(px, uu);
-        double next = df > 0 ? uu - f / df : -1.0;
-        if (!(next > ua && next < ub)) next = 0.5 * (ua + ub);  // safeguard: bisect
-        if (next == uu || ub - ua <= 4 * DBL_EPSILON) {
-            uu = next;
-            break;
-        }
-        uu = next;
-    }
-    u = std::min(1.0, std::max(0.0, uu));
+    if (evaluations) *evaluations = evals;
+    return u;
+}
+
+double SmoothCurve::parameter(int s, double x, int *evaluations) const {
+    return invert(s, x, evaluations);
 }
 
 double SmoothCurve::value(double x) const {
     if (x < x_lo_) return y_lo_ + slope_lo_ * (x - x_lo_);
     if (x > x_hi_) return y_hi_ + slope_hi_ * (x - x_hi_);
-    int s;
-    double u;
-    locate(x, s, u);
-    return bezier(seg_[s].y, u);
+    const int s = find_segment(x);
+    return bezier5(poly_[s].y, invert(s, x, nullptr));
 }
 
 double SmoothCurve::slope(double x) const {
     if (x < x_lo_) return slope_lo_;
     if (x > x_hi_) return slope_hi_;
-    int s;
-    double u;
-    locate(x, s, u);
-    return bezier_d1(seg_[s].y, u) / bezier_d1(seg_[s].x, u);
+    const int s = find_segment(x);
+    const double u = invert(s, x, nullptr);
+    return bezier5_d1(poly_[s].y, u) / quintic_d1(poly_[s].x, u, u * u);
 }
 
 void SmoothCurve::evaluate(double x, double &y, double &dydx) const {
@@ -152,18 +258,17 @@ void SmoothCurve::evaluate(double x, double &y, double &dydx) const {
         dydx = slope_hi_;
         return;
     }
-    int s;
-    double u;
-    locate(x, s, u);
-    y = bezier(seg_[s].y, u);
-    dydx = bezier_d1(seg_[s].y, u) / bezier_d1(seg_[s].x, u);
+    const int s = find_segment(x);
+    const Poly &g = poly_[s];
+    const double u = invert(s, x, nullptr);
+    y = bezier5(g.y, u);
+    dydx = bezier5_d1(g.y, u) / quintic_d1(g.x, u, u * u);
 }
 
 double SmoothCurve::curvature(double x) const {
     if (x < x_lo_ || x > x_hi_) return 0.0;
-    int s;
-    double u;
-    locate(x, s, u);
+    const int s = find_segment(x);
+    const double u = invert(s, x, nullptr);
     const double xu = bezier_d1(seg_[s].x, u), yu = bezier_d1(seg_[s].y, u);
     const double xuu = bezier_d2(seg_[s].x, u), yuu = bezier_d2(seg_[s].y, u);
     return (yuu * xu - yu * xuu) / (xu * xu * xu);

@@ -5,10 +5,13 @@
 // towards the intersection of the two end tangents (Millard et al. 2013, J Biomech Eng
 // 135:021005, appendix). Outside its domain a curve continues linearly with its end slope.
 //
-// A Bezier segment gives x(u) and y(u); y(x) needs u(x). Each segment keeps a table of x at
-// evenly spaced u, built at construction; an evaluation finds the bracketing interval by
-// bisection of the table and refines u by safeguarded Newton. No allocation after
-// construction; curves are immutable and safe to share between threads.
+// A Bezier segment gives x(u) and y(u); y(x) needs u(x). Each segment keeps a table of u and
+// du/dx at evenly spaced x, built at construction; an evaluation indexes the table directly,
+// takes the cubic Hermite interpolant of u(x) as first guess and refines it by one
+// third-order step, accepted if the Taylor remainder bound proves |x(u) - x| within the
+// tolerance of the safeguarded Newton iteration that takes over otherwise (the tolerance the
+// table bisection used before). The hot path evaluates the polynomials in power form.
+// No allocation after construction; curves are immutable and safe to share between threads.
 #pragma once
 #include <array>
 #include <string>
@@ -18,7 +21,7 @@ namespace sinew::muscle {
 class SmoothCurve {
   public:
     static constexpr int kMaxSegments = 5;
-    static constexpr int kTableIntervals = 16;
+    static constexpr int kTableIntervals = 16;  // per segment, evenly spaced in x
 
     // One segment's six control points in x and in y.
     struct Segment {
@@ -52,14 +55,34 @@ class SmoothCurve {
     static double bezier_d1(const std::array<double, 6> &p, double u);
     static double bezier_d2(const std::array<double, 6> &p, double u);
 
-  private:
-    // Segment index and Bezier parameter for an x inside [x_lo, x_hi].
-    void locate(double x, int &segment, double &u) const;
+    // The Bezier parameter u of x on segment s, and the number of evaluations of x(u) it took
+    // (for tests: one, unless the table's guess was too poor for a single step).
+    double parameter(int s, double x, int *evaluations = nullptr) const;
 
+  private:
+    // A segment in the form the hot path uses, in four cache lines: its first x, the table
+    // scale, a bound on |x''''| / 24, x(u) in power form (for the inversion), the control
+    // points of y (y and dy/du in Bernstein form, exact at the ends, as before), and the
+    // table: u and h du/dx (h: the spacing in x) at evenly spaced x, interleaved, in single
+    // precision (they only seed the step, whose result is checked in double).
+    struct alignas(64) Poly {
+        double x_first = 0, scale = 0, fourth = 0;  // scale: kTableIntervals / x width
+        std::array<double, 6> x{}, y{};
+        std::array<float, 2 * (kTableIntervals + 1)> table{};
+    };
+
+    // The segment whose x range holds x (the last one for x at or beyond its end, or NaN).
+    int find_segment(double x) const;
+    // Bezier parameter of x on segment s.
+    double invert(int s, double x, int *evaluations) const;
+
+    // What every evaluation reads first, together.
+    double x_lo_ = 0, x_hi_ = 0;
+    std::array<double, kMaxSegments - 1> start_{};  // first x of segments 1..; +inf past the last
     int count_ = 0;
+    double y_lo_ = 0, y_hi_ = 0, slope_lo_ = 0, slope_hi_ = 0;
+    std::array<Poly, kMaxSegments> poly_{};
     std::array<Segment, kMaxSegments> seg_{};
-    std::array<std::array<double, kTableIntervals + 1>, kMaxSegments> table_{};
-    double x_lo_ = 0, x_hi_ = 0, y_lo_ = 0, y_hi_ = 0, slope_lo_ = 0, slope_hi_ = 0;
 };
 
 // The corner segment from (x0, y0) with slope dydx0 to (x1, y1) with slope dydx1; `bend` is

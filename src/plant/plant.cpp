@@ -132,6 +132,11 @@ struct MuscleWorkspace {
     std::vector<muscle::MuscleOutputs> outputs;
     std::vector<double> length, speed;
     std::string failure;
+    // One path's geometry, shared by path_speed and apply_tension (path_geometry fills it):
+    // per node its station R_GB * location_in_body and velocity, per straight segment its
+    // length and unit direction (0 for a null segment or an arc). Sized for the longest path.
+    std::vector<Vec3> station, velocity, direction;
+    std::vector<double> segment_length;
 };
 std::ostream &operator<<(std::ostream &o, const MuscleWorkspace &) {
     return o << "MuscleWorkspace";
@@ -168,6 +173,12 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
         ws.length.resize(plant_.muscles().size());
         ws.speed.resize(plant_.muscles().size());
         ws.failure.reserve(256);
+        size_t most_nodes = 0;
+        for (const auto &p : ws.paths) most_nodes = std::max(most_nodes, p.nodes.capacity());
+        ws.station.resize(most_nodes);
+        ws.velocity.resize(most_nodes);
+        ws.direction.resize(most_nodes);
+        ws.segment_length.resize(most_nodes);
         workspace_index_ = s.allocateLazyCacheEntry(subsystem_, SimTK::Stage::Topology,
                                                     new SimTK::Value<MuscleWorkspace>(ws));
     }
@@ -185,10 +196,15 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
         update_kinematics(s, ws);
         const SimTK::Vector &z = s.getZ(subsystem_);
         SimTK::Vector &zdot = s.updZDot(subsystem_);
+        // Element pointers fetched once: each Vector element access is an out-of-line call.
+        const double *zp = z.size() > 0 ? &z[0] : nullptr;
+        double *zdotp = zdot.size() > 0 ? &zdot[0] : nullptr;
+        SimTK::SpatialVec *forces = body_forces.hasContiguousData() ? &body_forces[0] : nullptr;
         int k = first_z_;
         for (int m = 0; m < plant_.num_muscles(); ++m) {
             const auto &entry = plant_.muscles()[m];
             path::PathResult &path = ws.paths[m];
+            path_geometry(ws, m);
             double speed = path_speed(s, ws, m);
             ws.length[m] = path.length;
             ws.speed[m] = speed;
@@ -197,14 +213,14 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
             if (!std::isfinite(path.length) || !std::isfinite(speed)) {
                 status = muscle::EvalStatus::NotFinite;
             } else {
-                status = entry.model->evaluate(&z[k], ws.excitation[entry.input], path.length,
-                                               speed, out, &zdot[k]);
+                status = entry.model->evaluate(zp + k, ws.excitation[entry.input], path.length,
+                                               speed, out, zdotp + k);
             }
             if (status != muscle::EvalStatus::Ok) {
-                ws.failure = entry.model->describe_failure(status, &z[k], path.length);
+                ws.failure = entry.model->describe_failure(status, zp + k, path.length);
                 throw DiscardError(ws.failure);
             }
-            apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces);
+            apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces, forces);
             k += entry.model->num_states();
         }
         for (const auto &a : plant_.actuators())
@@ -279,12 +295,35 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
             plant_.muscles()[m].path.compute(ws.X_GB.data(), ws.q.data(), ws.paths[m]);
     }
 
-    // Velocity in ground of a path node: the body-fixed station's velocity, plus the motion of
-    // a moving path point over its body.
-    Vec3 node_velocity(const SimTK::State &, const MuscleWorkspace &ws, int m,
-                       const path::PathNode &node) const {
+    // Stations, segment lengths and directions of muscle m's current path into the workspace
+    // (each computed once per evaluation rather than by each user).
+    void path_geometry(MuscleWorkspace &ws, int m) const {
+        const auto &nodes = ws.paths[m].nodes;
+        if (nodes.size() > ws.station.size()) {  // not reached: nodes never outgrow their reserve
+            ws.station.resize(nodes.size());
+            ws.velocity.resize(nodes.size());
+            ws.direction.resize(nodes.size());
+            ws.segment_length.resize(nodes.size());
+        }
+        for (size_t i = 0; i < nodes.size(); ++i) {
+            ws.station[i] = ws.X_GB[nodes[i].body].R() * nodes[i].location_in_body;
+            ws.direction[i] = Vec3(0);
+            ws.segment_length[i] = 0;
+            if (i + 1 < nodes.size() && !nodes[i].arc_to_next) {
+                Vec3 d = nodes[i + 1].position - nodes[i].position;
+                double len = d.norm();
+                ws.segment_length[i] = len;
+                if (len > 0) ws.direction[i] = d / len;
+            }
+        }
+    }
+
+    // Velocity in ground of path node i (station from path_geometry): the body-fixed station's
+    // velocity, plus the motion of a moving path point over its body.
+    Vec3 node_velocity(const SimTK::State &, const MuscleWorkspace &ws, int m, size_t i) const {
+        const path::PathNode &node = ws.paths[m].nodes[i];
         const SimTK::SpatialVec &V = ws.V_GB[node.body];  // angular, linear (of the origin)
-        Vec3 v = V[1] + V[0] % (ws.X_GB[node.body].R() * node.location_in_body);
+        Vec3 v = V[1] + V[0] % ws.station[i];
         if (node.path_point >= 0) {
             const auto &entry = plant_.muscles()[m];
             const auto &pt = entry.path.spec().points[node.path_point];
@@ -303,41 +342,40 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
         return v;
     }
 
-    double path_speed(const SimTK::State &s, const MuscleWorkspace &ws, int m) const {
+    // Lengthening speed of muscle m's path (after path_geometry).
+    double path_speed(const SimTK::State &s, MuscleWorkspace &ws, int m) const {
         const auto &nodes = ws.paths[m].nodes;
+        // Each node's velocity once (inner nodes end one segment and start the next).
+        for (size_t i = 0; i < nodes.size(); ++i) ws.velocity[i] = node_velocity(s, ws, m, i);
         double speed = 0;
         for (size_t i = 0; i + 1 < nodes.size(); ++i) {
             if (nodes[i].arc_to_next) continue;
-            Vec3 d = nodes[i + 1].position - nodes[i].position;
-            double len = d.norm();
+            double len = ws.segment_length[i];
             if (len <= 0) continue;
-            Vec3 rel = node_velocity(s, ws, m, nodes[i + 1]) - node_velocity(s, ws, m, nodes[i]);
+            Vec3 d = nodes[i + 1].position - nodes[i].position;
+            Vec3 rel = ws.velocity[i + 1] - ws.velocity[i];
             speed += SimTK::dot(rel, d) / len;
         }
         return speed;
     }
 
-    // Applies tension T along the straight segments of muscle m's current path.
+    // Applies tension T along the straight segments of muscle m's current path (after
+    // path_geometry). forces, if given, is body_forces' contiguous data.
     void apply_tension(const SimTK::State &, const MuscleWorkspace &ws, int m, double tension,
                        SimTK::Vector_<SimTK::SpatialVec> &body_forces,
-                       SimTK::Vector &mobility_forces) const {
+                       SimTK::Vector &mobility_forces, SimTK::SpatialVec *forces = nullptr) const {
         const auto &nodes = ws.paths[m].nodes;
         const auto &entry = plant_.muscles()[m];
         Vec3 previous_direction(0);  // unit vector of the segment ending at node i
         for (size_t i = 0; i < nodes.size(); ++i) {
-            Vec3 next_direction(0);
-            if (i + 1 < nodes.size() && !nodes[i].arc_to_next) {
-                Vec3 d = nodes[i + 1].position - nodes[i].position;
-                double len = d.norm();
-                if (len > 0) next_direction = d / len;
-            }
+            const Vec3 &next_direction = ws.direction[i];
             // A node is pulled toward its neighbours along the straight segments.
             Vec3 force = tension * (next_direction - previous_direction);
             if (force != Vec3(0)) {
                 // As applyForceToBodyPoint, with the pose already at hand.
-                const Vec3 r = ws.X_GB[nodes[i].body].R() * nodes[i].location_in_body;
-                body_forces[plant_.body_mobod(nodes[i].body)] +=
-                    SimTK::SpatialVec(r % force, force);
+                const Vec3 &r = ws.station[i];
+                const int b = plant_.body_mobod(nodes[i].body);
+                (forces ? forces[b] : body_forces[b]) += SimTK::SpatialVec(r % force, force);
                 if (nodes[i].path_point >= 0) {
                     const auto &pt = entry.path.spec().points[nodes[i].path_point];
                     if (pt.type == PathPointType::Moving) {
@@ -844,6 +882,7 @@ void Plant::path_length_and_speed(const SimTK::State &s, int m, double &length,
     MuscleWorkspace &ws = muscle_force_->workspace(s);
     muscle_force_->update_kinematics(s, ws);
     length = ws.paths[m].length;
+    muscle_force_->path_geometry(ws, m);
     speed = muscle_force_->path_speed(s, ws, m);
 }
 
@@ -853,6 +892,7 @@ void Plant::moment_arms(const SimTK::State &s, int m, double *arms) const {
     SimTK::Vector_<SimTK::SpatialVec> body_forces(matter_.getNumBodies(),
                                                   SimTK::SpatialVec(Vec3(0), Vec3(0)));
     SimTK::Vector mobility(s.getNU(), 0.0);
+    muscle_force_->path_geometry(ws, m);
     muscle_force_->apply_tension(s, ws, m, 1.0, body_forces, mobility);
     SimTK::Vector generalized;
     matter_.multiplyBySystemJacobianTranspose(s, body_forces, generalized);
