@@ -321,6 +321,35 @@ TEST(MillardMuscle, StatesAndDefaults) {
     EXPECT_STREQ(no_act->state_suffix(0), "fiber_length");
 }
 
+// Muscles built through one pool share the curves their parameters make equal; a muscle with
+// another tendon strain gets its own tendon curve and shares the rest.
+TEST(MillardMuscle, CurvesSharedThroughAPool) {
+    CurvePool pool;
+    ForceSpec s = millard_spec("a");
+    auto a =
+        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}, &pool));
+    s.name = "b";
+    auto b =
+        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}, &pool));
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(pool.size(), 5u);
+    EXPECT_EQ(&a->active_force_length_curve(), &b->active_force_length_curve());
+    EXPECT_EQ(&a->tendon_force_length_curve(), &b->tendon_force_length_curve());
+    s.name = "c";
+    s.properties["TendonForceLengthCurve.strain_at_one_norm_force"] = "0.06";
+    auto c =
+        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}, &pool));
+    ASSERT_TRUE(c);
+    EXPECT_EQ(pool.size(), 6u);
+    EXPECT_NE(&a->tendon_force_length_curve(), &c->tendon_force_length_curve());
+    EXPECT_EQ(&a->fiber_force_length_curve(), &c->fiber_force_length_curve());
+    // A pooled muscle computes what its own-curves twin computes.
+    auto own = build(s);
+    for (double x : {0.9, 1.0, 1.03, 1.08})
+        EXPECT_EQ(c->tendon_force_length_curve().value(x),
+                  own->tendon_force_length_curve().value(x));
+}
+
 TEST(MillardMuscle, UndampedAdjustsCurves) {
     ForceSpec s = millard_spec("m");
     s.properties["fiber_damping"] = "0";

@@ -101,17 +101,20 @@ std::string validate(const Millard2012Params &p) {
     return {};
 }
 
-Millard2012Muscle::Millard2012Muscle(std::string name, const Millard2012Params &p) : p_(p) {
+Millard2012Muscle::Millard2012Muscle(std::string name, const Millard2012Params &p, CurvePool *pool)
+    : p_(p) {
     name_ = std::move(name);
     num_states_ = (p_.ignore_activation_dynamics ? 0 : 1) + (p_.ignore_tendon_compliance ? 0 : 1);
     damped_ = p_.fiber_damping >= kMinDamping;
     const CurvesInUse c = curves_in_use(p_);
     min_activation_ = c.minimum_activation;
-    fal_ = make_active_force_length_curve(c.fal);
-    fv_ = make_force_velocity_curve(c.fv);
-    fv_inv_ = make_force_velocity_inverse_curve(c.fv_inverse);
-    fpe_ = make_fiber_force_length_curve(p_.fiber_force_length);
-    fse_ = make_tendon_force_length_curve(p_.tendon_force_length);
+    CurvePool own;
+    CurvePool &curves = pool ? *pool : own;
+    fal_ = curves.share(make_active_force_length_curve(c.fal));
+    fv_ = curves.share(make_force_velocity_curve(c.fv));
+    fv_inv_ = curves.share(make_force_velocity_inverse_curve(c.fv_inverse));
+    fpe_ = curves.share(make_fiber_force_length_curve(p_.fiber_force_length));
+    fse_ = curves.share(make_tendon_force_length_curve(p_.tendon_force_length));
 
     // Fixed-width pennation model with OpenSim's cap on the pennation angle.
     const double lopt = p_.optimal_fiber_length;
@@ -197,11 +200,11 @@ bool Millard2012Muscle::damped_velocity(double a, double fal, double fpe, double
     // Start from the undamped inverse with guarded denominators; it is poor beyond vmax.
     const double fv_guess =
         (fse / std::max(cosphi, 0.01) - fpe) / (std::max(a, 0.01) * std::max(fal, 0.01));
-    double v = clamp(-1.0, fv_inv_.value(fv_guess), 1.0);
+    double v = clamp(-1.0, fv_inv_->value(fv_guess), 1.0);
     double err = 1e10, fv = 1.0;
     for (int iter = 0; iter < 20 && std::fabs(err) > tol; ++iter) {
         double dfv;
-        fv_.evaluate(v, fv, dfv);
+        fv_->evaluate(v, fv, dfv);
         err = fiso * (a * fal * fv + fpe + beta * v) * cosphi - fse * fiso;
         const double derr = fiso * (a * fal * dfv + beta) * cosphi;
         if (std::fabs(err) > tol) {
@@ -238,9 +241,9 @@ EvalStatus Millard2012Muscle::evaluate(const double *z, double excitation, doubl
     pennation(lce, phi, cosphi);
     const double tl = mt_length - lce * cosphi;
     const double tlN = tl / tsl;
-    const double fpe = fpe_.value(lceN);
-    const double fal = fal_.value(lceN);
-    double fse = elastic ? fse_.value(tlN) : 0.0;
+    const double fpe = fpe_->value(lceN);
+    const double fal = fal_->value(lceN);
+    double fse = elastic ? fse_->value(tlN) : 0.0;
 
     // Velocity level.
     double dlce, dlceN, fv;
@@ -252,13 +255,13 @@ EvalStatus Millard2012Muscle::evaluate(const double *z, double excitation, doubl
         } else {
             dlce = mt_speed * cosphi;
             dlceN = dlce / (lopt * vmax);
-            fv = fv_.value(dlceN);
+            fv = fv_->value(dlceN);
         }
     } else if (!damped_) {
         if (!(cosphi > kSignificant && a > kSignificant && fal > kSignificant))
             return EvalStatus::NotFinite;  // OpenSim: a singularity
         fv = (fse / cosphi - fpe) / (a * fal);
-        dlceN = fv_inv_.value(fv);
+        dlceN = fv_inv_->value(fv);
         dlce = dlceN * vmax * lopt;
     } else {
         if (!damped_velocity(a, fal, fpe, fse, cosphi, dlceN, &fv)) return EvalStatus::NotFinite;
@@ -338,10 +341,10 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
     int iter = 0, floor_hits = 0, stalls = 0;
     while (std::fabs(ferr) > tol && iter < max_iter && floor_hits < 10) {
         double fal, dfal, fpe, dfpe, dfse;
-        fal_.evaluate(lceN, fal, dfal);
-        fpe_.evaluate(lceN, fpe, dfpe);
-        fse_.evaluate(tlN, fse, dfse);
-        const double fv = static_solution ? 1.0 : fv_.value(dlceN);
+        fal_->evaluate(lceN, fal, dfal);
+        fpe_->evaluate(lceN, fpe, dfpe);
+        fse_->evaluate(tlN, fse, dfse);
+        const double fv = static_solution ? 1.0 : fv_->value(dlceN);
 
         const double Fm = fiso * (ma * fal * fv + fpe + beta * dlceN);
         ferr = Fm * cosphi - fse * fiso;
@@ -407,7 +410,7 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
         r.status = EquilibriumStatus::AtLowerBound;
         r.fiber_length = lce;
         r.fiber_velocity = 0;
-        r.tendon_force = fse_.value(tl / tsl) * fiso;
+        r.tendon_force = fse_->value(tl / tsl) * fiso;
     } else {
         r.status = EquilibriumStatus::Diverged;
         r.fiber_length = std::nan("");

@@ -46,7 +46,9 @@ std::string validate(const Millard2012Params &p);
 class Millard2012Muscle final : public MuscleModel {
   public:
     // p must be valid (validate()); throws sinew::Error if a curve cannot be built.
-    Millard2012Muscle(std::string name, const Millard2012Params &p);
+    // Curves come from `pool` when given (shared with the model's other muscles), else are
+    // the muscle's own.
+    Millard2012Muscle(std::string name, const Millard2012Params &p, CurvePool *pool = nullptr);
 
     const char *type_name() const override { return "Millard2012EquilibriumMuscle"; }
     int num_states() const override { return num_states_; }
@@ -71,11 +73,11 @@ class Millard2012Muscle final : public MuscleModel {
     // The curves in use, after the muscle's adjustments: with damping or a rigid tendon the
     // active force-length minimum and both force-velocity slopes at vmax are set to 0; with an
     // undamped elastic tendon they are raised to at least 0.1.
-    const SmoothCurve &active_force_length_curve() const { return fal_; }
-    const SmoothCurve &force_velocity_curve() const { return fv_; }
-    const SmoothCurve &force_velocity_inverse_curve() const { return fv_inv_; }
-    const SmoothCurve &fiber_force_length_curve() const { return fpe_; }
-    const SmoothCurve &tendon_force_length_curve() const { return fse_; }
+    const SmoothCurve &active_force_length_curve() const { return *fal_; }
+    const SmoothCurve &force_velocity_curve() const { return *fv_; }
+    const SmoothCurve &force_velocity_inverse_curve() const { return *fv_inv_; }
+    const SmoothCurve &fiber_force_length_curve() const { return *fpe_; }
+    const SmoothCurve &tendon_force_length_curve() const { return *fse_; }
     bool uses_damping() const { return damped_; }
     double minimum_activation_in_use() const { return min_activation_; }
     double minimum_fiber_length() const { return min_fiber_length_; }
@@ -120,7 +122,7 @@ class Millard2012Muscle final : public MuscleModel {
     double min_fiber_length_ = 0;  // the floor: max(active-curve minimum, pennation limit)
     double pen_min_fiber_length_ = 0;
     double pen_min_fiber_length_along_tendon_ = 0;
-    SmoothCurve fal_, fv_, fv_inv_, fpe_, fse_;
+    std::shared_ptr<const SmoothCurve> fal_, fv_, fv_inv_, fpe_, fse_;
 
     double dphi_dlce(double lce) const;
     // pennation_angle(lce) and its cosine.

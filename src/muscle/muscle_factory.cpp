@@ -176,7 +176,7 @@ void read_muscle_basics(const PropertyReader &r, Params &p) {
     p.max_control = r.number("max_control", p.max_control);
 }
 
-MusclePtr make_millard(const ForceSpec &spec) {
+MusclePtr make_millard(const ForceSpec &spec, CurvePool *curves) {
     PropertyReader r(spec, "Millard2012EquilibriumMuscle");
     Millard2012Params p;
     read_muscle_basics(r, p);
@@ -254,7 +254,7 @@ MusclePtr make_millard(const ForceSpec &spec) {
     const std::string problem = validate(p);
     if (!problem.empty()) r.fail(problem);
     try {
-        return std::make_shared<Millard2012Muscle>(spec.name, p);
+        return std::make_shared<Millard2012Muscle>(spec.name, p, curves);
     } catch (const Error &e) {
         r.fail(e.what());
     }
@@ -302,11 +302,11 @@ bool is_supported_muscle_type(const std::string &type) {
            type == "Millard2012EquilibriumMuscle" || type == "DeGrooteFregly2016Muscle";
 }
 
-MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options) {
+MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options, CurvePool *curves) {
     if (spec.type == "Thelen2003Muscle")
         return options.thelen_deprecated ? make_thelen_deprecated(spec) : make_thelen(spec);
     if (spec.type == "Thelen2003Muscle_Deprecated") return make_thelen_deprecated(spec);
-    if (spec.type == "Millard2012EquilibriumMuscle") return make_millard(spec);
+    if (spec.type == "Millard2012EquilibriumMuscle") return make_millard(spec, curves);
     if (spec.type == "DeGrooteFregly2016Muscle") return make_degroote(spec);
     std::ostringstream s;
     s << "unsupported muscle type '" << spec.type << "' for '" << spec.name << "'";

@@ -70,11 +70,15 @@ class MuscleModel {
 
 using MusclePtr = std::shared_ptr<const MuscleModel>;
 
+class CurvePool;
+
 // Builds the muscle model a ForceSpec asks for ("Thelen2003Muscle",
 // "Thelen2003Muscle_Deprecated"; with options.thelen_deprecated, Thelen2003Muscle is built in
 // the deprecated form). Properties absent from the spec take OpenSim's class defaults. Throws
 // sinew::Error naming file, line, muscle and property for invalid values or unsupported types.
-MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options);
+// `curves` (nullable): a pool the model's muscles share their curves through (Millard).
+MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options,
+                      CurvePool *curves = nullptr);
 
 // True if make_muscle knows this OpenSim class name.
 bool is_supported_muscle_type(const std::string &type);

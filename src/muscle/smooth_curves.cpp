@@ -274,6 +274,22 @@ double SmoothCurve::curvature(double x) const {
     return (yuu * xu - yu * xuu) / (xu * xu * xu);
 }
 
+bool SmoothCurve::same_as(const SmoothCurve &o) const {
+    if (count_ != o.count_ || x_lo_ != o.x_lo_ || x_hi_ != o.x_hi_ || y_lo_ != o.y_lo_ ||
+        y_hi_ != o.y_hi_ || slope_lo_ != o.slope_lo_ || slope_hi_ != o.slope_hi_)
+        return false;
+    for (int i = 0; i < count_; ++i)
+        if (seg_[i].x != o.seg_[i].x || seg_[i].y != o.seg_[i].y) return false;
+    return true;
+}
+
+std::shared_ptr<const SmoothCurve> CurvePool::share(SmoothCurve curve) {
+    for (const auto &c : curves_)
+        if (c->same_as(curve)) return c;
+    curves_.push_back(std::make_shared<const SmoothCurve>(std::move(curve)));
+    return curves_.back();
+}
+
 SmoothCurve::Segment corner_segment(double x0, double y0, double dydx0, double x1, double y1,
                                     double dydx1, double bend, const char *what) {
     // Where the two end tangents meet.

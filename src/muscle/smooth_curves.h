@@ -14,7 +14,9 @@
 // No allocation after construction; curves are immutable and safe to share between threads.
 #pragma once
 #include <array>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace sinew::muscle {
 
@@ -49,6 +51,9 @@ class SmoothCurve {
     double x_hi() const { return x_hi_; }
     int num_segments() const { return count_; }
     const Segment &segment(int i) const { return seg_[i]; }
+    // True if both curves were built from the same segments, ends and extensions (then every
+    // evaluation of one equals the other's, bit for bit).
+    bool same_as(const SmoothCurve &other) const;
 
     // Quintic Bezier helpers on six control values.
     static double bezier(const std::array<double, 6> &p, double u);
@@ -150,6 +155,19 @@ std::string validate(const ActiveForceLengthParams &p);
 std::string validate(const ForceVelocityParams &p, bool for_inverse);
 std::string validate(const FiberForceLengthParams &p);
 std::string validate(const TendonForceLengthParams &p);
+
+// Hands out one shared copy of each distinct curve given to it. A model's muscles mostly use the
+// same curve parameters (OpenSim's defaults); sharing their curves keeps the data an evaluation
+// reads small enough for the first-level cache (gait2392: 5 distinct curves instead of 460).
+// One pool serves one model build; the curves it hands out are immutable.
+class CurvePool {
+  public:
+    std::shared_ptr<const SmoothCurve> share(SmoothCurve curve);
+    size_t size() const { return curves_.size(); }
+
+  private:
+    std::vector<std::shared_ptr<const SmoothCurve>> curves_;
+};
 
 // Builders (parameters must be valid). Curviness is scaled 0.1 + 0.8 c inside.
 SmoothCurve make_active_force_length_curve(const ActiveForceLengthParams &p);

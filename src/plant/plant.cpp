@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "model/error.h"
+#include "muscle/smooth_curves.h"
 
 namespace sinew {
 
@@ -633,6 +634,7 @@ void Plant::build_constraints(
 }
 
 void Plant::build_muscles() {
+    muscle::CurvePool curves;  // identical muscle curves are built once and shared
     path::PathOptions path_options;
     path_options.wrap.cylinder_geodesic = options_.cylinder_geodesic;
     path_options.wrap.ellipsoid_geodesic = options_.ellipsoid_geodesic;
@@ -662,7 +664,7 @@ void Plant::build_muscles() {
                 "': this force type is not supported" +
                 (fs.is_muscle ? " (load with muscles=off to build the skeleton alone)" : ""));
         }
-        MuscleEntry entry{muscle::make_muscle(fs, options_),
+        MuscleEntry entry{muscle::make_muscle(fs, options_, &curves),
                           path::GeometryPath(spec_, fs, path_options), static_cast<int>(f), 0,
                           num_inputs()};
         muscles_.push_back(std::move(entry));
