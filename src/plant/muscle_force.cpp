@@ -1,0 +1,249 @@
+// The plant's force element; see muscle_force.h.
+#include "plant/muscle_force.h"
+
+#include <cmath>
+
+#include "model/error.h"
+
+namespace sinew {
+
+namespace {
+
+// The first axis of a moving path point whose location function depends on coordinate c (the
+// axes often share one coordinate; its derivative is taken once).
+int first_axis_of(const PathPointSpec &pt, int c) {
+    for (int axis = 0; axis < 3; ++axis)
+        if (pt.moving_coordinates[axis] == c) return axis;
+    return -1;
+}
+
+Vec3 to_vec3(const Vec3d &v) {
+    return Vec3(v[0], v[1], v[2]);
+}
+
+}  // namespace
+
+void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
+    int nz = 0;
+    for (const auto &m : plant_.muscles()) nz += m.model->num_states();
+    SimTK::Vector z(nz, 0.0);
+    int k = 0;
+    for (const auto &m : plant_.muscles()) {
+        m.model->default_states(&z[k]);
+        k += m.model->num_states();
+    }
+    first_z_ = nz > 0 ? s.allocateZ(subsystem_, z) : SimTK::ZIndex(0);
+    PlantInputs inputs;
+    inputs.excitation.resize(plant_.num_inputs());
+    inputs.excitation = 0.0;
+    inputs_index_ = s.allocateDiscreteVariable(subsystem_, SimTK::Stage::Dynamics,
+                                               new SimTK::Value<PlantInputs>(inputs));
+    MuscleWorkspace ws;
+    ws.X_GB.resize(plant_.spec().bodies.size());
+    ws.V_GB.resize(plant_.spec().bodies.size());
+    ws.q.resize(plant_.spec().coordinates.size());
+    ws.qdot.resize(plant_.spec().coordinates.size());
+    ws.excitation.resize(plant_.num_inputs());
+    for (const auto &m : plant_.muscles()) ws.paths.push_back(m.path.make_result());
+    ws.outputs.resize(plant_.muscles().size());
+    ws.length.resize(plant_.muscles().size());
+    ws.speed.resize(plant_.muscles().size());
+    ws.failure.reserve(256);
+    size_t most_nodes = 0;
+    for (const auto &p : ws.paths) most_nodes = std::max(most_nodes, p.nodes.capacity());
+    ws.station.resize(most_nodes);
+    ws.velocity.resize(most_nodes);
+    ws.direction.resize(most_nodes);
+    ws.segment_length.resize(most_nodes);
+    workspace_index_ = s.allocateLazyCacheEntry(subsystem_, SimTK::Stage::Topology,
+                                                new SimTK::Value<MuscleWorkspace>(ws));
+}
+
+void MuscleForceImpl::calcForce(const SimTK::State &s,
+                                SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const {
+    MuscleWorkspace &ws = workspace(s);
+    ws.failure.clear();
+    const PlantInputs &in = inputs(s);
+    if (in.provider) {
+        in.provider->excitations(s.getTime(), ws.excitation.data());
+    } else {
+        for (int i = 0; i < plant_.num_inputs(); ++i) ws.excitation[i] = in.excitation[i];
+    }
+    update_kinematics(s, ws);
+    const SimTK::Vector &z = s.getZ(subsystem_);
+    SimTK::Vector &zdot = s.updZDot(subsystem_);
+    // Element pointers fetched once: each Vector element access is an out-of-line call.
+    const double *zp = z.size() > 0 ? &z[0] : nullptr;
+    double *zdotp = zdot.size() > 0 ? &zdot[0] : nullptr;
+    SimTK::SpatialVec *forces = body_forces.hasContiguousData() ? &body_forces[0] : nullptr;
+    int k = first_z_;
+    for (int m = 0; m < plant_.num_muscles(); ++m) {
+        const auto &entry = plant_.muscles()[m];
+        path::PathResult &path = ws.paths[m];
+        path_geometry(ws, m);
+        double speed = path_speed(s, ws, m);
+        ws.length[m] = path.length;
+        ws.speed[m] = speed;
+        muscle::MuscleOutputs &out = ws.outputs[m];
+        muscle::EvalStatus status = muscle::EvalStatus::Ok;
+        if (!std::isfinite(path.length) || !std::isfinite(speed)) {
+            status = muscle::EvalStatus::NotFinite;
+        } else {
+            status = entry.model->evaluate(zp + k, ws.excitation[entry.input], path.length, speed,
+                                           out, zdotp + k);
+        }
+        if (status != muscle::EvalStatus::Ok) {
+            ws.failure = entry.model->describe_failure(status, zp + k, path.length);
+            throw DiscardError(ws.failure);
+        }
+        apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces, forces);
+        k += entry.model->num_states();
+    }
+    for (const auto &a : plant_.actuators())
+        a.model->apply(s, ws.excitation[a.input], body_forces, mobility_forces);
+    apply_external_loads(s, ws, body_forces);
+}
+
+void MuscleForceImpl::apply_external_loads(const SimTK::State &s, const MuscleWorkspace &ws,
+                                           SimTK::Vector_<SimTK::SpatialVec> &body_forces) const {
+    for (const auto &load : plant_.external_loads()) {
+        const double *v = &ws.excitation[load.first_input];
+        const auto &mobod = plant_.matter().getMobilizedBody(plant_.body_mobod(load.body));
+        const Transform &X_GB = mobod.getBodyTransform(s);
+        Vec3 force(v[0], v[1], v[2]);
+        if (!load.spec.force_in_ground) force = X_GB.R() * force;
+        int k = 3;
+        Vec3 point = to_vec3(load.spec.point);
+        if (load.spec.point_is_input) {
+            point = Vec3(v[k], v[k + 1], v[k + 2]);
+            k += 3;
+        }
+        if (load.spec.point_in_ground) point = ~X_GB * point;
+        mobod.applyForceToBodyPoint(s, point, force, body_forces);
+        if (load.spec.has_torque) {
+            Vec3 torque(v[k], v[k + 1], v[k + 2]);
+            if (!load.spec.torque_in_ground) torque = X_GB.R() * torque;
+            mobod.applyBodyTorque(s, torque, body_forces);
+        }
+    }
+}
+
+void MuscleForceImpl::update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const {
+    const auto &matter = plant_.matter();
+    // Each body's pose and velocity fetched once (a Simbody cache lookup each), not per path
+    // node.
+    const bool velocity = s.getSystemStage() >= SimTK::Stage::Velocity;
+    for (size_t b = 0; b < ws.X_GB.size(); ++b) {
+        const auto &mobod = matter.getMobilizedBody(plant_.body_mobod(static_cast<int>(b)));
+        ws.X_GB[b] = mobod.getBodyTransform(s);
+        if (velocity) ws.V_GB[b] = mobod.getBodyVelocity(s);
+    }
+    const SimTK::Vector &q = s.getQ();
+    for (size_t c = 0; c < ws.q.size(); ++c)
+        ws.q[c] = q[plant_.coordinate_q_index(static_cast<int>(c))];
+    if (velocity) {
+        const SimTK::Vector &qdot = s.getQDot();
+        for (size_t c = 0; c < ws.q.size(); ++c)
+            ws.qdot[c] = qdot[plant_.coordinate_q_index(static_cast<int>(c))];
+    }
+    for (int m = 0; m < plant_.num_muscles(); ++m)
+        plant_.muscles()[m].path.compute(ws.X_GB.data(), ws.q.data(), ws.paths[m]);
+}
+
+void MuscleForceImpl::path_geometry(MuscleWorkspace &ws, int m) const {
+    const auto &nodes = ws.paths[m].nodes;
+    if (nodes.size() > ws.station.size()) {  // not reached: nodes never outgrow their reserve
+        ws.station.resize(nodes.size());
+        ws.velocity.resize(nodes.size());
+        ws.direction.resize(nodes.size());
+        ws.segment_length.resize(nodes.size());
+    }
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        ws.station[i] = ws.X_GB[nodes[i].body].R() * nodes[i].location_in_body;
+        ws.direction[i] = Vec3(0);
+        ws.segment_length[i] = 0;
+        if (i + 1 < nodes.size() && !nodes[i].arc_to_next) {
+            Vec3 d = nodes[i + 1].position - nodes[i].position;
+            double len = d.norm();
+            ws.segment_length[i] = len;
+            if (len > 0) ws.direction[i] = d / len;
+        }
+    }
+}
+
+Vec3 MuscleForceImpl::node_velocity(const SimTK::State &, const MuscleWorkspace &ws, int m,
+                                    size_t i) const {
+    const path::PathNode &node = ws.paths[m].nodes[i];
+    const SimTK::SpatialVec &V = ws.V_GB[node.body];  // angular, linear (of the origin)
+    Vec3 v = V[1] + V[0] % ws.station[i];
+    if (node.path_point >= 0) {
+        const auto &entry = plant_.muscles()[m];
+        const auto &pt = entry.path.spec().points[node.path_point];
+        if (pt.type == PathPointType::Moving) {
+            Vec3 dp(0);
+            for (int axis = 0; axis < 3; ++axis) {
+                int c = pt.moving_coordinates[axis];
+                // point_location_derivative already covers every axis driven by c.
+                if (c < 0 || first_axis_of(pt, c) != axis) continue;
+                dp += entry.path.point_location_derivative(node.path_point, ws.q.data(), c) *
+                      ws.qdot[c];
+            }
+            v += ws.X_GB[node.body].R() * dp;
+        }
+    }
+    return v;
+}
+
+double MuscleForceImpl::path_speed(const SimTK::State &s, MuscleWorkspace &ws, int m) const {
+    const auto &nodes = ws.paths[m].nodes;
+    // Each node's velocity once (inner nodes end one segment and start the next).
+    for (size_t i = 0; i < nodes.size(); ++i) ws.velocity[i] = node_velocity(s, ws, m, i);
+    double speed = 0;
+    for (size_t i = 0; i + 1 < nodes.size(); ++i) {
+        if (nodes[i].arc_to_next) continue;
+        double len = ws.segment_length[i];
+        if (len <= 0) continue;
+        Vec3 d = nodes[i + 1].position - nodes[i].position;
+        Vec3 rel = ws.velocity[i + 1] - ws.velocity[i];
+        speed += SimTK::dot(rel, d) / len;
+    }
+    return speed;
+}
+
+void MuscleForceImpl::apply_tension(const SimTK::State &, const MuscleWorkspace &ws, int m,
+                                    double tension, SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                    SimTK::Vector &mobility_forces,
+                                    SimTK::SpatialVec *forces) const {
+    const auto &nodes = ws.paths[m].nodes;
+    const auto &entry = plant_.muscles()[m];
+    Vec3 previous_direction(0);  // unit vector of the segment ending at node i
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        const Vec3 &next_direction = ws.direction[i];
+        // A node is pulled toward its neighbours along the straight segments.
+        Vec3 force = tension * (next_direction - previous_direction);
+        if (force != Vec3(0)) {
+            // As applyForceToBodyPoint, with the pose already at hand.
+            const Vec3 &r = ws.station[i];
+            const int b = plant_.body_mobod(nodes[i].body);
+            (forces ? forces[b] : body_forces[b]) += SimTK::SpatialVec(r % force, force);
+            if (nodes[i].path_point >= 0) {
+                const auto &pt = entry.path.spec().points[nodes[i].path_point];
+                if (pt.type == PathPointType::Moving) {
+                    for (int axis = 0; axis < 3; ++axis) {
+                        int c = pt.moving_coordinates[axis];
+                        if (c < 0 || first_axis_of(pt, c) != axis) continue;
+                        Vec3 dp =
+                            ws.X_GB[nodes[i].body].R() * entry.path.point_location_derivative(
+                                                             nodes[i].path_point, ws.q.data(), c);
+                        mobility_forces[plant_.coordinate_u_index(c)] += SimTK::dot(force, dp);
+                    }
+                }
+            }
+        }
+        previous_direction =
+            (i + 1 < nodes.size() && nodes[i].arc_to_next) ? Vec3(0) : next_direction;
+    }
+}
+
+}  // namespace sinew

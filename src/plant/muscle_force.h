@@ -1,0 +1,107 @@
+// The plant's force element (a Simbody Force::Custom): muscle states as z variables, the
+// instance's inputs as a discrete variable, a lazy workspace cache entry; evaluates paths and
+// muscles and applies tensions, actuators and external loads. Internal to src/plant.
+#pragma once
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "plant/plant.h"
+
+namespace sinew {
+
+using SimTK::Real;
+using SimTK::Transform;
+using SimTK::Vec3;
+
+// Inputs of one instance, held in its State as a discrete variable (invalidates Dynamics).
+struct PlantInputs {
+    SimTK::Vector excitation;
+    const ExcitationProvider *provider = nullptr;
+};
+inline std::ostream &operator<<(std::ostream &o, const PlantInputs &) {
+    return o << "PlantInputs";
+}
+
+// Scratch and results of one State's last muscle evaluation (a cache entry: every State copy,
+// hence every instance and integrator, has its own).
+struct MuscleWorkspace {
+    std::vector<Transform> X_GB;
+    std::vector<SimTK::SpatialVec> V_GB;  // body velocities in ground (at Velocity stage)
+    std::vector<double> q, qdot, excitation;
+    std::vector<path::PathResult> paths;
+    std::vector<muscle::MuscleOutputs> outputs;
+    std::vector<double> length, speed;
+    std::string failure;
+    // One path's geometry, shared by path_speed and apply_tension (path_geometry fills it):
+    // per node its station R_GB * location_in_body and velocity, per straight segment its
+    // length and unit direction (0 for a null segment or an arc). Sized for the longest path.
+    std::vector<Vec3> station, velocity, direction;
+    std::vector<double> segment_length;
+};
+inline std::ostream &operator<<(std::ostream &o, const MuscleWorkspace &) {
+    return o << "MuscleWorkspace";
+}
+
+class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
+  public:
+    MuscleForceImpl(const Plant &plant, SimTK::SubsystemIndex subsystem)
+        : plant_(plant), subsystem_(subsystem) {}
+
+    void realizeTopology(SimTK::State &s) const override;
+
+    void calcForce(const SimTK::State &s, SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                   SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const override;
+
+    // External loads: force (and torque) inputs on a body, at a fixed or input point.
+    void apply_external_loads(const SimTK::State &s, const MuscleWorkspace &ws,
+                              SimTK::Vector_<SimTK::SpatialVec> &body_forces) const;
+
+    Real calcPotentialEnergy(const SimTK::State &) const override { return 0; }
+
+    MuscleWorkspace &workspace(const SimTK::State &s) const {
+        return SimTK::Value<MuscleWorkspace>::updDowncast(
+                   s.updCacheEntry(subsystem_, workspace_index_))
+            .upd();
+    }
+    const PlantInputs &inputs(const SimTK::State &s) const {
+        return SimTK::Value<PlantInputs>::downcast(s.getDiscreteVariable(subsystem_, inputs_index_))
+            .get();
+    }
+    PlantInputs &upd_inputs(SimTK::State &s) const {
+        return SimTK::Value<PlantInputs>::updDowncast(
+                   s.updDiscreteVariable(subsystem_, inputs_index_))
+            .upd();
+    }
+    SimTK::SubsystemIndex subsystem() const { return subsystem_; }
+    int first_z() const { return first_z_; }
+
+    // Body poses, coordinate values and rates of s into the workspace; paths computed.
+    void update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const;
+
+    // Stations, segment lengths and directions of muscle m's current path into the workspace
+    // (each computed once per evaluation rather than by each user).
+    void path_geometry(MuscleWorkspace &ws, int m) const;
+
+    // Velocity in ground of path node i (station from path_geometry): the body-fixed station's
+    // velocity, plus the motion of a moving path point over its body.
+    Vec3 node_velocity(const SimTK::State &, const MuscleWorkspace &ws, int m, size_t i) const;
+
+    // Lengthening speed of muscle m's path (after path_geometry).
+    double path_speed(const SimTK::State &s, MuscleWorkspace &ws, int m) const;
+
+    // Applies tension T along the straight segments of muscle m's current path (after
+    // path_geometry). forces, if given, is body_forces' contiguous data.
+    void apply_tension(const SimTK::State &, const MuscleWorkspace &ws, int m, double tension,
+                       SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                       SimTK::Vector &mobility_forces, SimTK::SpatialVec *forces = nullptr) const;
+
+  private:
+    const Plant &plant_;
+    SimTK::SubsystemIndex subsystem_;
+    mutable SimTK::ZIndex first_z_;
+    mutable SimTK::DiscreteVariableIndex inputs_index_;
+    mutable SimTK::CacheEntryIndex workspace_index_;
+};
+
+}  // namespace sinew
