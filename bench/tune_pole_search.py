@@ -3,30 +3,57 @@
 
 Each candidate runs `sinew demo pole` for --duration seconds under pushes of seeds 1..3 and is
 scored by how long the pole stays within 30 deg (then by the largest pole angle). Prints the
-best candidates; docs/closed_loop.md records the run that chose the demo's defaults.
+best candidates; docs/closed_loop.md records the runs that chose the demo's defaults.
+
+--space cascade (the second design, docs/closed_loop.md): samples around --around (the
+linearised design of bench/linearize_pole.py) with the hand loop's derivative filter N free;
+a candidate must first keep the fixed 1 s run (seed 1) below 1.19 deg, then it is scored by how
+many of --seeds balance 5 s with the hand within --hand-limit, then by the worst hand excursion.
 
 usage: bench/tune_pole_search.py [--samples N] [--duration S] [--jobs J] [--sinew build/sinew]
+       [--space wide|cascade] [--seeds 1-5] [--hand-limit 0.15] [--around G,...,FLOOR]
 """
 import argparse
 import concurrent.futures as cf
-import math
 import random
 import re
 import subprocess
+import tempfile
 
 
 def run(sinew, gains, seed, duration, cocontraction):
-    cmd = [sinew, "demo", "pole", "--duration", str(duration), "--seed", str(seed), "--no-plots",
-           "--stop-angle", "30", "--gains", ",".join("%.6g" % g for g in gains),
-           "--cocontraction", str(cocontraction)]
-    out = subprocess.run(cmd, capture_output=True, text=True).stdout
+    # Each run its own results folder: the demo writes its initial states there and the
+    # S-function reads them back, so parallel runs must not share it.
+    with tempfile.TemporaryDirectory(prefix="tune_pole") as out_dir:
+        cmd = [sinew, "demo", "pole", "--duration", str(duration), "--seed", str(seed),
+               "--no-plots", "--stop-angle", "30", "--gains",
+               ",".join("%.6g" % g for g in gains), "--cocontraction", str(cocontraction),
+               "--out", out_dir]
+        out = subprocess.run(cmd, capture_output=True, text=True).stdout
     stopped = re.search(r"stopped at t = ([0-9.eE+-]+)", out)
     largest = re.search(r"largest \|pole angle from vertical\|\s+([0-9.]+)", out)
     hand = re.search(r"largest hand excursion from start\s+([0-9.]+)", out)
     t = float(stopped.group(1)) if stopped else duration
     if hand and float(hand.group(1)) > 0.15:
         t = min(t, duration - 1e-3)  # left the allowed reach: not a success
-    return t, float(largest.group(1)) if largest else 90.0
+    if not stopped and not largest:
+        t = 0.0  # the run failed
+    fell = 1.0 if stopped or not largest else 0.0
+    return (t, float(largest.group(1)) if largest else 90.0,
+            float(hand.group(1)) if hand else 1.0, fell)
+
+
+def score_cascade(sinew, cand, duration, seeds, hand_limit):
+    """(1 s below 1.19 deg, seeds balanced with the hand inside the limit, -worst hand,
+    -1 s angle); the 5 s runs are skipped when the 1 s run misses."""
+    gains, cocontraction = cand
+    fixed = run(sinew, gains, 1, 1.0, cocontraction)
+    if fixed[1] >= 1.19 or fixed[0] < 1.0:
+        return (0, 0, -1.0, -fixed[1]), [fixed]
+    results = [run(sinew, gains, s, duration, cocontraction) for s in seeds]
+    passed = sum(1 for r in results if r[0] >= duration and r[2] < hand_limit)
+    worst = max(1.0 if r[3] else r[2] for r in results)  # a fall counts as 1 m
+    return (1, passed, -worst, -fixed[1]), [fixed] + results
 
 
 def score(sinew, cand, duration):
@@ -47,9 +74,14 @@ def main():
     p.add_argument("--sinew", default="build/sinew")
     p.add_argument("--around", default="", help="gains,...,cocontraction: search near these")
     p.add_argument("--spread", type=float, default=0.5, help="log10 spread of --around")
+    p.add_argument("--space", choices=["wide", "cascade"], default="wide")
+    p.add_argument("--seeds", default="1-5", help="cascade: push seeds of the 5 s runs (a-b)")
+    p.add_argument("--hand-limit", type=float, default=0.15, help="cascade: m from the start")
     a = p.parse_args()
     rng = random.Random(2012)
     cands = []
+    if a.space == "cascade":
+        return cascade(a, rng)
     if a.around:
         center = [float(v) for v in a.around.split(",")]
         for _ in range(a.samples):
@@ -80,7 +112,33 @@ def main():
         print("survive %.2f s  1s-excess %.2f  worst %.2f deg  cocontraction %.3f  gains %s  "
               "1 s then 5 s per seed %s" %
               (s[0], -s[1], -s[2], cc, ",".join("%.4g" % x for x in g),
-               " ".join("%.2fs/%.1fdeg" % r for r in res)))
+               " ".join("%.2fs/%.1fdeg" % r[:2] for r in res)))
+
+
+def cascade(a, rng):
+    lo, hi = (int(v) for v in a.seeds.split("-"))
+    seeds = list(range(lo, hi + 1))
+    center = [float(v) for v in a.around.split(",")]
+    cands = [(center[:8], center[8])]  # the centre itself first
+    for _ in range(a.samples):
+        g = [c * 10 ** rng.uniform(-a.spread, a.spread) for c in center[:8]]
+        g[3] = center[3]  # the pole PID's derivative filter stays
+        cands.append((g, center[8]))
+    best = []
+    with cf.ThreadPoolExecutor(a.jobs) as ex:
+        futures = {ex.submit(score_cascade, a.sinew, c, a.duration, seeds, a.hand_limit): c
+                   for c in cands}
+        for f in cf.as_completed(futures):
+            c = futures[f]
+            s, res = f.result()
+            best.append((s, c, res))
+            best.sort(key=lambda b: b[0], reverse=True)
+            best = best[:10]
+    for s, (g, cc), res in best:
+        print("1s-ok %d  passed %d/%d  worst hand %.3f m  1 s %.3f deg  cocontraction %.3f  "
+              "gains %s  per run (s/deg/m) %s" %
+              (s[0], s[1], len(seeds), -s[2], -s[3], cc, ",".join("%.4g" % x for x in g),
+               " ".join("%.2f/%.1f/%.3f" % r[:3] for r in res)))
 
 
 if __name__ == "__main__":

@@ -93,17 +93,18 @@ class StopBeyondBlock : public Block {
 }  // namespace
 
 PoleGains default_pole_gains() {
-    // docs/closed_loop.md, "Gains": bench/tune_pole_search.py (a seeded random search, then two
-    // local refinements) scoring 5 s survival under pushes of seeds 1-3 and the 1 s run of seed 1.
+    // docs/closed_loop.md, "Gains": bench/linearize_pole.py linearises the loop, replays the
+    // seeds' pushes in it and runs Nelder-Mead on the hand excursions of seeds 1-20 (forward
+    // ones weighted 1.25: the reach ends ~0.20 m forward) with the 1 s run of seed 1 bounded.
     PoleGains g;
-    g.kp = 668.6;         // N/rad
-    g.ki = 1710;          // N/(rad s)
-    g.kd = 85.23;         // N/(rad/s)
-    g.n = 261.8;          // derivative filter (1/s)
-    g.hand_kp = 0.3601;   // rad/m
-    g.hand_ki = 0.0143;   // rad/(m s)
-    g.hand_kd = 0.01446;  // rad/(m/s)
-    g.hand_n = 100;
+    g.kp = 355.7;         // N/rad
+    g.ki = 1032;          // N/(rad s)
+    g.kd = 200.2;         // N/(rad/s)
+    g.n = 1090;           // derivative filter (1/s)
+    g.hand_kp = 0.244;    // rad/m
+    g.hand_ki = 0.04821;  // rad/(m s)
+    g.hand_kd = 0.3213;   // rad/(m/s)
+    g.hand_n = 3.713;     // the hand's speed filtered at 3.7 1/s: the hand loop stays slow
     return g;
 }
 

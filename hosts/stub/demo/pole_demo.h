@@ -22,7 +22,7 @@ struct PoleGains {
     double kp = 0, ki = 0, kd = 0, n = 100;
     double hand_kp = 0, hand_ki = 0, hand_kd = 0, hand_n = 100;
 };
-// The tuned defaults (docs/closed_loop.md, bench/tune_pole.cpp).
+// The tuned defaults (docs/closed_loop.md, bench/linearize_pole.py).
 PoleGains default_pole_gains();
 
 // What the diagram is built from, computed once per model: the static-optimisation baseline at
