@@ -9,7 +9,9 @@
  * - Errors of a load go into the caller's buffer; errors of an instance call are kept on the
  *   instance and read with sinew_last_error.
  * - Pointers are non-null unless stated "nullable". Vectors have the sizes given by the counts.
- * - sinew_derivatives and sinew_outputs do not allocate after the instance's first call.
+ * - sinew_derivatives and sinew_outputs allocate nothing of Sinew's own after the instance's
+ *   first call; Simbody 3.7's realize allocates small temporaries of its own in them (two
+ *   vectors per evaluation, more with constraints; tests/test_hot_path.cpp counts both).
  */
 #ifndef SINEW_SINEW_H
 #define SINEW_SINEW_H

@@ -357,16 +357,35 @@ void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &o
         nodes.push_back(n);
     }
     apply_wraps(X_GB, out);
-    out.length = path_length(nodes);
-    // Two adjacent tangent points on one object that are not one wrap's pair (two PathWraps
-    // over the same object): OpenSim counts neither a straight piece nor an arc there.
+    // The length as path_length sums it, with each straight segment's length and direction
+    // kept for the forces and speeds. Two adjacent tangent points on one object that are not
+    // one wrap's pair (two PathWraps over the same object): OpenSim counts neither a straight
+    // piece nor an arc there.
+    double length = 0;
     for (size_t i = 0; i + 1 < nodes.size(); ++i) {
-        if (same_wrap_object(nodes[i], nodes[i + 1]) &&
-            !(nodes[i].wrap == nodes[i + 1].wrap && nodes[i].arc_to_next)) {
-            nodes[i].arc_to_next = true;
-            nodes[i].arc_length = 0;
+        PathNode &a = nodes[i];
+        const PathNode &b = nodes[i + 1];
+        a.segment_length = 0;
+        a.direction = Vec3(0);
+        if (same_wrap_object(a, b)) {
+            if (a.wrap == b.wrap && a.arc_to_next) {
+                length += a.arc_length;
+            } else {
+                a.arc_to_next = true;
+                a.arc_length = 0;
+            }
+        } else {
+            const Vec3 d = b.position - a.position;
+            a.segment_length = d.norm();
+            length += a.segment_length;
+            if (a.segment_length > 0) a.direction = d / a.segment_length;
         }
     }
+    if (!nodes.empty()) {
+        nodes.back().segment_length = 0;
+        nodes.back().direction = Vec3(0);
+    }
+    out.length = length;
 }
 
 }  // namespace sinew::path

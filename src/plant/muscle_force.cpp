@@ -53,8 +53,6 @@ void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
     for (const auto &p : ws.paths) most_nodes = std::max(most_nodes, p.nodes.capacity());
     ws.station.resize(most_nodes);
     ws.velocity.resize(most_nodes);
-    ws.direction.resize(most_nodes);
-    ws.segment_length.resize(most_nodes);
     workspace_index_ = s.allocateLazyCacheEntry(subsystem_, SimTK::Stage::Topology,
                                                 new SimTK::Value<MuscleWorkspace>(ws));
 }
@@ -156,20 +154,9 @@ void MuscleForceImpl::path_geometry(MuscleWorkspace &ws, int m) const {
     if (nodes.size() > ws.station.size()) {  // not reached: nodes never outgrow their reserve
         ws.station.resize(nodes.size());
         ws.velocity.resize(nodes.size());
-        ws.direction.resize(nodes.size());
-        ws.segment_length.resize(nodes.size());
     }
-    for (size_t i = 0; i < nodes.size(); ++i) {
+    for (size_t i = 0; i < nodes.size(); ++i)
         ws.station[i] = ws.X_GB[nodes[i].body].R() * nodes[i].location_in_body;
-        ws.direction[i] = Vec3(0);
-        ws.segment_length[i] = 0;
-        if (i + 1 < nodes.size() && !nodes[i].arc_to_next) {
-            Vec3 d = nodes[i + 1].position - nodes[i].position;
-            double len = d.norm();
-            ws.segment_length[i] = len;
-            if (len > 0) ws.direction[i] = d / len;
-        }
-    }
 }
 
 Vec3 MuscleForceImpl::node_velocity(const SimTK::State &, const MuscleWorkspace &ws, int m,
@@ -202,7 +189,7 @@ double MuscleForceImpl::path_speed(const SimTK::State &s, MuscleWorkspace &ws, i
     double speed = 0;
     for (size_t i = 0; i + 1 < nodes.size(); ++i) {
         if (nodes[i].arc_to_next) continue;
-        double len = ws.segment_length[i];
+        const double len = nodes[i].segment_length;
         if (len <= 0) continue;
         Vec3 d = nodes[i + 1].position - nodes[i].position;
         Vec3 rel = ws.velocity[i + 1] - ws.velocity[i];
@@ -219,7 +206,7 @@ void MuscleForceImpl::apply_tension(const SimTK::State &, const MuscleWorkspace 
     const auto &entry = plant_.muscles()[m];
     Vec3 previous_direction(0);  // unit vector of the segment ending at node i
     for (size_t i = 0; i < nodes.size(); ++i) {
-        const Vec3 &next_direction = ws.direction[i];
+        const Vec3 &next_direction = nodes[i].direction;
         // A node is pulled toward its neighbours along the straight segments.
         Vec3 force = tension * (next_direction - previous_direction);
         if (force != Vec3(0)) {

@@ -33,11 +33,10 @@ struct MuscleWorkspace {
     std::vector<muscle::MuscleOutputs> outputs;
     std::vector<double> length, speed;
     std::string failure;
-    // One path's geometry, shared by path_speed and apply_tension (path_geometry fills it):
-    // per node its station R_GB * location_in_body and velocity, per straight segment its
-    // length and unit direction (0 for a null segment or an arc). Sized for the longest path.
-    std::vector<Vec3> station, velocity, direction;
-    std::vector<double> segment_length;
+    // One path's node stations R_GB * location_in_body (path_geometry) and velocities
+    // (path_speed), shared with apply_tension; the segments' lengths and directions are in the
+    // path's nodes. Sized for the longest path.
+    std::vector<Vec3> station, velocity;
 };
 inline std::ostream &operator<<(std::ostream &o, const MuscleWorkspace &) {
     return o << "MuscleWorkspace";
@@ -79,8 +78,8 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     // Body poses, coordinate values and rates of s into the workspace; paths computed.
     void update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const;
 
-    // Stations, segment lengths and directions of muscle m's current path into the workspace
-    // (each computed once per evaluation rather than by each user).
+    // Stations of muscle m's current path's nodes into the workspace (computed once per
+    // evaluation rather than by each user).
     void path_geometry(MuscleWorkspace &ws, int m) const;
 
     // Velocity in ground of path node i (station from path_geometry): the body-fixed station's

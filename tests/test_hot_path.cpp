@@ -1,0 +1,124 @@
+// The header's promise: sinew_derivatives and sinew_outputs allocate nothing of their own after
+// an instance's first call. Every heap allocation in this program is counted (operator new
+// replaced here) around calls at changing states, for models with wraps, constraints, Millard
+// muscles, moving and conditional path points. Simbody 3.7's realize itself allocates small
+// temporaries (two vectors per forward-dynamics solve, more with constraints and
+// function-based mobilizers), so each count is compared with a bare Simbody realize of the
+// same skeleton (muscles left out) through the same state change: Sinew must add nothing.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "io/model_reader.h"
+#include "plant/load_options.h"
+#include "plant/plant.h"
+#include "sinew/sinew.h"
+#include "test_support.h"
+
+// GCC inlines these replacements into GoogleTest's parameter registry and then sees free() of
+// operator new's memory; they are a matched pair by construction.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<bool> g_counting{false};
+static std::atomic<long> g_allocations{0};
+void *operator new(std::size_t n) {
+    if (g_counting) ++g_allocations;
+    if (void *p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept {
+    std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept {
+    std::free(p);
+}
+
+namespace {
+
+struct Case {
+    const char *label;
+    std::string file;
+    const char *options;
+};
+
+class HotPath : public ::testing::TestWithParam<Case> {};
+
+TEST_P(HotPath, DerivativesAndOutputsDoNotAllocate) {
+    const Case &c = GetParam();
+    char err[1024];
+    sinew_model *m = nullptr;
+    ASSERT_EQ(sinew_model_load_ex(c.file.c_str(), c.options, &m, err, sizeof err), SINEW_OK) << err;
+    sinew_instance *s = nullptr;
+    ASSERT_EQ(sinew_instance_new(m, &s), SINEW_OK);
+    const int nx = sinew_num_states(m), nu = sinew_num_inputs(m), ny = sinew_num_outputs(m);
+    std::vector<double> x(nx), x0(nx), xdot(nx), u(nu, 0.2), y(ny > 0 ? ny : 1);
+    ASSERT_LT(sinew_initial_states(s, 0.0, x0.data()), SINEW_ERROR) << sinew_last_error(s);
+    ASSERT_LT(sinew_derivatives(s, 0.0, x0.data(), u.data(), xdot.data()), SINEW_ERROR)
+        << sinew_last_error(s);
+    ASSERT_LT(sinew_outputs(s, 0.0, x0.data(), u.data(), y.data()), SINEW_ERROR)
+        << sinew_last_error(s);
+    // The bare skeleton, its state moved the same way.
+    auto skeleton = sinew::Plant::build(sinew::read_model_file(c.file),
+                                        sinew::parse_load_options("muscles=off"));
+    SimTK::State st = skeleton->default_state();
+    skeleton->system().realize(st, SimTK::Stage::Acceleration);
+    const int nq = st.getNQ(), nv = st.getNU();
+    long worst_extra = 0, most_ours = 0, most_bare = 0;
+    for (int i = 1; i <= 20; ++i) {
+        // Move every coordinate and speed a little, and change the inputs.
+        x = x0;
+        for (int k = 0; k < nx; ++k) x[k] += 1e-4 * ((i * (k + 3)) % 7 - 3);
+        for (int k = 0; k < nu; ++k) u[k] = 0.05 * ((i + k) % 10);
+        g_allocations = 0;
+        g_counting = true;
+        const sinew_status a = sinew_derivatives(s, 1e-3 * i, x.data(), u.data(), xdot.data());
+        const sinew_status b = sinew_outputs(s, 1e-3 * i, x.data(), u.data(), y.data());
+        g_counting = false;
+        const long ours = g_allocations.load();
+        ASSERT_LT(a, SINEW_ERROR) << sinew_last_error(s);
+        ASSERT_LT(b, SINEW_ERROR) << sinew_last_error(s);
+        for (int k = 0; k < nq; ++k) st.updQ()[k] += 1e-4;
+        for (int k = 0; k < nv; ++k) st.updU()[k] += 1e-4;
+        st.setTime(1e-3 * i);
+        g_allocations = 0;
+        g_counting = true;
+        skeleton->system().realize(st, SimTK::Stage::Acceleration);
+        g_counting = false;
+        const long bare = g_allocations.load();
+        worst_extra = std::max(worst_extra, ours - bare);
+        most_ours = std::max(most_ours, ours);
+        most_bare = std::max(most_bare, bare);
+    }
+    std::printf(
+        "%s: per derivative + outputs pair at most %ld allocations; bare Simbody realize %ld; "
+        "Sinew's own at most %ld\n",
+        c.label, most_ours, most_bare, worst_extra);
+    EXPECT_GT(most_bare, 0) << "the counter counts (Simbody's realize always allocates)";
+    EXPECT_LE(worst_extra, 0) << c.label;
+    sinew_instance_free(s);
+    sinew_model_free(m);
+}
+
+std::vector<Case> cases() {
+    const std::string ref = sinew::test::reference_path("models/");
+    return {
+        {"arm26 (cylinders, ellipsoids)", sinew::test::source_path("models/arm26.osim"),
+         "outputs=states,muscle_forces,activations,fiber_lengths"},
+        {"arm26, geodesic wraps", sinew::test::source_path("models/arm26.osim"),
+         "cylinder_wrap=geodesic;ellipsoid_wrap=geodesic"},
+        {"arm26 with the pole (constraint, external force)",
+         sinew::test::source_path("models/arm26_pole.osim"), "external_force=pole@0,0.15,0@ground"},
+        {"leg6dof9musc (coupler, conditional and moving points)", ref + "leg6dof9musc.osim",
+         nullptr},
+        {"gait2392 (Millard)", ref + "gait2392_millard2012muscle.osim", nullptr},
+        {"Tug_of_War_Millard", ref + "Tug_of_War_Millard.osim", nullptr},
+        {"double_pendulum (coordinate actuators)", ref + "double_pendulum.osim", nullptr},
+    };
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, HotPath, ::testing::ValuesIn(cases()));
+
+}  // namespace
