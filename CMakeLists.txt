@@ -69,6 +69,10 @@ foreach(module ${SINEW_MODULES})
   target_link_libraries(sinew_${module} PUBLIC ${SINEW_DEPS_${module}})
   target_compile_options(sinew_${module} PRIVATE ${SINEW_WARNINGS})
   target_compile_definitions(sinew_${module} PUBLIC SINEW_VERSION_STRING="${PROJECT_VERSION}")
+  # Hidden: libsinew.so exports the C ABI only, so calls inside the core are direct (no PLT,
+  # no interposition) and the library's symbol table stays small.
+  set_target_properties(sinew_${module} PROPERTIES CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
 endforeach()
 # SUNDIALS before Simbody on every link line: Debian's libSimTKmath exports an old copy of
 # SUNDIALS' N_V* vector functions, and whichever library comes first supplies them to the
