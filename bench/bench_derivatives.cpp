@@ -16,18 +16,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Median over `batches` batches of the time per call of f, in microseconds.
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+// Time per call of f over one batch of `calls` calls, in microseconds.
 template <typename F>
-double median_us(F &&f, int batches, int calls) {
-    std::vector<double> t;
-    for (int b = 0; b < batches; ++b) {
-        auto start = Clock::now();
-        for (int i = 0; i < calls; ++i) f(i);
-        t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count() /
-                    calls);
-    }
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
+double batch_us(F &&f, int calls) {
+    auto start = Clock::now();
+    for (int i = 0; i < calls; ++i) f(i);
+    return std::chrono::duration<double, std::micro>(Clock::now() - start).count() / calls;
 }
 
 void bench(const std::string &path) {
@@ -64,12 +63,19 @@ void bench(const std::string &path) {
     const int batches = 21, calls = 2000;
     abi_call(0);
     bare_call(0);
-    double abi = median_us(abi_call, batches, calls);
-    double bare = median_us(bare_call, batches, calls);
+    // Batches alternate between the two, so a slow spell of a shared machine slows both; the
+    // ratio is the median of the batch pairs' ratios.
+    std::vector<double> abi, bare, ratio;
+    for (int b = 0; b < batches; ++b) {
+        abi.push_back(batch_us(abi_call, calls));
+        bare.push_back(batch_us(bare_call, calls));
+        ratio.push_back(abi.back() / bare.back());
+    }
     std::printf(
         "%-40s states %3d inputs %3d | sinew_derivatives %8.2f us | bare Simbody "
-        "realize(Acceleration) %6.2f us | ratio %6.1fx\n",
-        path.substr(path.find_last_of('/') + 1).c_str(), nx, nu, abi, bare, abi / bare);
+        "realize(Acceleration) %6.2f us | ratio %5.2fx\n",
+        path.substr(path.find_last_of('/') + 1).c_str(), nx, nu, median(abi), median(bare),
+        median(ratio));
     sinew_instance_free(s);
     sinew_model_free(m);
 }
@@ -77,7 +83,8 @@ void bench(const std::string &path) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    std::printf("median of 21 batches of 2000 calls each, one thread\n");
+    std::printf(
+        "medians of 21 batches of 2000 calls each, the two kinds alternating; one thread\n");
     if (argc < 2) {
         bench(std::string(SINEW_SOURCE_DIR) + "/models/arm26.osim");
     } else {
