@@ -6,8 +6,6 @@
 // between the path points). The variants are edited copies of the model's text in a temporary
 // folder.
 // usage: bench_wrap_cost [MODEL.osim]   (default: models/arm26.osim)
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,27 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "io/model_reader.h"
-#include "plant/load_options.h"
-#include "plant/plant.h"
-#include "sinew/sinew.h"
+#include "derivative_timing.h"
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-template <typename F>
-double median_us(F &&f, int batches, int calls) {
-    std::vector<double> t;
-    for (int b = 0; b < batches; ++b) {
-        auto start = Clock::now();
-        for (int i = 0; i < calls; ++i) f(i);
-        t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count() /
-                    calls);
-    }
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
-}
 
 struct Variant {
     std::string label;
@@ -44,44 +24,15 @@ struct Variant {
     std::string options;
 };
 
-void bench(const Variant &v) {
-    char err[1024];
-    sinew_model *m = nullptr;
-    if (sinew_model_load_ex(v.file.c_str(), v.options.empty() ? nullptr : v.options.c_str(), &m,
-                            err, sizeof err) != SINEW_OK) {
-        std::printf("%s: %s\n", v.label.c_str(), err);
+void print_timing(const Variant &v) {
+    const bench::DerivativeTiming t =
+        bench::time_derivative(v.file, v.options.empty() ? nullptr : v.options.c_str(), 15);
+    if (!t.ok) {
+        std::printf("%s: %s\n", v.label.c_str(), t.error.c_str());
         return;
     }
-    sinew_instance *s = nullptr;
-    sinew_instance_new(m, &s);
-    const int nx = sinew_num_states(m), nu = sinew_num_inputs(m);
-    std::vector<double> x(nx), xdot(nx), u(nu, 0.2);
-    sinew_initial_states(s, 0.0, x.data());
-    sinew_equilibrate(s, 0.0, x.data(), u.data());
-    const double x0 = x[0];
-    auto abi_call = [&](int i) {
-        x[0] = x0 + 1e-9 * (i & 7);
-        sinew_derivatives(s, 1e-6 * i, x.data(), u.data(), xdot.data());
-    };
-    auto skeleton = sinew::Plant::build(sinew::read_model_file(v.file),
-                                        sinew::parse_load_options("muscles=off"));
-    SimTK::State st = skeleton->default_state();
-    skeleton->system().realize(st, SimTK::Stage::Instance);
-    const double q0 = st.getQ()[0];
-    auto bare_call = [&](int i) {
-        st.updQ()[0] = q0 + 1e-9 * (i & 7);
-        st.setTime(1e-6 * i);
-        skeleton->system().realize(st, SimTK::Stage::Acceleration);
-    };
-    const int batches = 15, calls = 2000;
-    abi_call(0);
-    bare_call(0);
-    const double abi = median_us(abi_call, batches, calls);
-    const double bare = median_us(bare_call, batches, calls);
-    std::printf("  %-44s sinew_derivatives %7.2f us | bare Simbody %6.2f us | ratio %5.1fx\n",
-                v.label.c_str(), abi, bare, abi / bare);
-    sinew_instance_free(s);
-    sinew_model_free(m);
+    std::printf("  %-44s sinew_derivatives %7.2f us | bare Simbody %6.2f us | ratio %5.2fx\n",
+                v.label.c_str(), t.sinew_us, t.bare_us, t.ratio);
 }
 
 std::string read_text(const std::string &path) {
@@ -130,7 +81,8 @@ int main(int argc, char **argv) {
     std::ofstream(midpoint) << std::regex_replace(
         text, std::regex("<method>\\s*hybrid\\s*</method>"), "<method>midpoint</method>");
 
-    std::printf("%s: median of 15 batches of 2000 calls each, one thread\n", model.c_str());
+    std::printf("%s: medians of 15 alternating batches of 2000 calls each, one thread\n",
+                model.c_str());
     const std::vector<Variant> variants = {
         {"as written (OpenSim 4.1's wrap algorithms)", model, ""},
         {"exact cylinder geodesics", model, "cylinder_wrap=geodesic"},
@@ -140,7 +92,7 @@ int main(int argc, char **argv) {
         {"ellipsoid wraps removed, geodesic cylinders", no_ellipsoids, "cylinder_wrap=geodesic"},
         {"all wraps removed (straight paths)", no_wraps, ""},
     };
-    for (const auto &v : variants) bench(v);
+    for (const auto &v : variants) print_timing(v);
     std::filesystem::remove_all(dir);
     return 0;
 }

@@ -21,6 +21,19 @@ import subprocess
 import tempfile
 
 
+
+def best_ten(jobs, cands, scorer):
+    """Scores the candidates in parallel; the ten best (score, candidate, runs), best first."""
+    best = []
+    with cf.ThreadPoolExecutor(jobs) as ex:
+        futures = {ex.submit(scorer, c): c for c in cands}
+        for f in cf.as_completed(futures):
+            s, res = f.result()
+            best.append((s, futures[f], res))
+            best.sort(key=lambda b: b[0], reverse=True)
+            best = best[:10]
+    return best
+
 def run(sinew, gains, seed, duration, cocontraction):
     # Each run its own results folder: the demo writes its initial states there and the
     # S-function reads them back, so parallel runs must not share it.
@@ -99,15 +112,7 @@ def main():
         hki = rng.choice([0, hkp * 10 ** rng.uniform(-1, 0.5)])
         cocontraction = rng.choice([0.01, 0.03, 0.05, 0.1])
         cands.append(([kp, ki, kd, n, hkp, hki, hkd, 100.0], cocontraction))
-    best = []
-    with cf.ThreadPoolExecutor(a.jobs) as ex:
-        futures = {ex.submit(score, a.sinew, c, a.duration): c for c in cands}
-        for f in cf.as_completed(futures):
-            c = futures[f]
-            s, res = f.result()
-            best.append((s, c, res))
-            best.sort(key=lambda b: b[0], reverse=True)
-            best = best[:10]
+    best = best_ten(a.jobs, cands, lambda c: score(a.sinew, c, a.duration))
     for s, (g, cc), res in best:
         print("survive %.2f s  1s-excess %.2f  worst %.2f deg  cocontraction %.3f  gains %s  "
               "1 s then 5 s per seed %s" %
@@ -124,16 +129,8 @@ def cascade(a, rng):
         g = [c * 10 ** rng.uniform(-a.spread, a.spread) for c in center[:8]]
         g[3] = center[3]  # the pole PID's derivative filter stays
         cands.append((g, center[8]))
-    best = []
-    with cf.ThreadPoolExecutor(a.jobs) as ex:
-        futures = {ex.submit(score_cascade, a.sinew, c, a.duration, seeds, a.hand_limit): c
-                   for c in cands}
-        for f in cf.as_completed(futures):
-            c = futures[f]
-            s, res = f.result()
-            best.append((s, c, res))
-            best.sort(key=lambda b: b[0], reverse=True)
-            best = best[:10]
+    best = best_ten(a.jobs, cands,
+                    lambda c: score_cascade(a.sinew, c, a.duration, seeds, a.hand_limit))
     for s, (g, cc), res in best:
         print("1s-ok %d  passed %d/%d  worst hand %.3f m  1 s %.3f deg  cocontraction %.3f  "
               "gains %s  per run (s/deg/m) %s" %

@@ -7,34 +7,15 @@
 // same skeleton (muscles left out) through the same state change: Sinew must add nothing.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
+#include "allocation_counter.h"
 #include "io/model_reader.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
 #include "sinew/sinew.h"
 #include "test_support.h"
-
-// GCC inlines these replacements into GoogleTest's parameter registry and then sees free() of
-// operator new's memory; they are a matched pair by construction.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-static std::atomic<bool> g_counting{false};
-static std::atomic<long> g_allocations{0};
-void *operator new(std::size_t n) {
-    if (g_counting) ++g_allocations;
-    if (void *p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void *p) noexcept {
-    std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace {
 
@@ -72,22 +53,18 @@ TEST_P(HotPath, DerivativesAndOutputsDoNotAllocate) {
         x = x0;
         for (int k = 0; k < nx; ++k) x[k] += 1e-4 * ((i * (k + 3)) % 7 - 3);
         for (int k = 0; k < nu; ++k) u[k] = 0.05 * ((i + k) % 10);
-        g_allocations = 0;
-        g_counting = true;
-        const sinew_status a = sinew_derivatives(s, 1e-3 * i, x.data(), u.data(), xdot.data());
-        const sinew_status b = sinew_outputs(s, 1e-3 * i, x.data(), u.data(), y.data());
-        g_counting = false;
-        const long ours = g_allocations.load();
+        sinew_status a = SINEW_OK, b = SINEW_OK;
+        const long ours = allocation_counter::during([&] {
+            a = sinew_derivatives(s, 1e-3 * i, x.data(), u.data(), xdot.data());
+            b = sinew_outputs(s, 1e-3 * i, x.data(), u.data(), y.data());
+        });
         ASSERT_LT(a, SINEW_ERROR) << sinew_last_error(s);
         ASSERT_LT(b, SINEW_ERROR) << sinew_last_error(s);
         for (int k = 0; k < nq; ++k) st.updQ()[k] += 1e-4;
         for (int k = 0; k < nv; ++k) st.updU()[k] += 1e-4;
         st.setTime(1e-3 * i);
-        g_allocations = 0;
-        g_counting = true;
-        skeleton->system().realize(st, SimTK::Stage::Acceleration);
-        g_counting = false;
-        const long bare = g_allocations.load();
+        const long bare = allocation_counter::during(
+            [&] { skeleton->system().realize(st, SimTK::Stage::Acceleration); });
         worst_extra = std::max(worst_extra, ours - bare);
         most_ours = std::max(most_ours, ours);
         most_bare = std::max(most_bare, bare);

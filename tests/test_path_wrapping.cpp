@@ -3,28 +3,12 @@
 // compute(), and arm26's BRA over the TRI cylinder (numbers hand-copied from arm26.osim).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
+#include <limits>
 
+#include "allocation_counter.h"
 #include "model/error.h"
 #include "path/geometry_path.h"
-
-// Counts heap allocations while `g_count_allocations` is set (this test program only).
-static std::atomic<bool> g_count_allocations{false};
-static std::atomic<long> g_allocations{0};
-void *operator new(std::size_t n) {
-    if (g_count_allocations) ++g_allocations;
-    if (void *p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void *p) noexcept {
-    std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace {
 
@@ -124,6 +108,35 @@ double length_of(const GeometryPath &path, const Poses &poses, double q = 0) {
     PathResult r = path.make_result();
     path.compute(poses.X, &q, r);
     return r.length;
+}
+
+// Gradient of the path length with respect to translating body 2 (the far end), by central
+// differences.
+Vec3 gradient_at_far_end(const GeometryPath &path, Poses &P) {
+    const double eps = 1e-6;
+    Vec3 grad;
+    for (int k = 0; k < 3; ++k) {
+        Vec3 d(0, 0, 0);
+        d[k] = eps;
+        P.X[2] = Transform(d);
+        const double lp = length_of(path, P);
+        P.X[2] = Transform(-d);
+        const double lm = length_of(path, P);
+        grad[k] = (lp - lm) / (2 * eps);
+    }
+    P.X[2] = Transform();
+    return grad;
+}
+
+// For a two-point path wrapping once: |dL/d(far end) - unit vector of the last segment|, the
+// envelope property (infinity if the path does not wrap).
+double envelope_error(const GeometryPath &path, Poses &P) {
+    PathResult r = path.make_result();
+    const double q = 0;
+    path.compute(P.X, &q, r);
+    if (r.nodes.size() != 4) return std::numeric_limits<double>::infinity();
+    const Vec3 expected = unit(r.nodes[3].position - r.nodes[2].position);
+    return (gradient_at_far_end(path, P) - expected).norm();
 }
 
 int count_arcs(const PathResult &r) {
@@ -490,25 +503,9 @@ TEST(PathWrapping, EnvelopeGradientIsSegmentDirection) {
         // The wrap object sits on ground; the far end is on body 2, moved by translation.
         GeometryPath path(m, muscle({fixed_point(0, c.a), fixed_point(2, c.b)}, {path_wrap(w)}));
         Poses P;
-        PathResult r = path.make_result();
-        const double q = 0;
-        path.compute(P.X, &q, r);
-        ASSERT_EQ(r.nodes.size(), 4u) << c.what;
-        const Vec3 expected = unit(r.nodes[3].position - r.nodes[2].position);
-        const double eps = 1e-6;
-        Vec3 grad;
-        for (int k = 0; k < 3; ++k) {
-            Vec3 d(0, 0, 0);
-            d[k] = eps;
-            P.X[2] = Transform(d);
-            const double lp = length_of(path, P);
-            P.X[2] = Transform(-d);
-            const double lm = length_of(path, P);
-            grad[k] = (lp - lm) / (2 * eps);
-        }
-        P.X[2] = Transform();
-        std::printf("%s: |grad - unit| = %.3g\n", c.what, (grad - expected).norm());
-        EXPECT_LT((grad - expected).norm(), c.tol) << c.what;
+        const double error = envelope_error(path, P);
+        std::printf("%s: |grad - unit| = %.3g\n", c.what, error);
+        EXPECT_LT(error, c.tol) << c.what;
     }
 }
 
@@ -547,26 +544,10 @@ TEST(PathWrapping, GeodesicWrapsAreShortestPaths) {
                           exact);
         GeometryPath opensim(m, muscle({fixed_point(0, c.a), fixed_point(2, c.b)}, {path_wrap(w)}));
         Poses P;
-        PathResult r = path.make_result();
-        const double q = 0;
-        path.compute(P.X, &q, r);
-        ASSERT_EQ(r.nodes.size(), 4u) << c.what;
-        const Vec3 expected = unit(r.nodes[3].position - r.nodes[2].position);
-        const double eps = 1e-6;
-        Vec3 grad;
-        for (int k = 0; k < 3; ++k) {
-            Vec3 d(0, 0, 0);
-            d[k] = eps;
-            P.X[2] = Transform(d);
-            const double lp = length_of(path, P);
-            P.X[2] = Transform(-d);
-            const double lm = length_of(path, P);
-            grad[k] = (lp - lm) / (2 * eps);
-        }
-        P.X[2] = Transform();
+        const double error = envelope_error(path, P);
         std::printf("%s: geodesic length %.9f m (OpenSim's %.9f), |grad - unit| = %.3g\n", c.what,
-                    r.length, length_of(opensim, P), (grad - expected).norm());
-        EXPECT_LT((grad - expected).norm(), 1e-7) << c.what;
+                    length_of(path, P), length_of(opensim, P), error);
+        EXPECT_LT(error, 1e-7) << c.what;
     }
 
     // Equal semi-axes: the great circle of the sphere wrap.
@@ -592,11 +573,10 @@ TEST(PathWrapping, GeodesicWrapsAreShortestPaths) {
                {path_wrap(c), path_wrap(e)}),
         exact);
     PathResult r = two.make_result();
-    g_allocations = 0;
-    g_count_allocations = true;
-    for (double q : {0.5, -0.5}) two.compute(P.X, &q, r);
-    g_count_allocations = false;
-    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_EQ(allocation_counter::during([&] {
+                  for (double q : {0.5, -0.5}) two.compute(P.X, &q, r);
+              }),
+              0);
     EXPECT_EQ(count_arcs(r), 2);
 }
 
@@ -621,15 +601,14 @@ TEST(PathWrapping, ComputeDoesNotAllocate) {
     PathResult r = path.make_result();
     const size_t cap = r.nodes.capacity();
     const void *data = r.nodes.data();
-    g_allocations = 0;
     size_t most = 0;
-    g_count_allocations = true;
-    for (double q : {0.5, -0.5, 0.2, -0.9, 0.9}) {
-        path.compute(P.X, &q, r);
-        most = std::max(most, r.nodes.size());
-    }
-    g_count_allocations = false;
-    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_EQ(allocation_counter::during([&] {
+                  for (double q : {0.5, -0.5, 0.2, -0.9, 0.9}) {
+                      path.compute(P.X, &q, r);
+                      most = std::max(most, r.nodes.size());
+                  }
+              }),
+              0);
     EXPECT_EQ(r.nodes.capacity(), cap);
     EXPECT_EQ(static_cast<const void *>(r.nodes.data()), data);
     EXPECT_EQ(most, 7u);  // 3 points and both wraps' tangent pairs
