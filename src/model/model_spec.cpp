@@ -2,6 +2,11 @@
 
 namespace sinew {
 
+std::string where_text(const SourceLocation &w) {
+    if (w.file.empty()) return "";
+    return w.file + (w.line > 0 ? ":" + std::to_string(w.line) : "") + ": ";
+}
+
 const char *joint_type_name(JointType type) {
     switch (type) {
         case JointType::Custom:

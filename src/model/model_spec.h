@@ -18,6 +18,8 @@ struct SourceLocation {
     std::string file;
     int line = 0;
 };
+// "file:line: " (or "file: ", or "" when the element has no file), to prefix a message.
+std::string where_text(const SourceLocation &w);
 
 // A rigid placement: translation, then body-fixed X-Y-Z rotation angles (OpenSim's
 // convention for `orientation`, `orientation_in_parent` and `xyz_body_rotation`).

@@ -31,15 +31,6 @@ const char *wrap_type_name(WrapType t) {
     return "WrapObject";
 }
 
-std::string where_prefix(const SourceLocation &w) {
-    if (w.file.empty()) return "";
-    std::ostringstream s;
-    s << w.file;
-    if (w.line > 0) s << ":" << w.line;
-    s << ": ";
-    return s.str();
-}
-
 Transform placement_transform(const Placement &p) {
     // Body-fixed X-Y-Z: R = Rx(a) Ry(b) Rz(c). (Built by hand: GCC 12 warns falsely inside
     // SimTK's setRotationToBodyFixedXYZ.)
@@ -58,8 +49,8 @@ Transform placement_transform(const Placement &p) {
 GeometryPath::GeometryPath(const ModelSpec &model, const ForceSpec &owner,
                            const PathOptions &options)
     : spec_(owner.path), options_(options), owner_name_(owner.name), where_(owner.where) {
-    const std::string who = where_prefix(owner.where) +
-                            (owner.type.empty() ? "Force" : owner.type) + " '" + owner.name + "': ";
+    const std::string who = where_text(owner.where) + (owner.type.empty() ? "Force" : owner.type) +
+                            " '" + owner.name + "': ";
     auto fail = [&](const std::string &what) { throw Error(who + what); };
     const int nbodies = static_cast<int>(model.bodies.size());
     const int ncoords = static_cast<int>(model.coordinates.size());
@@ -70,7 +61,7 @@ GeometryPath::GeometryPath(const ModelSpec &model, const ForceSpec &owner,
     for (size_t i = 0; i < pts.size(); ++i) {
         const PathPointSpec &ps = pts[i];
         const std::string pname = "path point " + std::to_string(i + 1) + " '" + ps.name + "'";
-        const std::string pwhere = ps.where.file.empty() ? "" : " (" + where_prefix(ps.where) + ")";
+        const std::string pwhere = ps.where.file.empty() ? "" : " (" + where_text(ps.where) + ")";
         if (ps.body < 0 || ps.body >= nbodies)
             fail(pname + pwhere + ": body index " + std::to_string(ps.body) + " does not exist");
         Point p;
@@ -118,7 +109,7 @@ GeometryPath::GeometryPath(const ModelSpec &model, const ForceSpec &owner,
                  " does not exist");
         const WrapObjectSpec &wo = model.wrap_objects[pw.wrap_object];
         const std::string oname =
-            where_prefix(wo.where) + wrap_type_name(wo.type) + " '" + wo.name + "'";
+            where_text(wo.where) + wrap_type_name(wo.type) + " '" + wo.name + "'";
         if (wo.body < 0 || wo.body >= nbodies)
             fail(wname + ": " + oname + ": body index " + std::to_string(wo.body) +
                  " does not exist");
@@ -357,15 +348,14 @@ void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &o
         nodes.push_back(n);
     }
     apply_wraps(X_GB, out);
-    // The length as path_length sums it, with each straight segment's length and direction
-    // kept for the forces and speeds. Two adjacent tangent points on one object that are not
+    // The length as path_length sums it, with each straight segment's direction kept for the
+    // forces and speeds. Two adjacent tangent points on one object that are not
     // one wrap's pair (two PathWraps over the same object): OpenSim counts neither a straight
     // piece nor an arc there.
     double length = 0;
     for (size_t i = 0; i + 1 < nodes.size(); ++i) {
         PathNode &a = nodes[i];
         const PathNode &b = nodes[i + 1];
-        a.segment_length = 0;
         a.direction = Vec3(0);
         if (same_wrap_object(a, b)) {
             if (a.wrap == b.wrap && a.arc_to_next) {
@@ -376,15 +366,12 @@ void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &o
             }
         } else {
             const Vec3 d = b.position - a.position;
-            a.segment_length = d.norm();
-            length += a.segment_length;
-            if (a.segment_length > 0) a.direction = d / a.segment_length;
+            const double segment = d.norm();
+            length += segment;
+            if (segment > 0) a.direction = d / segment;
         }
     }
-    if (!nodes.empty()) {
-        nodes.back().segment_length = 0;
-        nodes.back().direction = Vec3(0);
-    }
+    if (!nodes.empty()) nodes.back().direction = Vec3(0);
     out.length = length;
 }
 

@@ -33,9 +33,8 @@ struct PathNode {
     // in arc_length and it carries no force), false for a straight segment.
     bool arc_to_next = false;
     double arc_length = 0;
-    // The straight segment to the next node: its length and unit direction (both 0 for an
-    // arc, a null segment and the last node). Set by compute() once the path is final.
-    double segment_length = 0;
+    // Unit direction of the straight segment to the next node (0 for an arc, a null segment
+    // and the last node). Set by compute() once the path is final.
     SimTK::Vec3 direction{0, 0, 0};
 };
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "model/error.h"
+#include "plant/spec_geometry.h"
 
 namespace sinew {
 
@@ -14,11 +15,6 @@ using SimTK::Transform;
 using SimTK::Vec3;
 
 namespace {
-
-std::string where_text(const SourceLocation &w) {
-    if (w.file.empty()) return "";
-    return w.file + (w.line > 0 ? ":" + std::to_string(w.line) : "") + ": ";
-}
 
 std::string who(const ForceSpec &fs) {
     return where_text(fs.where) + fs.type + " '" + fs.name + "'";
@@ -29,16 +25,6 @@ std::string fmt(double v) {
     o.precision(10);
     o << v;
     return o.str();
-}
-
-Vec3 to_vec3(const Vec3d &v) {
-    return Vec3(v[0], v[1], v[2]);
-}
-
-Transform to_transform(const Placement &p) {
-    SimTK::Rotation R(SimTK::BodyRotationSequence, p.xyz_body_rotation[0], SimTK::XAxis,
-                      p.xyz_body_rotation[1], SimTK::YAxis, p.xyz_body_rotation[2], SimTK::ZAxis);
-    return Transform(R, to_vec3(p.translation));
 }
 
 // Property readers over ForceSpec::properties (text), with OpenSim's class defaults.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "model/error.h"
+#include "plant/spec_geometry.h"
 
 namespace sinew {
 
@@ -15,10 +16,6 @@ int first_axis_of(const PathPointSpec &pt, int c) {
     for (int axis = 0; axis < 3; ++axis)
         if (pt.moving_coordinates[axis] == c) return axis;
     return -1;
-}
-
-Vec3 to_vec3(const Vec3d &v) {
-    return Vec3(v[0], v[1], v[2]);
 }
 
 }  // namespace
@@ -74,7 +71,6 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
     // Element pointers fetched once: each Vector element access is an out-of-line call.
     const double *zp = z.size() > 0 ? &z[0] : nullptr;
     double *zdotp = zdot.size() > 0 ? &zdot[0] : nullptr;
-    SimTK::SpatialVec *forces = body_forces.hasContiguousData() ? &body_forces[0] : nullptr;
     int k = first_z_;
     for (int m = 0; m < plant_.num_muscles(); ++m) {
         const auto &entry = plant_.muscles()[m];
@@ -95,7 +91,7 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
             ws.failure = entry.model->describe_failure(status, zp + k, path.length);
             throw DiscardError(ws.failure);
         }
-        apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces, forces);
+        apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces);
         k += entry.model->num_states();
     }
     for (const auto &a : plant_.actuators())
@@ -150,11 +146,8 @@ void MuscleForceImpl::update_kinematics(const SimTK::State &s, MuscleWorkspace &
 }
 
 void MuscleForceImpl::path_geometry(MuscleWorkspace &ws, int m) const {
+    // The nodes never outgrow their reserve, which sized station and velocity at topology time.
     const auto &nodes = ws.paths[m].nodes;
-    if (nodes.size() > ws.station.size()) {  // not reached: nodes never outgrow their reserve
-        ws.station.resize(nodes.size());
-        ws.velocity.resize(nodes.size());
-    }
     for (size_t i = 0; i < nodes.size(); ++i)
         ws.station[i] = ws.X_GB[nodes[i].body].R() * nodes[i].location_in_body;
 }
@@ -186,23 +179,19 @@ double MuscleForceImpl::path_speed(const SimTK::State &s, MuscleWorkspace &ws, i
     const auto &nodes = ws.paths[m].nodes;
     // Each node's velocity once (inner nodes end one segment and start the next).
     for (size_t i = 0; i < nodes.size(); ++i) ws.velocity[i] = node_velocity(s, ws, m, i);
+    // Relative velocity along each straight segment (arcs and null segments have direction 0).
     double speed = 0;
-    for (size_t i = 0; i + 1 < nodes.size(); ++i) {
-        if (nodes[i].arc_to_next) continue;
-        const double len = nodes[i].segment_length;
-        if (len <= 0) continue;
-        Vec3 d = nodes[i + 1].position - nodes[i].position;
-        Vec3 rel = ws.velocity[i + 1] - ws.velocity[i];
-        speed += SimTK::dot(rel, d) / len;
-    }
+    for (size_t i = 0; i + 1 < nodes.size(); ++i)
+        speed += SimTK::dot(ws.velocity[i + 1] - ws.velocity[i], nodes[i].direction);
     return speed;
 }
 
 void MuscleForceImpl::apply_tension(const SimTK::State &, const MuscleWorkspace &ws, int m,
                                     double tension, SimTK::Vector_<SimTK::SpatialVec> &body_forces,
-                                    SimTK::Vector &mobility_forces,
-                                    SimTK::SpatialVec *forces) const {
+                                    SimTK::Vector &mobility_forces) const {
     const auto &nodes = ws.paths[m].nodes;
+    // The contiguous data fetched once: each element access of a Vector_ is an out-of-line call.
+    SimTK::SpatialVec *forces = body_forces.hasContiguousData() ? &body_forces[0] : nullptr;
     const auto &entry = plant_.muscles()[m];
     Vec3 previous_direction(0);  // unit vector of the segment ending at node i
     for (size_t i = 0; i < nodes.size(); ++i) {

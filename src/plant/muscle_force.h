@@ -90,10 +90,10 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     double path_speed(const SimTK::State &s, MuscleWorkspace &ws, int m) const;
 
     // Applies tension T along the straight segments of muscle m's current path (after
-    // path_geometry). forces, if given, is body_forces' contiguous data.
+    // path_geometry).
     void apply_tension(const SimTK::State &, const MuscleWorkspace &ws, int m, double tension,
                        SimTK::Vector_<SimTK::SpatialVec> &body_forces,
-                       SimTK::Vector &mobility_forces, SimTK::SpatialVec *forces = nullptr) const;
+                       SimTK::Vector &mobility_forces) const;
 
   private:
     const Plant &plant_;

@@ -6,6 +6,7 @@
 #include "model/error.h"
 #include "muscle/smooth_curves.h"
 #include "plant/muscle_force.h"
+#include "plant/spec_geometry.h"
 
 namespace sinew {
 
@@ -15,22 +16,6 @@ using SimTK::Transform;
 using SimTK::Vec3;
 
 namespace {
-
-Vec3 to_vec3(const Vec3d &v) {
-    return Vec3(v[0], v[1], v[2]);
-}
-
-// OpenSim placements: translation, then body-fixed X-Y-Z rotation.
-Transform to_transform(const Placement &p) {
-    Rotation R(SimTK::BodyRotationSequence, p.xyz_body_rotation[0], SimTK::XAxis,
-               p.xyz_body_rotation[1], SimTK::YAxis, p.xyz_body_rotation[2], SimTK::ZAxis);
-    return Transform(R, to_vec3(p.translation));
-}
-
-std::string where_text(const SourceLocation &w) {
-    if (w.file.empty()) return "";
-    return w.file + (w.line > 0 ? ":" + std::to_string(w.line) : "") + ": ";
-}
 
 // Adapts a sinew::Function of one coordinate (or a constant) to SimTK::Function.
 class FunctionAdapter : public SimTK::Function {
