@@ -28,6 +28,7 @@
 #include "host_error.h"
 #include "io/storage.h"
 #include "plant/load_options.h"
+#include "stubhost.h"
 #include "tools/forward_tool.h"
 
 namespace {
@@ -127,17 +128,15 @@ std::string host_description(const Form &form, const std::string &solver, double
                              const std::string &start_file, const std::string &out, double tf) {
     sinew::ForwardOptions f =
         sinew::forward_options_from_setup(std::string(SINEW_REFERENCE_DIR) + "/" + form.setup);
-    std::string d;
-    d += "name arm26_open_loop\ntime 0 " + number(tf) + "\n";
-    d += "solver " + solver + " reltol=" + number(tol) + " abstol=auto\n";
-    d += "block controls controlset file=\"" + f.controls_file + "\" for=arm\n";
-    d += "block arm sfunction model_file=\"" + f.model_file + "\" initial_states_file=\"" +
-         start_file + "\"";
-    if (form.load_options[0] != '\0')
-        d += std::string(" model_options=\"") + form.load_options + "\"";
-    d += "\nblock states log file=\"" + out + "\"\n";
-    d += "connect controls -> arm\nconnect arm -> states\n";
-    return d;
+    sinew::stub::PresetPaths p;
+    p.model = f.model_file;
+    p.controls = f.controls_file;
+    p.initial_states = start_file;
+    p.model_options = form.load_options;
+    p.out = out;
+    p.tf = tf;
+    p.solver = solver + " reltol=" + number(tol) + " abstol=auto";
+    return sinew::stub::preset_description("arm26-open-loop", p);
 }
 
 Timing time_host(const Form &form, const std::string &solver, double tol, int runs,

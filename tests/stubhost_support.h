@@ -86,9 +86,11 @@ struct RunOutcome {
 };
 
 // Builds and runs a description (relative paths against dir); records the calls of every
-// S-function; collects the block "plant"'s calls and the logger "log"'s rows.
+// S-function; collects the calls of the S-function block `plant` and the rows of the logger
+// `log` (the preset arm26-open-loop names them "arm" and "states").
 inline RunOutcome run_text(const std::string &text, const std::string &dir,
-                           const std::string &module) {
+                           const std::string &module, const char *plant = "plant",
+                           const char *log = "log") {
     RunOutcome r;
     stub::Description d = stub::parse_description(text, "test.diagram", dir);
     stub::Diagram diagram(d.name);
@@ -102,8 +104,8 @@ inline RunOutcome run_text(const std::string &text, const std::string &dir,
     } catch (const stub::HostError &e) {
         r.error = e.what();
     }
-    if (auto *s = dynamic_cast<stub::SfunctionBlock *>(diagram.find("plant"))) r.calls = s->calls();
-    if (auto *l = dynamic_cast<stub::LoggerBlock *>(diagram.find("log"))) {
+    if (auto *s = dynamic_cast<stub::SfunctionBlock *>(diagram.find(plant))) r.calls = s->calls();
+    if (auto *l = dynamic_cast<stub::LoggerBlock *>(diagram.find(log))) {
         r.log_rows = l->rows();
         r.log_times = l->times();
         r.log_labels = l->labels();

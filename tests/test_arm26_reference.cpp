@@ -14,6 +14,7 @@
 #include "plant/instance.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
+#include "power_balance.h"
 #include "test_support.h"
 #include "tools/forward_tool.h"
 
@@ -191,9 +192,7 @@ TEST(Arm26Paths, MomentArmsEqualMinusDLdqWithGeodesicWrapping) {
 }
 
 TEST(Arm26Power, KineticEnergyRateEqualsMusclePowerWithoutGravity) {
-    // Without gravity the only forces are the muscles' tensions along their paths, so the rate
-    // of change of kinetic energy, u . (M udot + c(q, u)) with c the Coriolis and gyroscopic
-    // terms, must equal the sum over muscles of tension x shortening speed.
+    // Without gravity: see power_balance.h.
     auto plant = Plant::build(read_model_file(test::reference_path("arm26.osim")),
                               parse_load_options("gravity=0,0,0"));
     ForwardOptions o =
@@ -206,37 +205,12 @@ TEST(Arm26Power, KineticEnergyRateEqualsMusclePowerWithoutGravity) {
     o.final_time = 0.5;
     ForwardResult r = run_forward(o);
     ASSERT_TRUE(r.ok) << r.message;
-    Instance inst(plant);
-    const int n = plant->num_states();
-    std::vector<double> xdot(n), u(plant->num_inputs());
-    double worst = 0, scale = 0;
-    int compared = 0;
-    for (size_t i = 0; i < r.states.rows.size(); i += 5) {
-        const auto &row = r.states.rows[i];
-        // Excitations do not enter the instantaneous balance; any value works.
-        for (auto &v : u) v = 0.1;
-        ASSERT_EQ(inst.derivatives(row[0], row.data() + 1, u.data(), xdot.data()), Status::Ok)
-            << inst.message();
-        const SimTK::State &s = inst.state();
-        SimTK::Vector inertial;  // M udot + c with no applied forces
-        plant->matter().calcResidualForceIgnoringConstraints(
-            s, SimTK::Vector(s.getNU(), 0.0),
-            SimTK::Vector_<SimTK::SpatialVec>(plant->matter().getNumBodies(),
-                                              SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0))),
-            s.getUDot(), inertial);
-        const double ke_rate = ~s.getU() * inertial;
-        double power = 0;
-        for (int m = 0; m < plant->num_muscles(); ++m)
-            power += -plant->muscle_outputs(s, m).tendon_force * plant->muscle_path_speed(s, m);
-        worst = std::max(worst, std::fabs(ke_rate - power));
-        scale = std::max(scale, std::fabs(power));
-        ++compared;
-    }
-    std::printf("power balance: %d states, max |dKE/dt - P| = %.2e W, max |P| = %.2e W\n", compared,
-                worst, scale);
-    ASSERT_GT(compared, 20);
-    ASSERT_GT(scale, 1e-3);
-    EXPECT_LT(worst, 1e-6 * scale);
+    const test::PowerBalance b = test::power_balance(plant, r.states, 5, 0.1);
+    std::printf("power balance: %d states, max |dKE/dt - P| = %.2e W, max |P| = %.2e W\n",
+                b.compared, b.worst, b.scale);
+    ASSERT_GT(b.compared, 20);
+    ASSERT_GT(b.scale, 1e-3);
+    EXPECT_LT(b.worst, 1e-6 * b.scale);
 }
 
 TEST(Arm26Model, ProjectModelFileReproducesOpenSimArm26) {

@@ -32,6 +32,7 @@
 #include "io/compare.h"
 #include "io/storage.h"
 #include "plant/load_options.h"
+#include "stubhost.h"
 #include "stubhost_support.h"
 #include "tools/forward_tool.h"
 
@@ -161,21 +162,17 @@ struct HostRun {
 HostRun run_host(const Form &form, const std::string &initial_states, const std::string &solver,
                  double reltol, const std::string &abstol, const std::string &log_name) {
     ForwardOptions f = forward_options_from_setup(test::reference_path(form.setup));
-    std::string text;
-    text += "name arm26_open_loop\n";
-    text += "time 0 1\n";
-    text += "solver " + solver + " reltol=" + number(reltol) + " abstol=" + abstol + "\n";
-    text += "block controls controlset file=\"" + f.controls_file + "\" for=plant\n";
-    text += "block plant sfunction model_file=\"" + f.model_file + "\" initial_states_file=\"" +
-            initial_states + "\"";
-    if (form.load_options[0] != '\0')
-        text += std::string(" model_options=\"") + form.load_options + "\"";
-    text += "\nblock log log file=\"" + log_name + ".sto\"\n";
-    text += "connect controls -> plant\n";
-    text += "connect plant -> log\n";
+    stub::PresetPaths p;
+    p.model = f.model_file;
+    p.controls = f.controls_file;
+    p.initial_states = initial_states;
+    p.model_options = form.load_options;
+    p.out = log_name + ".sto";
+    p.solver = solver + " reltol=" + number(reltol) + " abstol=" + abstol;
+    const std::string text = stub::preset_description("arm26-open-loop", p);
     auto start = Clock::now();
-    stubtest::RunOutcome r =
-        stubtest::run_text(text, test::scratch_dir("open_loop"), stubtest::real_module());
+    stubtest::RunOutcome r = stubtest::run_text(text, test::scratch_dir("open_loop"),
+                                                stubtest::real_module(), "arm", "states");
     HostRun out;
     out.seconds = seconds_since(start);
     out.ok = r.ok;

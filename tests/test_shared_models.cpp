@@ -17,6 +17,7 @@
 #include "plant/instance.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
+#include "power_balance.h"
 #include "test_support.h"
 #include "tools/forward_tool.h"
 
@@ -288,34 +289,12 @@ TEST(SharedModelsPower, Gait10dof18muscKineticEnergyRateEqualsMusclePowerWithout
     ForwardResult r = run(m, "gravity=0,0,0", 0.2, 1e-6, 0.3, "gait10_power");
     ASSERT_TRUE(r.ok) << r.message;
     auto plant = load(m, "gravity=0,0,0");
-    Instance inst(plant);
-    std::vector<double> xdot(plant->num_states()), u(plant->num_inputs(), 0.2);
-    double worst = 0, scale = 0;
-    int compared = 0;
-    for (size_t i = 0; i < r.states.rows.size(); i += 3) {
-        const auto &row = r.states.rows[i];
-        ASSERT_EQ(inst.derivatives(row[0], row.data() + 1, u.data(), xdot.data()), Status::Ok)
-            << inst.message();
-        const SimTK::State &s = inst.state();
-        SimTK::Vector inertial;
-        plant->matter().calcResidualForceIgnoringConstraints(
-            s, SimTK::Vector(s.getNU(), 0.0),
-            SimTK::Vector_<SimTK::SpatialVec>(plant->matter().getNumBodies(),
-                                              SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0))),
-            s.getUDot(), inertial);
-        const double ke_rate = ~s.getU() * inertial;
-        double power = 0;
-        for (int mu = 0; mu < plant->num_muscles(); ++mu)
-            power += -plant->muscle_outputs(s, mu).tendon_force * plant->muscle_path_speed(s, mu);
-        worst = std::max(worst, std::fabs(ke_rate - power));
-        scale = std::max(scale, std::fabs(power));
-        ++compared;
-    }
+    const test::PowerBalance b = test::power_balance(plant, r.states, 3, 0.2);
     std::printf(
         "gait10dof18musc power balance: %d states, max |dKE/dt - P| = %.2e W, max |P| = "
         "%.2e W (tolerance 1e-6 |P|max)\n",
-        compared, worst, scale);
-    ASSERT_GT(compared, 10);
-    ASSERT_GT(scale, 1e-2);
-    EXPECT_LT(worst, 1e-6 * scale);
+        b.compared, b.worst, b.scale);
+    ASSERT_GT(b.compared, 10);
+    ASSERT_GT(b.scale, 1e-2);
+    EXPECT_LT(b.worst, 1e-6 * b.scale);
 }

@@ -63,7 +63,7 @@ std::string preset_description(const std::string &preset, const PresetPaths &p) 
     d += "# the states.\n";
     d += "name arm26_open_loop\n";
     d += "time 0 " + std::to_string(p.tf) + "\n";
-    d += "solver ode45 reltol=1e-3 abstol=auto max_step=auto\n";
+    d += "solver " + p.solver + "\n";
     d += "block controls controlset file=" + quoted(p.controls) + " for=arm\n";
     d += "block arm sfunction model_file=" + quoted(p.model);
     if (!p.initial_states.empty()) d += " initial_states_file=" + quoted(p.initial_states);

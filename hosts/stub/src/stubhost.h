@@ -17,6 +17,7 @@ struct PresetPaths {
     std::string model_options;   // e.g. "thelen=deprecated"
     std::string out = "arm26_open_loop_states.sto";
     double tf = 1.0;
+    std::string solver = "ode45 reltol=1e-3 abstol=auto max_step=auto";  // the solver line
 };
 std::string preset_description(const std::string &preset, const PresetPaths &paths);
 
