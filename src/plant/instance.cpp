@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "model/error.h"
+#include "plant/spec_geometry.h"
 
 namespace sinew {
 
@@ -151,8 +152,7 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
                     const MarkerSpec &mk = plant_->spec().markers[o.index];
                     const auto &mobod =
                         plant_->matter().getMobilizedBody(plant_->body_mobod(mk.body));
-                    SimTK::Vec3 p = mobod.findStationLocationInGround(
-                        state_, SimTK::Vec3(mk.location[0], mk.location[1], mk.location[2]));
+                    SimTK::Vec3 p = mobod.findStationLocationInGround(state_, to_vec3(mk.location));
                     out[i] = p[o.field];
                     break;
                 }
