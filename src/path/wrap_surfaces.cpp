@@ -105,43 +105,43 @@ bool segment_meets_plane(const Vec3 &a, const Vec3 &b, const Vec3 &n, double d, 
     return true;
 }
 
-// v rotated by `angle` about the unit axis k (right-handed).
-Vec3 rotate_about(const Vec3 &k, double angle, const Vec3 &v) {
-    const double c = std::cos(angle), s = std::sin(angle);
-    return c * v + s * cross3(k, v) + (1.0 - c) * dot3(k, v) * k;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Cylinder (axis = local z, centred at the origin)
 
 const Vec3 kAxisPoint(0, 0, -1);
 const Vec3 kAxisDir(0, 0, 1);
 
-// Point at fraction t along the helix that starts at radius*u0 above foot0 and turns by
-// sense*theta about `turn_axis` while advancing along `axial`.
-Vec3 helix_point(const Vec3 &foot0, const Vec3 &axial, const Vec3 &u0, const Vec3 &turn_axis,
-                 double radius, double sense, double t, double theta) {
-    const Vec3 radial = rotate_about(turn_axis, sense * t * theta, u0);
-    return foot0 + radius * radial + t * axial;
+// OpenSim's refinement of the helical path slides each tangent point r along its generator,
+// r += 1.5 (q - r), where q is the generator's point nearest the line from the path point p to
+// the helix's first 2 mm sample w past r, until the segment p-r and the piece r-w meet the axis
+// at angles within 0.1 degree of each other. Only the heights of the tangent points change, so
+// this works on heights: the angle turned is computed once, and the samples' directions again
+// only when the number of pieces changes.
+
+// The cosine of the angle between (x, y, z) and the axis (0 for a zero vector).
+double cos_to_axis(double x, double y, double z) {
+    const double mag = std::sqrt(x * x + y * y + z * z);
+    return mag == 0.0 ? 0.0 : z / mag;
 }
 
-// Slides tangent point r along the cylinder's generator until the line from the path point p
-// meets the surface tangentially (to within 0.1 degree) next to the helix point w.
-bool refine_tangent(const Vec3 &p, Vec3 &r, const Vec3 &w) {
-    Vec3 pr, rw;
-    unit_or_zero(r - p, pr);
-    unit_or_zero(w - r, rw);
-    const double incoming = std::acos(dot3(pr, kAxisDir));
-    const double outgoing = std::acos(dot3(rw, kAxisDir));
+// One refinement step for the tangent point at (rx, ry, rz); returns false, leaving rz, when the
+// path already meets the surface tangentially there (or the step is undefined).
+bool refine_tangent_height(const Vec3 &p, double rx, double ry, double &rz, const Vec3 &w) {
+    const double cos_in = cos_to_axis(rx - p[0], ry - p[1], rz - p[2]);
+    const double cos_out = cos_to_axis(w[0] - rx, w[1] - ry, w[2] - rz);
     const double threshold = 0.1 * kPi / 180.0;
-    if (!(std::fabs(incoming - outgoing) > threshold)) return false;
-    Vec3 p_on, w_on, q1, q2;
-    double t;
-    foot_on_line(p, r, kAxisDir, p_on, t);
-    foot_on_line(w, r, kAxisDir, w_on, t);
-    double s, u;
-    if (!closest_between_lines(p, w, p_on, w_on, q1, s, q2, u)) return false;
-    r += 1.5 * (q2 - r);
+    // |acos a - acos b| >= |a - b|: the arc cosines are needed only near the threshold.
+    const bool clearly_off = std::fabs(cos_in) <= 1.0 && std::fabs(cos_out) <= 1.0 &&
+                             std::fabs(cos_in - cos_out) > threshold;
+    if (!clearly_off && !(std::fabs(std::acos(cos_in) - std::acos(cos_out)) > threshold))
+        return false;
+    // The generator's point nearest the line p-w: where the line's horizontal projection passes
+    // closest to the generator's foot.
+    const double dx = w[0] - p[0], dy = w[1] - p[1], dz = w[2] - p[2];
+    const double horizontal = dx * dx + dy * dy;
+    if (dz == 0.0 || !(horizontal > kRoundoff * (horizontal + dz * dz))) return false;
+    const double s = ((rx - p[0]) * dx + (ry - p[1]) * dy) / horizontal;
+    rz += 1.5 * (p[2] + s * dz - rz);
     return true;
 }
 
@@ -174,31 +174,40 @@ double geodesic_helix(double radius, const Vec3 &p1, const Vec3 &p2, bool long_w
 
 double helix_path(double radius, const Vec3 &p1, const Vec3 &p2, bool long_way, bool refine,
                   Vec3 &r1, Vec3 &r2) {
-    const double sense = long_way ? -1.0 : 1.0;
+    // The tangent points' directions from the axis, and the angle turned between them.
+    const double ux = r1[0] / radius, uy = r1[1] / radius;
+    const double vx = r2[0] / radius, vy = r2[1] / radius;
+    const double c = (ux * vx + uy * vy) / (std::hypot(ux, uy) * std::hypot(vx, vy));
+    double theta = std::acos(std::max(-1.0, std::min(1.0, c)));
+    if (long_way) theta = 2.0 * kPi - theta;
+    const double arc = radius * theta;
+    const double turn = ux * vy - uy * vx;  // > 0: from r1 to r2 anticlockwise about +z
+    const double spin = (long_way ? -1.0 : 1.0) * (turn > 0.0 ? 1.0 : -1.0);
+    int pieces_sampled = -1;
+    double cos1 = 0, sin1 = 0, cos2 = 0, sin2 = 0;
     double length = 0;
     for (int iteration = 0;; ++iteration) {
-        Vec3 foot1, foot2;
-        double t;
-        foot_on_line(r1, kAxisPoint, kAxisDir, foot1, t);
-        foot_on_line(r2, kAxisPoint, kAxisDir, foot2, t);
-        const Vec3 axial = foot2 - foot1;
-        const double axial_dist = axial.norm();
-        const Vec3 u = (r1 - foot1) / radius;
-        const Vec3 v = (r2 - foot2) / radius;
-        double theta = std::acos(dot3(u, v) / (u.norm() * v.norm()));
-        if (long_way) theta = 2.0 * kPi - theta;
-        length = std::sqrt(sq(radius * theta) + sq(axial_dist));
+        const double axial = r2[2] - r1[2];
+        length = std::sqrt(arc * arc + axial * axial);
         if (!refine || iteration >= 100) break;
         // OpenSim samples the helix in 2 mm pieces and checks tangency at the second sample.
-        int pieces = static_cast<int>(length / 0.002);
+        const int pieces = static_cast<int>(length / 0.002);
         if (pieces < 2) break;
-        Vec3 turn_axis;
-        if (unit_or_zero(cross3(u, v), turn_axis) == 0.0) break;  // OpenSim gets NaN: no refinement
+        if (turn == 0.0) break;  // OpenSim gets NaN: no refinement
         const double t1 = 1.0 / pieces;
-        const Vec3 w1 = helix_point(foot1, axial, u, turn_axis, radius, sense, t1, theta);
-        const Vec3 w2 = helix_point(foot1, axial, u, turn_axis, radius, sense, 1.0 - t1, theta);
-        const bool moved1 = refine_tangent(p1, r1, w1);
-        const bool moved2 = refine_tangent(p2, r2, w2);
+        if (pieces != pieces_sampled) {
+            cos1 = std::cos(spin * t1 * theta);
+            sin1 = std::sin(spin * t1 * theta);
+            cos2 = std::cos(spin * (1.0 - t1) * theta);
+            sin2 = std::sin(spin * (1.0 - t1) * theta);
+            pieces_sampled = pieces;
+        }
+        const Vec3 w1(radius * (cos1 * ux - sin1 * uy), radius * (sin1 * ux + cos1 * uy),
+                      r1[2] + t1 * axial);
+        const Vec3 w2(radius * (cos2 * ux - sin2 * uy), radius * (sin2 * ux + cos2 * uy),
+                      r1[2] + (1.0 - t1) * axial);
+        const bool moved1 = refine_tangent_height(p1, r1[0], r1[1], r1[2], w1);
+        const bool moved2 = refine_tangent_height(p2, r2[0], r2[1], r2[2], w2);
         if (!moved1 && !moved2) break;
     }
     return length;
