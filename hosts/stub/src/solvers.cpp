@@ -431,6 +431,9 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
         tol.observe(x.data());  // the weight function reads the grown tolerances
         if (t < tf && (reset || t >= bp)) {
             std::copy(x.begin(), x.end(), y);
+            long failures = 0;  // CVodeReInit zeroes CVODE's counters
+            CVodeGetNumErrTestFails(r.mem, &failures);
+            stats.rejected += failures;
             check(CVodeReInit(r.mem, t, r.y), "CVodeReInit");
         }
         if (stats.steps > o.max_steps)
@@ -439,7 +442,7 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
     }
     long failures = 0;
     CVodeGetNumErrTestFails(r.mem, &failures);
-    stats.rejected = failures;
+    stats.rejected += failures;
     stats.derivative_evals = data.evals;
     stats.t_end = t;
     return stats;
