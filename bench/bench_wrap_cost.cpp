@@ -86,6 +86,8 @@ int main(int argc, char **argv) {
     const std::vector<Variant> variants = {
         {"as written (OpenSim 4.1's wrap algorithms)", model, ""},
         {"exact cylinder geodesics", model, "cylinder_wrap=geodesic"},
+        {"all geodesic (cylinders and ellipsoids)", model,
+         "cylinder_wrap=geodesic;ellipsoid_wrap=geodesic"},
         {"ellipsoid method midpoint (not hybrid)", midpoint, ""},
         {"ellipsoid midpoint, geodesic cylinders", midpoint, "cylinder_wrap=geodesic"},
         {"ellipsoid wraps removed", no_ellipsoids, ""},

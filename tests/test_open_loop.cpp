@@ -96,9 +96,9 @@ struct Form {
 
 const Form kForms[] = {
     {"2.x Thelen (Thelen2003Muscle_Deprecated)",
-     "opensim-core/HEAD/Forward/arm26_Setup_Forward.xml", "thelen=deprecated", "ode113"},
+     "opensim-core/HEAD/Forward/arm26_Setup_Forward.xml", "thelen=deprecated", "ode15s,ode113"},
     {"3.x+ Thelen2003Muscle (equilibrium at t = 0)", "opensim41/arm26_SO_tol1e-8.xml", "",
-     "ode45,ode113"},
+     "ode45,ode15s,ode113"},
 };
 
 bool asserted_at_paper_tolerance(const Form &form, const std::string &solver) {

@@ -592,36 +592,29 @@ void nearest_on_ellipse(double a, double b, double u, double v, double &x, doubl
     y = b2 * v / Q;
 }
 
-// Closest points on the ellipsoid with semi-axes `ax` to count <= K points off the coordinate
-// planes: OpenSim's Newton iteration on the degree-6 polynomial in the Lagrange multiplier t,
-// for K points side by side. Each point's arithmetic is exactly the one-point iteration's (a
-// point stops when it converges); running K independent iterations together keeps the
-// processor busy while each waits on its division.
-template <int K>
-void nearest_off_planes(const Vec3 &ax, const Vec3 *p, Vec3 *out, int count) {
-    const double a = ax[0], b = ax[1], c = ax[2];
-    const double a2 = a * a, b2 = b * b, c2 = c * c;
-    double a2u2[K], b2v2[K], c2w2[K], t[K], P[K], Q[K], R[K];
+// OpenSim's Newton iteration for the closest point on the ellipsoid with squared semi-axes a2 to
+// points p[k] off the coordinate planes: on the degree-6 polynomial f in the Lagrange multiplier
+// t, stopping at |f| < 1e-9, for count <= K points side by side from the starts in t (running K
+// independent iterations together keeps the processor busy while each waits on its division).
+// The closest point is a2 p / (t + a2). found[k] tells whether point k converged to the root
+// that gives it (t + min(a2) > 0).
+template <int K, bool kTrustSmallSteps = false>
+void closest_point_multipliers(const double a2[3], const Vec3 *p, double *t, bool *found,
+                               int count) {
+    double a2u2[K], b2v2[K], c2w2[K];
     bool done[K];
     for (int k = 0; k < count; ++k) {
-        a2u2[k] = a2 * p[k][0] * p[k][0];
-        b2v2[k] = b2 * p[k][1] * p[k][1];
-        c2w2[k] = c2 * p[k][2] * p[k][2];
-        if (sq(p[k][0] / a) + sq(p[k][1] / b) + sq(p[k][2] / c) < 1.0)
-            t[k] = 0.0;
-        else
-            t[k] = std::max(a, std::max(b, c)) * p[k].norm();
-        P[k] = Q[k] = R[k] = 0;
+        a2u2[k] = a2[0] * p[k][0] * p[k][0];
+        b2v2[k] = a2[1] * p[k][1] * p[k][1];
+        c2w2[k] = a2[2] * p[k][2] * p[k][2];
         done[k] = false;
     }
     int running = count;
     for (int i = 0; i < 64 && running > 0; ++i) {
         for (int k = 0; k < count; ++k) {
             if (done[k]) continue;
-            P[k] = t[k] + a2;
-            Q[k] = t[k] + b2;
-            R[k] = t[k] + c2;
-            const double P2 = P[k] * P[k], Q2 = Q[k] * Q[k], R2 = R[k] * R[k];
+            const double P = t[k] + a2[0], Q = t[k] + a2[1], R = t[k] + a2[2];
+            const double P2 = P * P, Q2 = Q * Q, R2 = R * R;
             const double f =
                 P2 * Q2 * R2 - a2u2[k] * Q2 * R2 - b2v2[k] * P2 * R2 - c2w2[k] * P2 * Q2;
             if (std::fabs(f) < 1e-9) {
@@ -630,17 +623,36 @@ void nearest_off_planes(const Vec3 &ax, const Vec3 *p, Vec3 *out, int count) {
                 continue;
             }
             const double fp =
-                2.0 *
-                (P[k] * Q[k] * R[k] * (Q[k] * R[k] + P[k] * R[k] + P[k] * Q[k]) -
-                 a2u2[k] * Q[k] * R[k] * (Q[k] + R[k]) - b2v2[k] * P[k] * R[k] * (P[k] + R[k]) -
-                 c2w2[k] * P[k] * Q[k] * (P[k] + Q[k]));
-            t[k] -= f / fp;
+                2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2[k] * Q * R * (Q + R) -
+                       b2v2[k] * P * R * (P + R) - c2w2[k] * P * Q * (P + Q));
+            const double step = f / fp;
+            t[k] -= step;
+            // A step this small leaves |f| near f'' step^2 / 2, far below the tolerance that the
+            // next evaluation would confirm; the iteration stops where OpenSim's would.
+            if (kTrustSmallSteps && std::fabs(step) < 1e-7) {
+                done[k] = true;
+                --running;
+            }
         }
     }
-    // (OpenSim leaves the output untouched if 64 iterations do not converge; this returns the
-    // last iterate.)
-    for (int k = 0; k < count; ++k)
-        out[k] = Vec3(a2 * p[k][0] / P[k], b2 * p[k][1] / Q[k], c2 * p[k][2] / R[k]);
+    const double least = std::min(a2[0], std::min(a2[1], a2[2]));
+    for (int k = 0; k < count; ++k) found[k] = done[k] && t[k] + least > 0.0;
+}
+
+// OpenSim's start for the multiplier: 0 inside the ellipsoid, an upper bound outside.
+double closest_point_start(const Vec3 &ax, const Vec3 &p) {
+    if (sq(p[0] / ax[0]) + sq(p[1] / ax[1]) + sq(p[2] / ax[2]) < 1.0) return 0.0;
+    return std::max(ax[0], std::max(ax[1], ax[2])) * p.norm();
+}
+
+// Closest point on the ellipsoid with semi-axes `ax` to p, off the coordinate planes. (OpenSim
+// leaves the output untouched if 64 iterations do not converge; this returns the last iterate.)
+Vec3 nearest_off_planes(const Vec3 &ax, const Vec3 &p) {
+    const double a2[3] = {ax[0] * ax[0], ax[1] * ax[1], ax[2] * ax[2]};
+    double t = closest_point_start(ax, p);
+    bool found;
+    closest_point_multipliers<1>(a2, &p, &t, &found, 1);
+    return Vec3(a2[0] * p[0] / (t + a2[0]), a2[1] * p[1] / (t + a2[1]), a2[2] * p[2] / (t + a2[2]));
 }
 
 bool on_a_coordinate_plane(const Vec3 &p) {
@@ -681,8 +693,82 @@ Vec3 nearest_on_ellipsoid(const Vec3 &ax, const Vec3 &p, int plane = -1) {
         nearest_on_ellipse(ax[0], ax[1], p[0], p[1], q[0], q[1]);
         return q;
     }
-    nearest_off_planes<1>(ax, &p, &q, 1);
-    return q;
+    return nearest_off_planes(ax, p);
+}
+
+// The fan's sample fractions (j + 1) / 300, computed once at compile time.
+struct FanFractions {
+    double at[kFanSamples - 2];
+    constexpr FanFractions() : at() {
+        for (int j = 0; j < kFanSamples - 2; ++j) at[j] = static_cast<double>(j + 1) / kFanSamples;
+    }
+};
+constexpr FanFractions kFanFractions;
+
+// The hybrid fan's estimate: the sum, in sample order, of the unit vectors from the samples
+// r1 + (j / 300) r12 (j = 1..298) on the chord to their closest surface points. The chord lies
+// inside, where the closest point q of p satisfies q - p = -t (p_x / P, p_y / Q, p_z / R) with
+// P = t + a^2 etc., so the direction needs no division. Each of four lanes walks a contiguous
+// run of samples and starts Newton's iteration from a quadratic extrapolation of the run's last
+// multipliers (OpenSim starts every one afresh): the multipliers vary smoothly along the chord,
+// and most samples then converge at the first evaluation instead of after ~7. Both stop at the
+// same |f| < 1e-9, so the directions agree to about 1e-10. A warm start that misses the right
+// root is redone from OpenSim's start.
+Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12) {
+    constexpr int kSamples = kFanSamples - 2, kLanes = 4;
+    constexpr int kRun = (kSamples + kLanes - 1) / kLanes;
+    const double a2[3] = {ax[0] * ax[0], ax[1] * ax[1], ax[2] * ax[2]};
+    Vec3 dir[kSamples];
+    double history[kLanes][4];
+    int known[kLanes] = {0, 0, 0, 0};  // multipliers in the lane's history
+    for (int step = 0; step < kRun; ++step) {
+        Vec3 p[kLanes];
+        double t[kLanes];
+        bool found[kLanes], warm[kLanes];
+        int lane_of[kLanes], n = 0;
+        for (int lane = 0; lane < kLanes; ++lane) {
+            const int j = lane * kRun + step;
+            if (j >= kSamples) continue;
+            const Vec3 sample = r1 + kFanFractions.at[j] * r12;
+            if (on_a_coordinate_plane(sample)) {
+                unit_or_zero(nearest_on_ellipsoid(ax, sample) - sample, dir[j]);
+                known[lane] = 0;
+                continue;
+            }
+            const double *h = history[lane];
+            const int m = known[lane];
+            p[n] = sample;
+            t[n] = m >= 4   ? 4.0 * h[0] - 6.0 * h[1] + 4.0 * h[2] - h[3]
+                   : m == 3 ? 3.0 * h[0] - 3.0 * h[1] + h[2]
+                   : m == 2 ? 2.0 * h[0] - h[1]
+                   : m == 1 ? h[0]
+                            : closest_point_start(ax, sample);
+            warm[n] = m > 0;
+            lane_of[n++] = lane;
+        }
+        if (n == 0) continue;
+        closest_point_multipliers<kLanes, true>(a2, p, t, found, n);
+        for (int k = 0; k < n; ++k) {
+            if (!found[k] && warm[k]) {
+                t[k] = closest_point_start(ax, p[k]);
+                closest_point_multipliers<1>(a2, &p[k], &t[k], &found[k], 1);
+            }
+            const double P = t[k] + a2[0], Q = t[k] + a2[1], R = t[k] + a2[2];
+            const Vec3 towards(-t[k] * p[k][0] * Q * R, -t[k] * p[k][1] * P * R,
+                               -t[k] * p[k][2] * P * Q);
+            const int lane = lane_of[k];
+            unit_or_zero(towards, dir[lane * kRun + step]);
+            double *h = history[lane];
+            h[3] = h[2];
+            h[2] = h[1];
+            h[1] = h[0];
+            h[0] = t[k];
+            if (known[lane] < 4) ++known[lane];
+        }
+    }
+    Vec3 sum(0, 0, 0);
+    for (int j = 0; j < kSamples; ++j) sum += dir[j];
+    return sum;
 }
 
 // Inverse of a 4x4 matrix by Gauss-Jordan elimination, swapping rows only on a zero pivot.
@@ -1001,34 +1087,7 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
             // (2) Fan estimate: average direction from chord samples to their nearest surface
             // points.
             const Vec3 sv_mid = r1 + 0.5 * r12;
-            // The samples' closest points, four at a time (off the coordinate planes), then
-            // summed in sample order as OpenSim does.
-            constexpr int kLanes = 4, kSamples = kFanSamples - 2;
-            Vec3 sample[kSamples], nearest[kSamples], batch[kLanes], found[kLanes];
-            int batch_index[kLanes], in_batch = 0;
-            auto flush = [&]() {
-                nearest_off_planes<kLanes>(a, batch, found, in_batch);
-                for (int k = 0; k < in_batch; ++k) nearest[batch_index[k]] = found[k];
-                in_batch = 0;
-            };
-            for (int j = 0; j < kSamples; ++j) {
-                const double tt = static_cast<double>(j + 1) / kFanSamples;
-                sample[j] = r1 + tt * r12;
-                if (on_a_coordinate_plane(sample[j])) {
-                    nearest[j] = nearest_on_ellipsoid(a, sample[j]);
-                    continue;
-                }
-                batch[in_batch] = sample[j];
-                batch_index[in_batch++] = j;
-                if (in_batch == kLanes) flush();
-            }
-            if (in_batch > 0) flush();
-            Vec3 v_sum(0, 0, 0);
-            for (int j = 0; j < kSamples; ++j) {
-                Vec3 v;
-                unit_or_zero(nearest[j] - sample[j], v);
-                v_sum += v;
-            }
+            Vec3 v_sum = fan_direction_sum(a, r1, r12);
             unit_or_zero(v_sum, v_sum);
             const Vec3 fan_c1 = sv_mid + v_sum;
             if (mu[best] <= kMuBlendMin) {

@@ -313,6 +313,9 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
 // test let the stiff fiber-length states go unresolved: ode15s ended 6 deg (shoulder) and
 // 15 deg (elbow) RMS from the 1e-10 answer, against 0.1-0.5 deg with the factor, in fewer steps
 // (docs/open_loop.md).
+// The relative error to which CVODE BDF's Newton corrector converges at loose tolerances.
+constexpr double kCorrectorRelativeError = 1e-6;
+
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
     auto *d = static_cast<CvodeData *>(user);
     const double *yv = N_VGetArrayPointer(y);
@@ -405,6 +408,14 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
         r.LS = SUNLinSol_Dense(r.y, r.A, r.ctx);
         if (!r.A || !r.LS) throw HostError("CVODE: dense linear solver unavailable");
         check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver");
+        // Newton's corrector stops, by CVODE's default, once its estimated error is below 0.1
+        // of the local error tolerance. At loose tolerances that leaves the stiff muscle states
+        // unresolved: arm26 at reltol 1e-3 then lands anywhere from 0.03 to 5 deg from the
+        // truth, depending on the exact tolerance (docs/open_loop.md). Converging to 1e-6 of
+        // the states (or the default's 0.1 of the tolerance, when that is tighter) lands it
+        // 0.002-0.014 deg from the truth at every tolerance tried near 1e-3.
+        check(CVodeSetNonlinConvCoef(r.mem, std::min(0.1, kCorrectorRelativeError / o.reltol)),
+              "CVodeSetNonlinConvCoef");
     } else {
         r.NLS = SUNNonlinSol_FixedPoint(r.y, 0, r.ctx);
         if (!r.NLS) throw HostError("CVODE: fixed-point solver unavailable");
