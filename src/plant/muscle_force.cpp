@@ -1,7 +1,9 @@
 // The plant's force element; see muscle_force.h.
 #include "plant/muscle_force.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "model/error.h"
 #include "plant/spec_geometry.h"
@@ -40,6 +42,7 @@ void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
     ws.V_GB.resize(plant_.spec().bodies.size());
     ws.q.resize(plant_.spec().coordinates.size());
     ws.qdot.resize(plant_.spec().coordinates.size());
+    ws.path_q.resize(plant_.spec().coordinates.size());
     ws.excitation.resize(plant_.num_inputs());
     for (const auto &m : plant_.muscles()) ws.paths.push_back(m.path.make_result());
     ws.outputs.resize(plant_.muscles().size());
@@ -141,8 +144,16 @@ void MuscleForceImpl::update_kinematics(const SimTK::State &s, MuscleWorkspace &
         for (size_t c = 0; c < ws.q.size(); ++c)
             ws.qdot[c] = qdot[plant_.coordinate_q_index(static_cast<int>(c))];
     }
+    // Bitwise equality: the same q gives the same paths, bit for bit. Most columns of a
+    // host's difference-quotient Jacobian (speeds, muscle states) then skip the wrapping.
+    const size_t q_bytes = ws.q.size() * sizeof(double);
+    if (ws.paths_current &&
+        (q_bytes == 0 || std::memcmp(ws.q.data(), ws.path_q.data(), q_bytes) == 0))
+        return;
     for (int m = 0; m < plant_.num_muscles(); ++m)
         plant_.muscles()[m].path.compute(ws.X_GB.data(), ws.q.data(), ws.paths[m]);
+    std::copy(ws.q.begin(), ws.q.end(), ws.path_q.begin());
+    ws.paths_current = true;
 }
 
 void MuscleForceImpl::path_geometry(MuscleWorkspace &ws, int m) const {

@@ -30,6 +30,10 @@ struct MuscleWorkspace {
     std::vector<SimTK::SpatialVec> V_GB;  // body velocities in ground (at Velocity stage)
     std::vector<double> q, qdot, excitation;
     std::vector<path::PathResult> paths;
+    // The coordinates the paths were computed at (paths_current: they were). Paths depend on
+    // q alone, so a call that changes only speeds, muscle states or inputs reuses them.
+    std::vector<double> path_q;
+    bool paths_current = false;
     std::vector<muscle::MuscleOutputs> outputs;
     std::vector<double> length, speed;
     std::string failure;
