@@ -17,9 +17,16 @@ Modes:
              pushes, replayed in the linear loop).
   --optimise K  then Nelder-Mead from the K best front points (or --start) on the largest hand
              excursion of 5 s linear runs of --seeds, the 1 s angle at most --one-s.
+  --reach-optimise MAXFEV  the demo's cascade with its reach PD (a PD on the hand offset beyond
+             a dead zone, added to the pole-angle setpoint): Nelder-Mead over the log of the 12
+             gains (--free) from --start and --reach-start on the largest hand excursion of 5 s
+             linear runs of --seeds, with the 1 s angle, the largest 5 s angle and the largest
+             push command bounded; MAXFEV 0 only reports the start.
 
 usage: bench/linearize_pole.py [--sinew build/sinew] [--lib build/libsinew.so] [--floor A]
        [--pareto N [--optimise K --seeds 1-20 --one-s DEG --forward-weight W]] [--start G,...]
+       [--reach-optimise MAXFEV --reach-start d,kp,kd,n --free all|hand|reach
+        --reach-angle-max DEG --seeds 1-20 --check-seeds 21-40 --one-s DEG --forward-weight W]
 """
 import argparse
 import math
@@ -418,6 +425,153 @@ def optimise(lins, starts, seeds, one_s_max, margin):
     return best[1]
 
 
+class ReachSim:
+    """The linearised loop with the demo's reach PD (docs/closed_loop.md): on the hand offset
+    beyond the dead zone, dz = x - clamp(x, -d, d), r = kp2 dz + kd2 N2 (dz - s) with
+    s' = N2 (dz - s), added to the pole-angle setpoint. The loop is piecewise affine: one exact
+    1 ms step per (column, region of x: below -d, inside, above d), chosen from the state at the
+    step's start, as LinearSim does for the column. All seeds are run at once."""
+
+    def __init__(self, lins, g, reach, dt=1e-3, regime="mean"):
+        lin = lins[regime]
+        d, kp2, kd2, n2 = reach
+        kp, ki, kd, n = g[:4]
+        nz = lin["A"].shape[0]
+        ip, sp = nz + 2, nz + 3  # the pole PID's integral and filter (closed_loop's order)
+        self.dt, self.d = dt, d
+        Ads, bds, cds, cfs, cf0s, self.A = [], [], [], [], [], []
+        for column in ("push", "pull"):
+            Acl, Bd, c_f = closed_loop(lin, g, column)
+            b = lin["Bp"] if column == "push" else lin["Bn"]
+            n0 = len(Bd)
+            N, s2 = n0 + 1, n0
+            for region in (-1, 0, 1):
+                on = 0.0 if region == 0 else 1.0
+                # r = rc . X + r0 (X with the reach filter state s2 appended)
+                rc = np.zeros(N)
+                rc[0] = (kp2 + kd2 * n2) * on
+                rc[s2] = -kd2 * n2
+                r0 = (kp2 + kd2 * n2) * (-region * d)
+                A = np.zeros((N, N))
+                A[:n0, :n0] = Acl
+                c = np.zeros(N)
+                # r adds to the pole PID's error: through kp + kd N to the command, and into
+                # the PID's integral and derivative filter.
+                A[:nz, :] += np.outer(b, (kp + kd * n) * rc)
+                c[:nz] += b * (kp + kd * n) * r0
+                A[ip, :] += rc
+                c[ip] += r0
+                A[sp, :] += n * rc
+                c[sp] += n * r0
+                A[s2, 0] += n2 * on
+                A[s2, s2] -= n2
+                c[s2] += n2 * (-region * d)
+                cf = np.zeros(N)
+                cf[:n0] = c_f
+                cf += (kp + kd * n) * rc
+                bd = np.zeros(N)
+                bd[:n0] = Bd
+                M = np.zeros((N + 2, N + 2))
+                M[:N, :N] = A * dt
+                M[:N, N] = bd * dt
+                M[:N, N + 1] = c * dt
+                E = sla.expm(M)
+                Ads.append(E[:N, :N])
+                bds.append(E[:N, N])
+                cds.append(E[:N, N + 1])
+                cfs.append(cf)
+                cf0s.append((kp + kd * n) * r0)
+                self.A.append(A)
+        self.Ads, self.bds, self.cds = np.array(Ads), np.array(bds), np.array(cds)
+        self.cfs, self.cf0s = np.array(cfs), np.array(cf0s)
+
+    def slowest_mode(self):
+        """Largest real part of the eigenvalues over the six affine pieces."""
+        return max(np.linalg.eigvals(A).real.max() for A in self.A)
+
+    def run(self, seeds, duration, period=0.01):
+        """Per seed: largest |angle| (deg), largest forward and backward hand excursion (m),
+        largest push (+) and pull (-) command (N)."""
+        P = np.array([pushes(sd, int(round(duration / period)) + 1) for sd in seeds])
+        S, N = len(seeds), self.Ads.shape[1]
+        X = np.zeros((N, S))
+        angle, fwd, back, fp, fn = (np.zeros(S) for _ in range(5))
+        per = int(round(period / self.dt))
+        for k in range(int(round(duration / self.dt))):
+            region = np.where(X[0] > self.d, 2, np.where(X[0] < -self.d, 0, 1))
+            f = np.einsum("ij,ji->i", self.cfs[region], X) + self.cf0s[region]
+            m = np.where(f > 0, region, region + 3)  # push pieces first, then pull
+            X = np.einsum("sij,js->is", self.Ads[m], X) + (
+                self.bds[m] * P[:, k // per][:, None] + self.cds[m]).T
+            angle = np.maximum(angle, np.abs(X[1]))
+            fwd, back = np.maximum(fwd, X[0]), np.maximum(back, -X[0])
+            fp, fn = np.maximum(fp, f), np.maximum(fn, -f)
+        return np.degrees(angle), fwd, back, fp, fn
+
+
+def reach_objective(lins, x, seeds, limits):
+    """x: the eight PID gains then the reach term (d, kp, kd, N). The largest hand excursion
+    over 5 s linear runs of the seeds (a forward one counted FORWARD_WEIGHT times) plus a third
+    of their mean, penalised when the fixed 1 s run (seed 1) passes limits["one_s"] deg, the
+    largest 5 s angle limits["angle"] deg, the largest push command limits["push"] N (the
+    pushing muscles saturate near 78 N), or a piece of the loop is not stable by
+    limits["margin"]. Returns (objective, figures or None)."""
+    g, reach = list(x[:8]), list(x[8:])
+    if reach[0] < limits["d_min"]:
+        return 10 + 100 * (limits["d_min"] - reach[0]), None
+    sim = ReachSim(lins, g, reach)
+    ev = sim.slowest_mode()
+    if ev > -limits["margin"]:
+        return 100 + ev, None
+    one_s = sim.run([1], 1.0)[0][0]
+    angle, fwd, back, fp, fn = sim.run(seeds, 5.0)
+    hand = np.maximum(fwd * FORWARD_WEIGHT[0], back)
+    obj = (hand.max() + hand.mean() / 3 + 10 * max(0.0, one_s - limits["one_s"]) +
+           0.05 * max(0.0, angle.max() - limits["angle"]) +
+           0.002 * max(0.0, fp.max() - limits["push"]))
+    return obj, dict(one_s=one_s, angle=angle, hand=np.maximum(fwd, back), fwd=fwd, back=back,
+                     push=fp.max(), pull=fn.max(), slowest=ev)
+
+
+def reach_optimise(lins, x0, free, seeds, limits, maxfev):
+    """Nelder-Mead over the log of the free entries of x (the eight gains, then d, kp, kd, N of
+    the reach term) on reach_objective."""
+    idx = {"all": list(range(12)), "hand": list(range(4, 12)), "reach": list(range(8, 12))}[free]
+    best = [math.inf, list(x0)]
+
+    def cost(p):
+        x = list(x0)
+        for k, i in enumerate(idx):
+            x[i] = math.exp(p[k])
+        obj = reach_objective(lins, x, seeds, limits)[0]
+        if obj < best[0]:
+            best[0], best[1] = obj, x
+        return obj
+
+    if maxfev > 0:
+        so.minimize(cost, [math.log(x0[i]) for i in idx], method="Nelder-Mead",
+                    options=dict(maxfev=maxfev, xatol=1e-3, fatol=1e-5, adaptive=True))
+    return best[1]
+
+
+def reach_report(lins, x, seeds, check_seeds, limits):
+    obj, r = reach_objective(lins, x, seeds, limits)
+    print("gains %s, reach %s: objective %.4f" % (",".join("%.6g" % v for v in x[:8]),
+                                                 ",".join("%.6g" % v for v in x[8:]), obj))
+    if r is None:
+        print("  infeasible (unstable or dead zone below --reach-d-min)")
+        return
+    print("  linear: 1 s seed 1 %.3f deg; slowest mode %.3f 1/s; largest command +%.0f / -%.0f N"
+          % (r["one_s"], r["slowest"], r["push"], r["pull"]))
+    for label, sds in (("optimised", seeds), ("check", check_seeds)):
+        _, rr = reach_objective(lins, x, sds, limits)
+        print("  %s seeds %d-%d (linear, 5 s): largest angle %.2f deg, hand %.4f m "
+              "(forward %.4f, back %.4f); per seed angle/hand %s" %
+              (label, sds[0], sds[-1], rr["angle"].max(), rr["hand"].max(), rr["fwd"].max(),
+               rr["back"].max(), " ".join("%d:%.1f/%.3f" % (sd, a, h) for sd, a, h in
+                                          zip(sds, rr["angle"], rr["hand"]))))
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--sinew", default=os.path.join(ROOT, "build", "sinew"))
@@ -450,6 +604,20 @@ def main():
                    help="the pole PID's derivative on its error or on the angle alone")
     p.add_argument("--forward-weight", type=float, default=1.0,
                    help="linear runs: weight of a forward hand excursion against a backward one")
+    p.add_argument("--reach-optimise", type=int, default=-1, metavar="MAXFEV",
+                   help="Nelder-Mead (MAXFEV evaluations; 0: only report) of the cascade with "
+                   "the reach PD from --start and --reach-start, on the linear runs")
+    p.add_argument("--reach-start", default="0.04,0.3,0.1,10", help="d,kp,kd,N of the reach PD")
+    p.add_argument("--free", choices=["all", "hand", "reach"], default="all",
+                   help="--reach-optimise: all 12 gains, the hand PID and reach PD, or the reach")
+    p.add_argument("--reach-angle-max", type=float, default=8.5,
+                   help="--reach-optimise: largest linear 5 s angle (deg)")
+    p.add_argument("--reach-push-max", type=float, default=78.0,
+                   help="--reach-optimise: largest linear push command (N)")
+    p.add_argument("--reach-d-min", type=float, default=0.025,
+                   help="--reach-optimise: smallest dead zone (m)")
+    p.add_argument("--reach-margin", type=float, default=0.02,
+                   help="--reach-optimise: slowest mode faster than -margin (1/s)")
     a = p.parse_args()
     STRUCTURE["hand"] = a.structure
     STRUCTURE["derivative"] = a.derivative
@@ -464,6 +632,20 @@ def main():
               np.sort_complex(np.linalg.eigvals(lins[regime]["A"])))
     print("push at pole COM b (mech rows):", lin["Bd"][:4])
     seed_range = lambda txt: list(range(int(txt.split("-")[0]), int(txt.split("-")[1]) + 1))
+    if a.reach_optimise >= 0:
+        start = [float(v) for v in a.start.split(",")] if a.start else [
+            355.7, 1032, 200.2, 1090, 0.244, 0.04821, 0.3213, 3.713]
+        x0 = start + [float(v) for v in a.reach_start.split(",")]
+        limits = dict(one_s=a.one_s, angle=a.reach_angle_max, push=a.reach_push_max, d_min=a.reach_d_min,
+                      margin=a.reach_margin)
+        seeds, check = seed_range(a.seeds), seed_range(a.check_seeds)
+        reach_report(lins, x0, seeds, check, limits)
+        x = reach_optimise(lins, x0, a.free, seeds, limits, a.reach_optimise)
+        reach_report(lins, x, seeds, check, limits)
+        report(lins, x[:8], "cascade alone (inside the dead zone)")
+        print("GAINS " + ",".join("%.6g" % v for v in x[:8]))
+        print("REACH " + ",".join("%.6g" % v for v in x[8:]))
+        return
     if a.pareto:
         front, n = pareto(lins, a.pareto, 2012, a.pareto_margin, a.pareto_effort)
         print("%d of %d samples stable (margin %g) with command std <= %g N; front:" %

@@ -12,6 +12,7 @@
 // divided by a factor (a gain at 0 tries a small start value), keep what lowers the score;
 // after a round without improvement the factor shrinks (2, 1.41, 1.19, 1.09). Deterministic:
 // the same start gives the same path and the same result.
+// The reach term (PoleGains::reach_*) is not searched: it stays the default's.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,8 +29,12 @@ namespace {
 std::vector<double> to_vector(const PoleGains &g) {
     return {g.kp, g.ki, g.kd, g.n, g.hand_kp, g.hand_ki, g.hand_kd, g.hand_n};
 }
+// The eight PID gains from v; the reach term stays the default's.
 PoleGains from_vector(const std::vector<double> &v) {
-    return {v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]};
+    PoleGains g = default_pole_gains();
+    g.kp = v[0], g.ki = v[1], g.kd = v[2], g.n = v[3];
+    g.hand_kp = v[4], g.hand_ki = v[5], g.hand_kd = v[6], g.hand_n = v[7];
+    return g;
 }
 const char *const kNames[8] = {"kp", "ki", "kd", "n", "hand_kp", "hand_ki", "hand_kd", "hand_n"};
 // A small value to try for a gain at 0.

@@ -10,8 +10,21 @@ linearised design of bench/linearize_pole.py) with the hand loop's derivative fi
 a candidate must first keep the fixed 1 s run (seed 1) below 1.19 deg, then it is scored by how
 many of --seeds balance 5 s with the hand within --hand-limit, then by the worst hand excursion.
 
+--space reach (the third design, the demo's defaults): the cascade with the reach PD
+(`sinew demo pole --reach d,kp,kd,n`); samples around --around (the 8 gains, the reach term's
+d, kp, kd, N, then the co-contraction floor: the design of `bench/linearize_pole.py
+--reach-optimise`) with all 12 free by a log spread --spread. A candidate must keep the fixed 1 s
+run below --one-s deg, then it is scored by how many of --seeds balance 5 s with the hand within
+--hand-limit and the pole within --angle-limit, then by the worst hand excursion plus a third of
+the mean and 0.02 m per deg of the worst angle above --angle-soft. --samples 0 runs the centre
+alone and prints every run: the nonlinear check of a design.
+
+Every run passes --gains, so the demo's default reach term stays on unless --reach is given;
+--reach 0,0,0,10 runs the cascade alone, as the wide and cascade searches did.
+
 usage: bench/tune_pole_search.py [--samples N] [--duration S] [--jobs J] [--sinew build/sinew]
-       [--space wide|cascade] [--seeds 1-5] [--hand-limit 0.15] [--around G,...,FLOOR]
+       [--space wide|cascade|reach] [--seeds 1-5] [--hand-limit 0.15] [--around G,...,FLOOR]
+       [--reach d,kp,kd,n] [--spread 0.03] [--one-s 1.19] [--angle-limit 10] [--angle-soft 8.5]
 """
 import argparse
 import concurrent.futures as cf
@@ -34,14 +47,20 @@ def best_ten(jobs, cands, scorer):
             best = best[:10]
     return best
 
-def run(sinew, gains, seed, duration, cocontraction):
+REACH = []  # d, kp, kd, n of the reach PD for every run (--reach); empty: the demo's default
+
+
+def run(sinew, gains, seed, duration, cocontraction, reach=None):
     # Each run its own results folder: the demo writes its initial states there and the
     # S-function reads them back, so parallel runs must not share it.
+    reach = REACH if reach is None else reach
     with tempfile.TemporaryDirectory(prefix="tune_pole") as out_dir:
         cmd = [sinew, "demo", "pole", "--duration", str(duration), "--seed", str(seed),
                "--no-plots", "--stop-angle", "30", "--gains",
                ",".join("%.6g" % g for g in gains), "--cocontraction", str(cocontraction),
                "--out", out_dir]
+        if reach:
+            cmd += ["--reach", ",".join("%.6g" % g for g in reach)]
         out = subprocess.run(cmd, capture_output=True, text=True).stdout
     stopped = re.search(r"stopped at t = ([0-9.eE+-]+)", out)
     largest = re.search(r"largest \|pole angle from vertical\|\s+([0-9.]+)", out)
@@ -69,6 +88,23 @@ def score_cascade(sinew, cand, duration, seeds, hand_limit):
     return (1, passed, -worst, -fixed[1]), [fixed] + results
 
 
+def score_reach(sinew, cand, duration, seeds, a):
+    """(1 s below --one-s, seeds balanced with hand and angle inside the limits, -(worst hand
+    + mean hand / 3 + 0.02 per deg of worst angle above --angle-soft), -1 s angle); the 5 s
+    runs are skipped when the 1 s run misses."""
+    gains, reach, cocontraction = cand
+    fixed = run(sinew, gains, 1, 1.0, cocontraction, reach)
+    if fixed[1] >= a.one_s or fixed[0] < 1.0:
+        return (0, 0, -1.0, -fixed[1]), [fixed]
+    results = [run(sinew, gains, s, duration, cocontraction, reach) for s in seeds]
+    passed = sum(1 for r in results
+                 if r[0] >= duration and r[2] < a.hand_limit and r[1] < a.angle_limit)
+    hands = [1.0 if r[3] else r[2] for r in results]  # a fall counts as 1 m
+    worst_angle = max(r[1] for r in results)
+    cost = max(hands) + sum(hands) / len(hands) / 3 + 0.02 * max(0.0, worst_angle - a.angle_soft)
+    return (1, passed, -cost, -fixed[1]), [fixed] + results
+
+
 def score(sinew, cand, duration):
     """(5 s survival of seeds 1-3, -excess of the fixed 1 s run over 1.19 deg, -worst angle)."""
     gains, cocontraction = cand
@@ -87,14 +123,23 @@ def main():
     p.add_argument("--sinew", default="build/sinew")
     p.add_argument("--around", default="", help="gains,...,cocontraction: search near these")
     p.add_argument("--spread", type=float, default=0.5, help="log10 spread of --around")
-    p.add_argument("--space", choices=["wide", "cascade"], default="wide")
+    p.add_argument("--space", choices=["wide", "cascade", "reach"], default="wide")
     p.add_argument("--seeds", default="1-5", help="cascade: push seeds of the 5 s runs (a-b)")
     p.add_argument("--hand-limit", type=float, default=0.15, help="cascade: m from the start")
+    p.add_argument("--reach", default="", help="d,kp,kd,n: the reach PD for every run")
+    p.add_argument("--one-s", type=float, default=1.19, help="reach: 1 s seed 1 limit (deg)")
+    p.add_argument("--angle-limit", type=float, default=10.0, help="reach: 5 s angle (deg)")
+    p.add_argument("--angle-soft", type=float, default=8.5,
+                   help="reach: worst 5 s angle above this costs 0.02 m per deg")
     a = p.parse_args()
+    if a.reach:
+        REACH[:] = [float(v) for v in a.reach.split(",")]
     rng = random.Random(2012)
     cands = []
     if a.space == "cascade":
         return cascade(a, rng)
+    if a.space == "reach":
+        return reach_search(a, rng)
     if a.around:
         center = [float(v) for v in a.around.split(",")]
         for _ in range(a.samples):
@@ -136,6 +181,26 @@ def cascade(a, rng):
               "gains %s  per run (s/deg/m) %s" %
               (s[0], s[1], len(seeds), -s[2], -s[3], cc, ",".join("%.4g" % x for x in g),
                " ".join("%.2f/%.1f/%.3f" % r[:3] for r in res)))
+
+
+def reach_search(a, rng):
+    lo, hi = (int(v) for v in a.seeds.split("-"))
+    seeds = list(range(lo, hi + 1))
+    center = [float(v) for v in a.around.split(",")]
+    if len(center) != 13:
+        raise SystemExit("--space reach: --around needs 8 gains, d,kp,kd,n and the floor")
+    cands = [(center[:8], center[8:12], center[12])]  # the centre itself first
+    for _ in range(a.samples):
+        x = [c * 10 ** rng.uniform(-a.spread, a.spread) for c in center[:12]]
+        cands.append((x[:8], x[8:12], center[12]))
+    best = best_ten(a.jobs, cands, lambda c: score_reach(a.sinew, c, a.duration, seeds, a))
+    for s, (g, reach, cc), res in best:
+        print("1s-ok %d  passed %d/%d  cost %.4f  1 s %.3f deg  worst hand %.4f m  worst angle "
+              "%.2f deg\n  --gains %s --reach %s --cocontraction %g\n  per run (s/deg/m) %s" %
+              (s[0], s[1], len(seeds), -s[2], -s[3], max([r[2] for r in res[1:]] or [0]),
+               max([r[1] for r in res[1:]] or [0]), ",".join("%.6g" % x for x in g),
+               ",".join("%.6g" % x for x in reach), cc,
+               " ".join("%.2f/%.2f/%.4f" % r[:3] for r in res)), flush=True)
 
 
 if __name__ == "__main__":

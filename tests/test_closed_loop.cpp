@@ -117,9 +117,9 @@ TEST_F(ClosedLoop, TenSecondsOfOde45StayOnTheConstraintLine) {
 
 namespace {
 
-// 5 s under the pushes of one seed: the pole stays up and the hand within hand_limit of its
-// start (0.15 m; docs/closed_loop.md).
-void five_seconds_balanced(const PoleSetup &setup, unsigned seed, double hand_limit = kHandReach) {
+// 5 s under the pushes of one seed: the pole stays up (within 10 deg) and the hand within
+// 0.15 m of its start (docs/closed_loop.md).
+void five_seconds_balanced(const PoleSetup &setup, unsigned seed) {
     PoleDemoOptions o;
     o.sfunction = SINEW_STUB_SFUNCTION;
     o.duration = 5;
@@ -133,17 +133,17 @@ void five_seconds_balanced(const PoleSetup &setup, unsigned seed, double hand_li
     EXPECT_DOUBLE_EQ(r.t.back(), 5.0) << "seed " << seed;
     EXPECT_LT(r.fall_time, 0) << "seed " << seed;
     EXPECT_LT(r.max_pole_angle_deg, 10.0) << "seed " << seed;
-    EXPECT_LT(r.max_hand_excursion, hand_limit) << "seed " << seed;
+    EXPECT_LT(r.max_hand_excursion, kHandReach) << "seed " << seed;
     EXPECT_LT(r.max_line_drift, kLineDriftTol) << "seed " << seed;
 }
 
 }  // namespace
 
 TEST_F(ClosedLoop, FiveSecondsSeedsOneToFiveStayBalancedNearTheStart) {
-    // Not achieved for seed 3: the hand strays 0.166 m (backward, toward the shoulder, where the
-    // arm has room; the pole stays within 7 deg): asserted below 0.18 m (the reach is ~0.20 m).
-    for (unsigned seed = 1; seed <= 5; ++seed)
-        five_seconds_balanced(*setup_, seed, seed == 3 ? 0.18 : kHandReach);
+    // Every seed against the same 0.15 m: the reach PD (docs/closed_loop.md) pulls the hand
+    // back harder once it is beyond its dead zone. Seed 3 is among the hardest of seeds 1-20
+    // (its pushes took the hand 0.166 m out before the reach term).
+    for (unsigned seed = 1; seed <= 5; ++seed) five_seconds_balanced(*setup_, seed);
 }
 
 TEST_F(ClosedLoop, FiveSecondsSeedsSixToTenStayBalancedNearTheStart) {
@@ -165,9 +165,9 @@ TEST_F(ClosedLoop, WithoutTheControllerThePoleFalls) {
 }
 
 TEST_F(ClosedLoop, CvodeBdfGivesTheSameLargestAngleAsOde45) {
-    // At reltol 1e-3 the two differ by ~0.1 deg (each within its own tolerance); 1e-5 brings
-    // both to the converged value. CVODE restarts at order 1 at every push (10 ms), so it is
-    // slow here (~25 s).
+    // At reltol 1e-3 each is only within its own tolerance (they have differed by ~0.1 deg with
+    // other gains); 1e-5 brings both to the converged value. CVODE restarts at order 1 at every
+    // push (10 ms), so it is slow here (~7 s for the pair).
     PoleDemoOptions o = options();
     o.solver.reltol = 1e-5;
     PoleDemoResult a = run_pole_demo(o, *setup_);

@@ -93,18 +93,23 @@ class StopBeyondBlock : public Block {
 }  // namespace
 
 PoleGains default_pole_gains() {
-    // docs/closed_loop.md, "Gains": bench/linearize_pole.py linearises the loop, replays the
-    // seeds' pushes in it and runs Nelder-Mead on the hand excursions of seeds 1-20 (forward
-    // ones weighted 1.25: the reach ends ~0.20 m forward) with the 1 s run of seed 1 bounded.
+    // docs/closed_loop.md, "Gains": bench/linearize_pole.py --reach-optimise (Nelder-Mead on the
+    // linearised loop with the reach PD, the seeds' pushes replayed in it: the hand excursions
+    // of seeds 1-20 with the 1 s run of seed 1 and the largest 5 s angle bounded), then two
+    // rounds of bench/tune_pole_search.py --space reach on the nonlinear runs of seeds 1-20.
     PoleGains g;
-    g.kp = 355.7;         // N/rad
-    g.ki = 1032;          // N/(rad s)
-    g.kd = 200.2;         // N/(rad/s)
-    g.n = 1090;           // derivative filter (1/s)
-    g.hand_kp = 0.244;    // rad/m
-    g.hand_ki = 0.04821;  // rad/(m s)
-    g.hand_kd = 0.3213;   // rad/(m/s)
-    g.hand_n = 3.713;     // the hand's speed filtered at 3.7 1/s: the hand loop stays slow
+    g.kp = 326.225;          // N/rad
+    g.ki = 865.152;          // N/(rad s)
+    g.kd = 202.913;          // N/(rad/s)
+    g.n = 996.96;            // derivative filter (1/s)
+    g.hand_kp = 0.25041;     // rad/m
+    g.hand_ki = 0.0696765;   // rad/(m s)
+    g.hand_kd = 0.328925;    // rad/(m/s)
+    g.hand_n = 3.76975;      // the hand's speed filtered at 3.8 1/s: the hand loop stays slow
+    g.reach_d = 0.0365463;   // m: the dead zone; the 1 s run of seed 1 stays inside (0.021 m)
+    g.reach_kp = 0.270782;   // rad/m beyond the dead zone
+    g.reach_kd = 0.0856564;  // rad/(m/s)
+    g.reach_n = 11.8986;     // 1/s
     return g;
 }
 
@@ -280,11 +285,26 @@ std::string pole_description(const PoleDemoOptions &o, const PoleSetup &setup) {
              " ki=" + num(hand ? g.hand_ki : 0) + " kd=" + num(hand ? g.hand_kd : 0) +
              " n=" + num(g.hand_n) + "\n";
         d += "connect hand_offset -> hand_pid\n";
+        const bool reach = hand && (g.reach_kp != 0 || g.reach_kd != 0);
+        if (reach) {
+            d += "# reach term: a PD on the hand offset beyond +-reach_d (a dead zone), also to\n";
+            d += "# the pole angle setpoint\n";
+            d += "block hand_inside saturation lo=" + num(-g.reach_d) + " hi=" + num(g.reach_d) +
+                 "\n";
+            d += "connect hand_offset -> hand_inside\n";
+            d += "block hand_beyond sum signs=+-\n";
+            d += "connect hand_offset -> hand_beyond:1\n";
+            d += "connect hand_inside -> hand_beyond:2\n";
+            d += "block reach_pd pid kp=" + num(g.reach_kp) + " ki=0 kd=" + num(g.reach_kd) +
+                 " n=" + num(g.reach_n) + "\n";
+            d += "connect hand_beyond -> reach_pd\n";
+        }
         d += "block tilt_setpoint constant value=0\n";
-        d += "block tilt_error sum signs=++-\n";
+        d += std::string("block tilt_error sum signs=") + (reach ? "+++-" : "++-") + "\n";
         d += "connect tilt_setpoint -> tilt_error:1\n";
         d += "connect hand_pid -> tilt_error:2\n";
-        d += "connect pole_tilt -> tilt_error:3\n";
+        if (reach) d += "connect reach_pd -> tilt_error:3\n";
+        d += std::string("connect pole_tilt -> tilt_error:") + (reach ? "4" : "3") + "\n";
         d += "# inner loop: pole angle error (rad) -> hand force command (N)\n";
         d += "block pole_pid pid kp=" + num(g.kp) + " ki=" + num(g.ki) + " kd=" + num(g.kd) +
              " n=" + num(g.n) + "\n";
@@ -392,6 +412,7 @@ const char kDemoUsage[] =
     "  --controller on|off off: the static-optimisation excitations alone (the pole falls)\n"
     "  --hand-loop on|off  the outer loop that keeps the hand near its start (default on)\n"
     "  --gains kp,ki,kd,n,hand_kp,hand_ki,hand_kd,hand_n   override the tuned gains\n"
+    "  --reach d,kp,kd,n   the reach PD on the hand offset beyond +-d m (kp = kd = 0: off)\n"
     "  --cocontraction A   baseline activations at least A (static optimisation floor)\n"
     "  --model FILE        default models/arm26_pole.osim\n"
     "  --out DIR           results folder (default results/); writes NAME_states.sto,\n"
@@ -474,7 +495,18 @@ extern "C" int sinew_stub_demo_main(int argc, char **argv) {
                 std::vector<double> g;
                 while (std::getline(ss, item, ',')) g.push_back(number(arg, item));
                 if (g.size() != 8) throw HostError("--gains needs 8 comma-separated numbers");
-                o.gains = {g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]};
+                PoleGains &p = o.gains;
+                p.kp = g[0], p.ki = g[1], p.kd = g[2], p.n = g[3];
+                p.hand_kp = g[4], p.hand_ki = g[5], p.hand_kd = g[6], p.hand_n = g[7];
+            } else if (arg == "--reach") {
+                std::stringstream ss(value());
+                std::string item;
+                std::vector<double> g;
+                while (std::getline(ss, item, ',')) g.push_back(number(arg, item));
+                if (g.size() != 4) throw HostError("--reach needs 4 comma-separated numbers");
+                if (!(g[0] >= 0)) throw HostError("--reach: the dead zone must be >= 0");
+                PoleGains &p = o.gains;
+                p.reach_d = g[0], p.reach_kp = g[1], p.reach_kd = g[2], p.reach_n = g[3];
             } else if (arg == "--model") {
                 model = value();
             } else if (arg == "--out") {

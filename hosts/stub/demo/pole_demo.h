@@ -3,9 +3,10 @@
 // Fig. 4 and 5). See docs/closed_loop.md.
 //
 // The controller: pole angle from vertical (shoulder + elbow + pole - pi/2) against a setpoint
-// (0, plus an outer loop on the hand's distance from its start), a PID giving a hand force
-// command (N), a signed muscle-gain matrix turning it into excitation changes with the least
-// squared activation, added to the static-optimisation baseline, clamped to [0.01, 1].
+// (0, plus an outer PID on the hand's distance from its start and a PD on the part of that
+// distance beyond a dead zone, the reach term), a PID giving a hand force command (N), a signed
+// muscle-gain matrix turning it into excitation changes with the least squared activation,
+// added to the static-optimisation baseline, clamped to [0.01, 1].
 #pragma once
 #include <cstdint>
 #include <string>
@@ -18,9 +19,13 @@ namespace sinew::stub {
 
 // Controller gains. The pole PID maps the pole angle error (rad) to a hand force command (N);
 // the hand PID maps the hand's distance from its start (m) to a pole angle setpoint (rad).
+// The reach PD acts only on the part of that distance beyond reach_d (a dead zone of +-reach_d
+// around the start) and adds to the same setpoint: near the start the cascade is the hand PID
+// alone; farther out the hand is pulled back harder. reach_kp = reach_kd = 0: no reach term.
 struct PoleGains {
     double kp = 0, ki = 0, kd = 0, n = 100;
     double hand_kp = 0, hand_ki = 0, hand_kd = 0, hand_n = 100;
+    double reach_d = 0.05, reach_kp = 0, reach_kd = 0, reach_n = 10;
 };
 // The tuned defaults (docs/closed_loop.md, bench/linearize_pole.py).
 PoleGains default_pole_gains();
