@@ -62,7 +62,16 @@ static const char *const sfun_param_names[P_COUNT] = {
 
 #define SFUN_TEXT_MAX 4096
 #define SFUN_MSG_MAX 4096
-#define SFUN_CONSTRAINT_TOLERANCE 1e-9
+/* Constraints: a state farther from the manifold than the trigger tolerances (positions in m
+ * or rad, speeds in m/s or rad/s) is projected back to within the target tolerances, and the
+ * solver restarts. Every step of a solver at reltol 1e-3 leaves speed errors of 1e-6 m/s and
+ * more; projecting (and restarting) at every such excess restarted CVODE at nearly every step.
+ * The trigger keeps the positions within 1e-7 m of the manifold, far inside the 1e-6 m the
+ * design allows; the gap to the targets spaces the restarts out. */
+#define SFUN_POSITION_TRIGGER 1e-7
+#define SFUN_VELOCITY_TRIGGER 1e-5
+#define SFUN_POSITION_TOLERANCE 1e-10
+#define SFUN_VELOCITY_TOLERANCE 1e-8
 
 /* Simulink requires the text given to ssSetErrorStatus to outlive the method that set it,
  * and errors may happen before the block has any work memory (mdlInitializeSizes). The
@@ -562,11 +571,16 @@ static void mdlOutputs(SimStruct *S, int_T tid) {
     if (ssIsMajorTimeStep(S) && b->num_constraints > 0) {
         int i, moved = 0;
         memcpy(b->xproj, x, (size_t)b->nx * sizeof(double));
-        status = sinew_project(b->instance, t, b->xproj, SFUN_CONSTRAINT_TOLERANCE);
+        status = sinew_project_ex(b->instance, t, b->xproj, SFUN_POSITION_TRIGGER,
+                                  SFUN_VELOCITY_TRIGGER);
         if (sfun_check(S, b, status, "constraint projection") != 0) return;
         for (i = 0; i < b->nx; ++i)
             if (b->xproj[i] != x[i]) moved = 1;
         if (moved) {
+            memcpy(b->xproj, x, (size_t)b->nx * sizeof(double));
+            status = sinew_project_ex(b->instance, t, b->xproj, SFUN_POSITION_TOLERANCE,
+                                      SFUN_VELOCITY_TOLERANCE);
+            if (sfun_check(S, b, status, "constraint projection") != 0) return;
             memcpy(x, b->xproj, (size_t)b->nx * sizeof(double));
             ssSetSolverNeedsReset(S);
         }

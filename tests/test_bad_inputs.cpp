@@ -492,6 +492,11 @@ std::vector<Case> catalogue() {
             a.u[1] = -0.2;
             return a.derivatives();
         });
+    add("projection tolerance that is not positive", "sinew_project_ex", "ERROR",
+        {"projection tolerance must be positive and finite, got -1e-06"}, [] {
+            Arm a;
+            return a.result(sinew_project_ex(a.inst, 0.0, a.x.data(), 1e-10, -1e-6));
+        });
     add("null xdot", D, "ERROR", {"sinew_derivatives: null vector argument"}, [] {
         Arm a;
         return a.result(sinew_derivatives(a.inst, 0.0, a.x.data(), a.u.data(), nullptr));

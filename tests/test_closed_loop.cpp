@@ -7,10 +7,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <vector>
 
 #include "blocks.h"
 #include "diagram.h"
 #include "host_error.h"
+#include "io/model_reader.h"
+#include "plant/instance.h"
+#include "plant/load_options.h"
 #include "pole_demo.h"
 
 using namespace sinew::stub;
@@ -242,4 +246,57 @@ TEST(MatrixGainBlock, RejectsAWrongInputWidth) {
         EXPECT_NE(std::string(e.what()).find("2 x 2"), std::string::npos) << e.what();
     }
     EXPECT_THROW(MatrixGainBlock("bad", 4, std::vector<double>{1, 2, 3}), HostError);
+}
+
+// The S-function projects when the state is farther from the manifold than 1e-7 (positions)
+// or 1e-5 (speeds), and then back to 1e-10 / 1e-8 (sfunction/sinew_sfun.c): positions and
+// speeds each have their own tolerance.
+TEST(ConstraintProjection, PositionsAndSpeedsHaveTheirOwnTolerances) {
+    using sinew::Status;
+    auto plant = sinew::Plant::build(
+        sinew::read_model_file(std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim"),
+        sinew::parse_load_options(""));
+    ASSERT_GT(plant->num_constraints(), 0);  // the point-on-line: two position equations
+    sinew::Instance inst(plant);
+    std::vector<double> x(plant->num_states());
+    ASSERT_EQ(inst.initial_states(0, x.data()), Status::Ok) << inst.message();
+    ASSERT_EQ(inst.project(0, x.data(), 1e-12), Status::Ok) << inst.message();
+    const int nq = 3;  // shoulder, elbow, pole; then their speeds
+    struct Nudge {
+        int index;
+        double loose_q, loose_u, tight_q, tight_u;
+    };
+    // A 1e-6 nudge of the shoulder angle, then of its speed, moves the hand off its line by
+    // ~1e-7 m (m/s): inside the loose tolerance of its kind, outside the tight one.
+    for (const Nudge &n :
+         {Nudge{0, 1e-5, 1e-12, 1e-10, 1e-12}, Nudge{nq, 1e-12, 1e-5, 1e-12, 1e-10}}) {
+        std::vector<double> off = x;
+        off[n.index] += 1e-6;
+        std::vector<double> loose = off, tight = off;
+        ASSERT_EQ(inst.project(0, loose.data(), n.loose_q, n.loose_u), Status::Ok);
+        EXPECT_EQ(loose, off) << "state " << n.index << ": within the loose tolerance, untouched";
+        ASSERT_EQ(inst.project(0, tight.data(), n.tight_q, n.tight_u), Status::Ok);
+        EXPECT_NE(tight, off) << "state " << n.index << ": outside the tight one, projected";
+        // Projected within the tight tolerance: a second projection at it leaves x alone.
+        std::vector<double> again = tight;
+        ASSERT_EQ(inst.project(0, again.data(), n.tight_q, n.tight_u), Status::Ok);
+        EXPECT_EQ(again, tight) << "state " << n.index;
+    }
+}
+
+// Under the other host integrators too the hand stays on its line (ode45: 10 s above).
+TEST_F(ClosedLoop, CvodeSolversKeepTheHandOnItsLine) {
+    for (SolverKind kind : {SolverKind::CvodeBdf, SolverKind::CvodeAdams}) {
+        PoleDemoOptions o = options();
+        o.solver.kind = kind;
+        PoleDemoResult r = run_pole_demo(o, *setup_);
+        std::printf(
+            "1 s, %s reltol 1e-3: wrist off its line at most %.3e m, largest pole angle "
+            "%.4f deg, %ld steps, %ld evaluations\n",
+            kind == SolverKind::CvodeBdf ? "CVODE BDF" : "CVODE Adams", r.max_line_drift,
+            r.max_pole_angle_deg, r.run.stats.steps, r.run.stats.derivative_evals);
+        EXPECT_DOUBLE_EQ(r.t.back(), 1.0);
+        EXPECT_LT(r.max_line_drift, kLineDriftTol);
+        EXPECT_LT(r.max_pole_angle_deg, kPaperMaxAngleDeg);
+    }
 }

@@ -128,6 +128,11 @@ SINEW_API sinew_status sinew_outputs(sinew_instance *s, double t, const double *
  * at major steps and reset the solver when it changed x. A no-op without constraints. */
 SINEW_API sinew_status sinew_project(sinew_instance *s, double t, double *x, double tolerance);
 
+/* As sinew_project, with separate tolerances for the position constraints (m, rad) and the
+ * velocity constraints (m/s, rad/s); each must be positive and finite. */
+SINEW_API sinew_status sinew_project_ex(sinew_instance *s, double t, double *x,
+                                        double position_tolerance, double velocity_tolerance);
+
 /* Number of sinew_derivatives calls made on this instance so far; -1 if s is null. */
 SINEW_API long sinew_num_derivative_calls(const sinew_instance *s);
 

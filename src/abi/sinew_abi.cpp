@@ -265,9 +265,15 @@ sinew_status sinew_outputs(sinew_instance *s, double t, const double *x, const d
 }
 
 sinew_status sinew_project(sinew_instance *s, double t, double *x, double tolerance) {
+    return sinew_project_ex(s, t, x, tolerance, tolerance);
+}
+
+sinew_status sinew_project_ex(sinew_instance *s, double t, double *x, double position_tolerance,
+                              double velocity_tolerance) {
     sinew_status ready = check_ready(s, x, x, "sinew_project");
     if (ready != SINEW_OK) return ready;
-    return run(s, [&] { return s->instance->project(t, x, tolerance); });
+    return run(s,
+               [&] { return s->instance->project(t, x, position_tolerance, velocity_tolerance); });
 }
 
 long sinew_num_derivative_calls(const sinew_instance *s) {

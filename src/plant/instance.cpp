@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "model/error.h"
 #include "plant/spec_geometry.h"
@@ -206,13 +207,21 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
     }
 }
 
-Status Instance::project(double t, double *x, double tolerance) {
+Status Instance::project(double t, double *x, double position_tolerance,
+                         double velocity_tolerance) {
     try {
+        for (double tol : {position_tolerance, velocity_tolerance})
+            if (!(tol > 0) || !std::isfinite(tol)) {
+                char text[32];
+                std::snprintf(text, sizeof text, "%g", tol);
+                throw Error(std::string("projection tolerance must be positive and finite, got ") +
+                            text);
+            }
         if (plant_->num_constraints() == 0) return Status::Ok;
         load(t, x, u_clamped_.data(), SimTK::Stage::Time);
-        plant_->system().projectQ(state_, tolerance);
+        plant_->system().projectQ(state_, position_tolerance);
         plant_->system().realize(state_, SimTK::Stage::Position);
-        plant_->system().projectU(state_, tolerance);
+        plant_->system().projectU(state_, velocity_tolerance);
         plant_->state_to_x(state_, x);
         return Status::Ok;
     } catch (const std::exception &e) {

@@ -22,7 +22,11 @@ class Instance {
     Status equilibrate(double t, double *x, const double *u);
     Status derivatives(double t, const double *x, const double *u, double *xdot);
     Status outputs(double t, const double *x, const double *u, double *y);
-    Status project(double t, double *x, double tolerance);
+    // Projects positions to position_tolerance, then speeds to velocity_tolerance.
+    Status project(double t, double *x, double position_tolerance, double velocity_tolerance);
+    Status project(double t, double *x, double tolerance) {
+        return project(t, x, tolerance, tolerance);
+    }
     long num_derivative_calls() const { return derivative_calls_; }
 
     // The State after the last evaluation (realized as far as that call went).

@@ -276,6 +276,12 @@ sinew_status sinew_project(sinew_instance *s, double t, double *x, double tolera
     return SINEW_OK;
 }
 
+sinew_status sinew_project_ex(sinew_instance *s, double t, double *x, double position_tolerance,
+                              double velocity_tolerance) {
+    (void)velocity_tolerance;
+    return sinew_project(s, t, x, position_tolerance);
+}
+
 long sinew_num_derivative_calls(const sinew_instance *s) {
     return s ? s->derivative_calls : -1;
 }
