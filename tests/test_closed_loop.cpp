@@ -171,7 +171,7 @@ TEST_F(ClosedLoop, WithoutTheControllerThePoleFalls) {
 TEST_F(ClosedLoop, CvodeBdfGivesTheSameLargestAngleAsOde45) {
     // At reltol 1e-3 each is only within its own tolerance (they have differed by ~0.1 deg with
     // other gains); 1e-5 brings both to the converged value. CVODE restarts at order 1 at every
-    // push (10 ms), so it is slow here (~7 s for the pair).
+    // push (10 ms), so it takes more steps than ode45 (~0.5 s for the pair).
     PoleDemoOptions o = options();
     o.solver.reltol = 1e-5;
     PoleDemoResult a = run_pole_demo(o, *setup_);
