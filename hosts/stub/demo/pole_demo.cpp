@@ -437,6 +437,18 @@ double number(const std::string &opt, const std::string &v) {
     return d;
 }
 
+// Exactly `count` comma-separated numbers.
+std::vector<double> numbers(const std::string &opt, const std::string &v, size_t count) {
+    std::stringstream ss(v);
+    std::string item;
+    std::vector<double> out;
+    while (std::getline(ss, item, ',')) out.push_back(number(opt, item));
+    if (out.size() != count)
+        throw sinew::stub::HostError(opt + " needs " + std::to_string(count) +
+                                     " comma-separated numbers");
+    return out;
+}
+
 int plot(const std::string &png, const std::string &sto, const std::string &columns, bool degrees,
          const std::string &title) {
     std::string cmd = "/usr/bin/python3 \"" + std::string(SINEW_STUB_SOURCE_DIR) +
@@ -490,20 +502,12 @@ extern "C" int sinew_stub_demo_main(int argc, char **argv) {
             } else if (arg == "--cocontraction") {
                 o.baseline_floor = number(arg, value());
             } else if (arg == "--gains") {
-                std::stringstream ss(value());
-                std::string item;
-                std::vector<double> g;
-                while (std::getline(ss, item, ',')) g.push_back(number(arg, item));
-                if (g.size() != 8) throw HostError("--gains needs 8 comma-separated numbers");
+                const std::vector<double> g = numbers(arg, value(), 8);
                 PoleGains &p = o.gains;
                 p.kp = g[0], p.ki = g[1], p.kd = g[2], p.n = g[3];
                 p.hand_kp = g[4], p.hand_ki = g[5], p.hand_kd = g[6], p.hand_n = g[7];
             } else if (arg == "--reach") {
-                std::stringstream ss(value());
-                std::string item;
-                std::vector<double> g;
-                while (std::getline(ss, item, ',')) g.push_back(number(arg, item));
-                if (g.size() != 4) throw HostError("--reach needs 4 comma-separated numbers");
+                const std::vector<double> g = numbers(arg, value(), 4);
                 if (!(g[0] >= 0)) throw HostError("--reach: the dead zone must be >= 0");
                 PoleGains &p = o.gains;
                 p.reach_d = g[0], p.reach_kp = g[1], p.reach_kd = g[2], p.reach_n = g[3];
