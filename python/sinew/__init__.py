@@ -240,11 +240,14 @@ class Instance:
                                             _ptr(y)), "sinew_outputs")
         return y
 
-    def project(self, t, x, tolerance=1e-10):
-        """x moved onto the constraint manifold (a copy; a no-op without constraints)."""
+    def project(self, t, x, tolerance=1e-10, velocity_tolerance=None):
+        """x moved onto the constraint manifold (a copy; a no-op without constraints): the
+        positions to `tolerance`, the speeds to `velocity_tolerance` (default: the same)."""
         xp = np.array(_vector(x, self.model.num_states, "x"), copy=True)
-        self._check(self._lib.sinew_project(self._checked(), float(t), _ptr(xp),
-                                            float(tolerance)), "sinew_project")
+        vtol = tolerance if velocity_tolerance is None else velocity_tolerance
+        self._check(self._lib.sinew_project_ex(self._checked(), float(t), _ptr(xp),
+                                               float(tolerance), float(vtol)),
+                    "sinew_project_ex")
         return xp
 
     def rhs(self, inputs=None):

@@ -66,6 +66,7 @@ def _declare(lib):
         "sinew_derivatives": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p, _c_double_p]),
         "sinew_outputs": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p, _c_double_p]),
         "sinew_project": (c_int, [c_void_p, c_double, _c_double_p, c_double]),
+        "sinew_project_ex": (c_int, [c_void_p, c_double, _c_double_p, c_double, c_double]),
         "sinew_num_derivative_calls": (c_long, [c_void_p]),
     }
     for name, (restype, argtypes) in sig.items():

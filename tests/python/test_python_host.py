@@ -100,6 +100,9 @@ class ModelAndInstance(unittest.TestCase):
         self.assertNotEqual(xe[5], x0[5])  # TRIlong fiber length moved to equilibrium
         np.testing.assert_array_equal(xe[:5], x0[:5])
         np.testing.assert_array_equal(self.inst.project(0.0, x0), x0)  # no constraints
+        with self.assertRaises(sinew.SinewError) as ctx:
+            self.inst.project(0.0, x0, 1e-10, velocity_tolerance=-1.0)
+        self.assertIn("projection tolerance must be positive", str(ctx.exception))
         self.assertGreaterEqual(self.inst.num_derivative_calls, 2)
 
     def test_errors_carry_the_abi_message(self):
