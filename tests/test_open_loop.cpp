@@ -13,8 +13,8 @@
 // its every-step rows (~0.35 ms apart): at 1e-8 the "vs truth" figures (~1e-5 deg) are that
 // interpolation; at 1e-3 they are the integration error. Figures printed: RMS per joint (deg),
 // largest joint differences, largest activation and fiber-length differences, rows compared.
-// Runtime: ~18 s (9 s CPU) on a loaded 2-core machine, the two 1e-10 truth runs ~5 s of it;
-// under ASan + UBSan 44 s.
+// Runtime: ~7 s on this 2-core machine, the two 1e-10 truth runs ~1.5 s of it; under ASan +
+// UBSan ~40 s.
 //
 // Initial states: the host's S-function gets the forward tool's first row (the setup's states
 // file for the 2.x form; the muscle equilibrium for the 3.x form) through its
