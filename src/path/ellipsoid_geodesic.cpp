@@ -119,36 +119,46 @@ bool ellipsoid_geodesic_path(const Vec3 &semi_axes, const Vec3 &P1, const Vec3 &
     double r[3];
     if (!residuals(E, p1, p2, t1, length, r, t2)) return false;
     double size = norm3(r);
+    // Newton's method with its Jacobian (three extra shots) reused while a full step at least
+    // halves the residuals: from OpenSim's path, the usual start, that is most steps, and each
+    // then costs one shot instead of four. A fresh Jacobian's step is damped (halved until the
+    // residuals shrink); a stale one that stops helping is recomputed first.
+    double J[3][3];
+    bool have_jacobian = false, fresh = false;
+    Vec3 e1, e2;  // the tangent directions the Jacobian's columns move t1 along
     for (int iteration = 0; iteration < kMaxIterations && size > kConverged; ++iteration) {
-        // Unknowns: t1 moved in its tangent plane (then back onto the surface), and the length.
-        const Vec3 n = normal(E, t1);
-        const Vec3 e1 =
-            unit(SimTK::cross(n, std::fabs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
-        const Vec3 e2 = SimTK::cross(n, e1);
         auto moved = [&](const double s[3], Vec3 &t, double &l) {
             t = retract(E, t1 + s[0] * e1 + s[1] * e2);
             l = length + s[2];
         };
-        double J[3][3];
-        bool ok = true;
-        for (int c = 0; c < 3 && ok; ++c) {
-            double s[3] = {0, 0, 0}, rc[3];
-            s[c] = kDifference;
-            Vec3 t, t2c;
-            double l;
-            moved(s, t, l);
-            ok = residuals(E, p1, p2, t, l, rc, t2c);
-            for (int i = 0; i < 3 && ok; ++i) J[i][c] = (rc[i] - r[i]) / kDifference;
+        if (!have_jacobian) {
+            // Unknowns: t1 moved in its tangent plane (then back onto the surface), the length.
+            const Vec3 n = normal(E, t1);
+            e1 = unit(SimTK::cross(n, std::fabs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
+            e2 = SimTK::cross(n, e1);
+            bool ok = true;
+            for (int c = 0; c < 3 && ok; ++c) {
+                double s[3] = {0, 0, 0}, rc[3];
+                s[c] = kDifference;
+                Vec3 t, t2c;
+                double l;
+                moved(s, t, l);
+                ok = residuals(E, p1, p2, t, l, rc, t2c);
+                for (int i = 0; i < 3 && ok; ++i) J[i][c] = (rc[i] - r[i]) / kDifference;
+            }
+            if (!ok) break;
+            have_jacobian = fresh = true;
         }
         double step[3];
-        if (!ok || !newton_step(J, r, step)) break;
-        // Damped: halve the step until the residuals shrink.
+        if (!newton_step(J, r, step)) break;
         bool improved = false;
-        for (int halving = 0; halving < 12 && !improved; ++halving) {
+        for (int halving = 0; halving < (fresh ? 12 : 1) && !improved; ++halving) {
             Vec3 t, t2n;
             double l, rn[3];
             moved(step, t, l);
             if (l > 0 && residuals(E, p1, p2, t, l, rn, t2n) && norm3(rn) < size) {
+                // A stale Jacobian is kept while its steps halve the residuals at least.
+                if (!fresh && !(norm3(rn) < 0.5 * size)) have_jacobian = false;
                 t1 = t;
                 length = l;
                 t2 = t2n;
@@ -159,7 +169,13 @@ bool ellipsoid_geodesic_path(const Vec3 &semi_axes, const Vec3 &P1, const Vec3 &
                 for (double &v : step) v *= 0.5;
             }
         }
-        if (!improved) break;  // at the limit of the arithmetic
+        if (improved) {
+            fresh = false;
+        } else if (fresh) {
+            break;  // at the limit of the arithmetic
+        } else {
+            have_jacobian = false;  // stale: recompute and try again
+        }
     }
     if (!(size <= kAcceptable)) return false;
     R1 = t1 / factor;
