@@ -709,11 +709,11 @@ constexpr FanFractions kFanFractions;
 // r1 + (j / 300) r12 (j = 1..298) on the chord to their closest surface points. The chord lies
 // inside, where the closest point q of p satisfies q - p = -t (p_x / P, p_y / Q, p_z / R) with
 // P = t + a^2 etc., so the direction needs no division. Each of four lanes walks a contiguous
-// run of samples and starts Newton's iteration from a quadratic extrapolation of the run's last
+// run of samples and starts Newton's iteration from a cubic extrapolation of the run's last four
 // multipliers (OpenSim starts every one afresh): the multipliers vary smoothly along the chord,
-// and most samples then converge at the first evaluation instead of after ~7. Both stop at the
-// same |f| < 1e-9, so the directions agree to about 1e-10. A warm start that misses the right
-// root is redone from OpenSim's start.
+// and a sample then takes about two evaluations instead of ~7. Both stop at the same
+// |f| < 1e-9, so the directions agree to about 1e-10. A warm start that misses the right root
+// is redone from OpenSim's start.
 Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12) {
     constexpr int kSamples = kFanSamples - 2, kLanes = 4;
     constexpr int kRun = (kSamples + kLanes - 1) / kLanes;
