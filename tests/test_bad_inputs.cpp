@@ -184,6 +184,29 @@ std::string setup(const std::string &body) {
            body + "</ForwardTool>\n</OpenSimDocument>\n";
 }
 
+// The pendulum's ground with a thin ellipsoid (one-sided, +z), and a muscle on ground over it.
+const char *const kThinEllipsoidOnGround =
+    "<Ground name=\"ground\"><WrapObjectSet name=\"wrapobjectset\"><objects>\n"
+    "<WrapEllipsoid name=\"thin\"><xyz_body_rotation>0 0 0</xyz_body_rotation>"
+    "<translation>0 0 0</translation><quadrant>+z</quadrant>"
+    "<dimensions>0.04 0.02 0.01</dimensions></WrapEllipsoid>\n"
+    "</objects></WrapObjectSet></Ground>";
+const char *const kMuscleOverIt =
+    "<ForceSet name=\"forceset\"><objects><Thelen2003Muscle name=\"m\">\n"
+    "<GeometryPath name=\"geometrypath\"><PathPointSet><objects>\n"
+    "<PathPoint name=\"p1\"><socket_parent_frame>/ground</socket_parent_frame>"
+    "<location>-0.0010868664860474581 -0.01588604612197602 -0.0060699616508685522</location>"
+    "</PathPoint>\n"
+    "<PathPoint name=\"p2\"><socket_parent_frame>/ground</socket_parent_frame>"
+    "<location>0.026900269060206497 -0.028912286644323878 0.046873969372826008</location>"
+    "</PathPoint>\n"
+    "</objects></PathPointSet><PathWrapSet><objects><PathWrap name=\"pw\">"
+    "<wrap_object>thin</wrap_object><method>hybrid</method></PathWrap></objects></PathWrapSet>"
+    "</GeometryPath>\n"
+    "<max_isometric_force>100</max_isometric_force><optimal_fiber_length>0.05"
+    "</optimal_fiber_length><tendon_slack_length>0.03</tendon_slack_length>\n"
+    "</Thelen2003Muscle></objects></ForceSet>";
+
 const std::string kStoHead = "states\nversion=1\nnRows=2\nnColumns=3\ninDegrees=no\n";
 
 std::vector<Case> catalogue() {
@@ -539,6 +562,30 @@ std::vector<Case> catalogue() {
             double x[2], xdot[2] = {0, 0};
             sinew_initial_states(s, 0.0, x);
             Outcome o{sinew_status_name(sinew_derivatives(s, 0.0, x, nullptr, xdot)),
+                      sinew_last_error(s)};
+            sinew_instance_free(s);
+            sinew_model_free(m);
+            return o;
+        });
+    // A path end on a thin, one-sided ellipsoid's surface, where the geodesic search finds no
+    // shortest path (found by a random scan): OpenSim's path stands in, and the call says so.
+    add("ellipsoid_wrap=geodesic finds no geodesic (OpenSim's path used)", D, "WARNING",
+        {"Thelen2003Muscle 'm': ellipsoid_wrap=geodesic found no geodesic over 'thin'",
+         "OpenSim's path stands in"},
+        [pend] {
+            std::string t = mutate(pend, "<Ground name=\"ground\" />", kThinEllipsoidOnGround);
+            t = mutate(t, "</JointSet>", std::string("</JointSet>\n") + kMuscleOverIt);
+            const std::string path = write_scratch_file(dir(), "nogeodesic.osim", t);
+            sinew_model *m = nullptr;
+            char err[512] = "";
+            if (sinew_model_load_ex(path.c_str(), "ellipsoid_wrap=geodesic", &m, err, sizeof err) !=
+                SINEW_OK)
+                return Outcome{"load failed", err};
+            sinew_instance *s = nullptr;
+            sinew_instance_new(m, &s);
+            double x[4], xdot[4], u[1] = {0.1};
+            sinew_initial_states(s, 0.0, x);
+            Outcome o{sinew_status_name(sinew_derivatives(s, 0.0, x, u, xdot)),
                       sinew_last_error(s)};
             sinew_instance_free(s);
             sinew_model_free(m);

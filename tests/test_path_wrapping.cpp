@@ -581,6 +581,37 @@ TEST(PathWrapping, GeodesicWrapsAreShortestPaths) {
 }
 
 // Two wraps on one path (multi-pass), conditional point changing the count, no allocation.
+// Where the geodesic search fails (a path end on the surface of a thin one-sided ellipsoid,
+// found by a random scan), OpenSim's path stands in and the result names the wrap; elsewhere it
+// names none.
+TEST(PathWrapping, GeodesicMissIsReported) {
+    sinew::path::PathOptions exact;
+    exact.wrap.ellipsoid_geodesic = true;
+    ModelSpec m = base_model();
+    const int w = add_wrap(m, WrapType::Ellipsoid, 0, "+z");
+    m.wrap_objects[w].dimensions = {0.04, 0.02, 0.01};
+    const Vec3 on_surface(-0.0010868664860474581, -0.01588604612197602, -0.0060699616508685522);
+    const Vec3 far(0.026900269060206497, -0.028912286644323878, 0.046873969372826008);
+    Poses P;
+    double q = 0;
+    GeometryPath missed(
+        m, muscle({fixed_point(0, on_surface), fixed_point(0, far)}, {path_wrap(w)}), exact);
+    PathResult r = missed.make_result();
+    missed.compute(P.X, &q, r);
+    EXPECT_EQ(r.geodesic_missed_wrap, 0);
+    EXPECT_EQ(count_arcs(r), 1);  // OpenSim's wrap, not a straight line
+    // Ends off the surface: the same ellipsoid's wrap finds its geodesic.
+    GeometryPath found(m,
+                       muscle({fixed_point(0, Vec3(-0.000736, -0.014609, -0.028442)),
+                               fixed_point(0, Vec3(0.047365, 0.026583, 0.041330))},
+                              {path_wrap(w)}),
+                       exact);
+    PathResult f = found.make_result();
+    found.compute(P.X, &q, f);
+    EXPECT_EQ(count_arcs(f), 1);
+    EXPECT_EQ(f.geodesic_missed_wrap, -1);
+}
+
 TEST(PathWrapping, ComputeDoesNotAllocate) {
     ModelSpec m = base_model();
     const int c = add_wrap(m, WrapType::Cylinder, 0);

@@ -250,6 +250,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     const int max_passes = nw < 2 ? 1 : options_.max_passes;
     double last_length = std::numeric_limits<double>::infinity();
     for (int pass = 0; pass < max_passes; ++pass) {
+        out.geodesic_missed_wrap = -1;  // the last pass's wraps are the result
         for (int i = 0; i < nw; ++i) {
             status[i] = static_cast<int>(WrapStatus::NoWrap);
             const int w = order[i];
@@ -305,6 +306,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
                 }
             }
             if (found) {
+                if (best.geodesic_missed) out.geodesic_missed_wrap = w;
                 PathNode t1, t2;
                 t1.body = t2.body = wr.body;
                 t1.location_in_body = wr.X_BW * best.r1;
@@ -337,6 +339,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
 void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &out) const {
     std::vector<PathNode> &nodes = out.nodes;
     nodes.clear();
+    out.geodesic_missed_wrap = -1;
     for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
         const Point &p = points_[i];
         if (!is_active(p, q)) continue;

@@ -42,6 +42,9 @@ struct PathNode {
 struct PathResult {
     std::vector<PathNode> nodes;  // reserved at construction; size() is the current count
     double length = 0;
+    // With ellipsoid_wrap=geodesic: a PathWrap (index) over which no geodesic was found, so that
+    // OpenSim's path stands in; -1 if none.
+    int geodesic_missed_wrap = -1;
 
     // Scratch space for compute() (one entry per PathWrap); not part of the result.
     std::vector<int> wrap_order_;

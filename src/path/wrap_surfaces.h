@@ -36,6 +36,8 @@ struct WrapSegmentResult {
     SimTK::Vec3 r1{0, 0, 0};  // tangent point nearer the segment's first end, in W
     SimTK::Vec3 r2{0, 0, 0};  // tangent point nearer the segment's second end, in W
     double arc_length = 0;    // length of the surface path from r1 to r2
+    // With ellipsoid_geodesic: no geodesic was found, and this is OpenSim's path instead.
+    bool geodesic_missed = false;
 };
 
 // Tuning that differs between OpenSim releases.

@@ -97,10 +97,17 @@ Status Instance::equilibrate(double t, double *x, const double *u) {
     }
 }
 
+Status Instance::note_path_warning(Status status) {
+    const std::string &notice = plant_->path_notice(state_);
+    if (notice.empty() || status != Status::Ok) return status;
+    message_ = notice;
+    return Status::Warning;
+}
+
 Status Instance::derivatives(double t, const double *x, const double *u, double *xdot) {
     ++derivative_calls_;
     try {
-        Status status = load(t, x, u, SimTK::Stage::Acceleration);
+        Status status = note_path_warning(load(t, x, u, SimTK::Stage::Acceleration));
         plant_->ydot_to_xdot(state_, xdot_scratch_.data());
         const int nx = plant_->num_states();
         for (int i = 0; i < nx; ++i) {
@@ -136,6 +143,7 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
                 needed = SimTK::Stage::Position;
         }
         Status status = load(t, x, u, needed);
+        if (needed >= SimTK::Stage::Dynamics) status = note_path_warning(status);
         double *out = y_scratch_.data();  // copied to y only when every output succeeded
         for (size_t i = 0; i < outs.size(); ++i) {
             const OutputSpec &o = outs[i];

@@ -39,6 +39,9 @@ class Instance {
 
   private:
     Status fail(Status status, const std::string &message);
+    // Warning (with the plant's message) if the evaluation just done reported one about the
+    // muscle paths and `status` was Ok; otherwise `status`.
+    Status note_path_warning(Status status);
 
     std::shared_ptr<const Plant> plant_;
     SimTK::State state_;

@@ -49,6 +49,7 @@ void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
     ws.length.resize(plant_.muscles().size());
     ws.speed.resize(plant_.muscles().size());
     ws.failure.reserve(256);
+    ws.notice.reserve(256);
     size_t most_nodes = 0;
     for (const auto &p : ws.paths) most_nodes = std::max(most_nodes, p.nodes.capacity());
     ws.station.resize(most_nodes);
@@ -62,6 +63,7 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
                                 SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const {
     MuscleWorkspace &ws = workspace(s);
     ws.failure.clear();
+    ws.notice.clear();
     const PlantInputs &in = inputs(s);
     if (in.provider) {
         in.provider->excitations(s.getTime(), ws.excitation.data());
@@ -78,6 +80,7 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
     for (int m = 0; m < plant_.num_muscles(); ++m) {
         const auto &entry = plant_.muscles()[m];
         path::PathResult &path = ws.paths[m];
+        if (path.geodesic_missed_wrap >= 0 && ws.notice.empty()) note_geodesic_miss(s, ws, m);
         path_geometry(ws, m);
         double speed = path_speed(s, ws, m);
         ws.length[m] = path.length;
@@ -124,6 +127,16 @@ void MuscleForceImpl::apply_external_loads(const SimTK::State &s, const MuscleWo
             mobod.applyBodyTorque(s, torque, body_forces);
         }
     }
+}
+
+void MuscleForceImpl::note_geodesic_miss(const SimTK::State &s, MuscleWorkspace &ws, int m) const {
+    const auto &entry = plant_.muscles()[m];
+    const ForceSpec &force = plant_.spec().forces[entry.force_index];
+    const int object = force.path.wraps[ws.paths[m].geodesic_missed_wrap].wrap_object;
+    ws.notice = force.type + " '" + force.name +
+                "': ellipsoid_wrap=geodesic found no geodesic over '" +
+                plant_.spec().wrap_objects[object].name +
+                "' at t = " + std::to_string(s.getTime()) + "; OpenSim's path stands in there";
 }
 
 void MuscleForceImpl::update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const {

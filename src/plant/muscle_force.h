@@ -37,6 +37,9 @@ struct MuscleWorkspace {
     std::vector<muscle::MuscleOutputs> outputs;
     std::vector<double> length, speed;
     std::string failure;
+    // Set by an evaluation in which some path's geodesic search failed (ellipsoid_wrap=geodesic),
+    // so OpenSim's path stood in; empty otherwise. Read by the Instance as a warning.
+    std::string notice;
     // One path's node stations R_GB * location_in_body (path_geometry) and velocities
     // (path_speed), shared with apply_tension; the segments' lengths and directions are in the
     // path's nodes. Sized for the longest path.
@@ -80,6 +83,8 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     int first_z() const { return first_z_; }
 
     // Body poses, coordinate values and rates of s into the workspace; paths computed.
+    // Writes ws.notice for muscle m, whose path's geodesic search failed.
+    void note_geodesic_miss(const SimTK::State &s, MuscleWorkspace &ws, int m) const;
     void update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const;
 
     // Stations of muscle m's current path's nodes into the workspace (computed once per

@@ -548,6 +548,11 @@ void Plant::set_excitation_provider(SimTK::State &s, const ExcitationProvider *p
     muscle_force_->upd_inputs(s).provider = provider;
 }
 
+const std::string &Plant::path_notice(const SimTK::State &s) const {
+    static const std::string none;
+    return muscle_force_ ? muscle_force_->workspace(s).notice : none;
+}
+
 const muscle::MuscleOutputs &Plant::muscle_outputs(const SimTK::State &s, int m) const {
     return muscle_force_->workspace(s).outputs[m];
 }
