@@ -130,6 +130,27 @@ Outcome forward(const std::string &controls, const std::string &states) {
     });
 }
 
+// The model file's derivatives at its default start state (inputs 0.1; null for none).
+Outcome derivatives_at_start(const std::string &path, const char *options) {
+    sinew_model *m = nullptr;
+    char err[512] = "";
+    if (sinew_model_load_ex(path.c_str(), options, &m, err, sizeof err) != SINEW_OK)
+        return Outcome{"load failed", err};
+    sinew_instance *s = nullptr;
+    sinew_instance_new(m, &s);
+    std::vector<double> x, xdot, u;
+    x.assign(sinew_num_states(m), 0.0);
+    xdot.assign(x.size(), 0.0);
+    u.assign(sinew_num_inputs(m), 0.1);
+    sinew_initial_states(s, 0.0, x.data());
+    Outcome o{sinew_status_name(
+                  sinew_derivatives(s, 0.0, x.data(), u.empty() ? nullptr : u.data(), xdot.data())),
+              sinew_last_error(s)};
+    sinew_instance_free(s);
+    sinew_model_free(m);
+    return o;
+}
+
 // An arm26 instance ready for evaluation, and a call on it.
 struct Arm {
     sinew_model *model = nullptr;
@@ -552,20 +573,7 @@ std::vector<Case> catalogue() {
         {"derivative of state 1 'theta_u' is not finite", "singular mass matrix"}, [pend] {
             std::string t = mutate(pend, "<mass>1</mass>", "<mass>0</mass>");
             t = mutate(t, "1e-6 1e-6 1e-6 0 0 0", "0 0 0 0 0 0");
-            const std::string path = write_scratch_file(dir(), "massless.osim", t);
-            sinew_model *m = nullptr;
-            char err[512] = "";
-            if (sinew_model_load(path.c_str(), &m, err, sizeof err) != SINEW_OK)
-                return Outcome{"load failed", err};
-            sinew_instance *s = nullptr;
-            sinew_instance_new(m, &s);
-            double x[2], xdot[2] = {0, 0};
-            sinew_initial_states(s, 0.0, x);
-            Outcome o{sinew_status_name(sinew_derivatives(s, 0.0, x, nullptr, xdot)),
-                      sinew_last_error(s)};
-            sinew_instance_free(s);
-            sinew_model_free(m);
-            return o;
+            return derivatives_at_start(write_scratch_file(dir(), "massless.osim", t), nullptr);
         });
     // A path end on a thin, one-sided ellipsoid's surface, where the geodesic search finds no
     // shortest path (found by a random scan): OpenSim's path stands in, and the call says so.
@@ -575,21 +583,8 @@ std::vector<Case> catalogue() {
         [pend] {
             std::string t = mutate(pend, "<Ground name=\"ground\" />", kThinEllipsoidOnGround);
             t = mutate(t, "</JointSet>", std::string("</JointSet>\n") + kMuscleOverIt);
-            const std::string path = write_scratch_file(dir(), "nogeodesic.osim", t);
-            sinew_model *m = nullptr;
-            char err[512] = "";
-            if (sinew_model_load_ex(path.c_str(), "ellipsoid_wrap=geodesic", &m, err, sizeof err) !=
-                SINEW_OK)
-                return Outcome{"load failed", err};
-            sinew_instance *s = nullptr;
-            sinew_instance_new(m, &s);
-            double x[4], xdot[4], u[1] = {0.1};
-            sinew_initial_states(s, 0.0, x);
-            Outcome o{sinew_status_name(sinew_derivatives(s, 0.0, x, u, xdot)),
-                      sinew_last_error(s)};
-            sinew_instance_free(s);
-            sinew_model_free(m);
-            return o;
+            return derivatives_at_start(write_scratch_file(dir(), "nogeodesic.osim", t),
+                                        "ellipsoid_wrap=geodesic");
         });
     return c;
 }
