@@ -576,8 +576,7 @@ static void mdlOutputs(SimStruct *S, int_T tid) {
         if (sfun_check(S, b, status, "constraint projection") != 0) return;
         for (i = 0; i < b->nx; ++i)
             if (b->xproj[i] != x[i]) moved = 1;
-        if (moved) {
-            memcpy(b->xproj, x, (size_t)b->nx * sizeof(double));
+        if (moved) { /* on from the trigger's projection to the target tolerances */
             status = sinew_project_ex(b->instance, t, b->xproj, SFUN_POSITION_TOLERANCE,
                                       SFUN_VELOCITY_TOLERANCE);
             if (sfun_check(S, b, status, "constraint projection") != 0) return;

@@ -84,6 +84,14 @@ sinew_status run(sinew_instance *s, F &&call) {
     }
 }
 
+// sinew_project and sinew_project_ex; `call` names the one the host made.
+sinew_status project(sinew_instance *s, double t, double *x, double position_tolerance,
+                     double velocity_tolerance, const char *call) {
+    sinew_status ready = check_ready(s, x, x, call);
+    if (ready != SINEW_OK) return ready;
+    return run(s,
+               [&] { return s->instance->project(t, x, position_tolerance, velocity_tolerance); });
+}
 }  // namespace
 
 extern "C" {
@@ -265,15 +273,12 @@ sinew_status sinew_outputs(sinew_instance *s, double t, const double *x, const d
 }
 
 sinew_status sinew_project(sinew_instance *s, double t, double *x, double tolerance) {
-    return sinew_project_ex(s, t, x, tolerance, tolerance);
+    return project(s, t, x, tolerance, tolerance, "sinew_project");
 }
 
 sinew_status sinew_project_ex(sinew_instance *s, double t, double *x, double position_tolerance,
                               double velocity_tolerance) {
-    sinew_status ready = check_ready(s, x, x, "sinew_project");
-    if (ready != SINEW_OK) return ready;
-    return run(s,
-               [&] { return s->instance->project(t, x, position_tolerance, velocity_tolerance); });
+    return project(s, t, x, position_tolerance, velocity_tolerance, "sinew_project_ex");
 }
 
 long sinew_num_derivative_calls(const sinew_instance *s) {

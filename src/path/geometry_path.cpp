@@ -339,7 +339,6 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
 void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &out) const {
     std::vector<PathNode> &nodes = out.nodes;
     nodes.clear();
-    out.geodesic_missed_wrap = -1;
     for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
         const Point &p = points_[i];
         if (!is_active(p, q)) continue;

@@ -302,6 +302,9 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     }
 }
 
+// The relative error to which CVODE BDF's Newton corrector converges at loose tolerances.
+constexpr double kCorrectorRelativeError = 1e-6;
+
 // The error weights from the live tolerances: sqrt(n) / (reltol |y_i| + abstol_i). A weight
 // function instead of CVodeSVtolerances, because SUNDIALS 6 cannot take new tolerance vectors
 // between steps without a reinitialisation, and auto tolerances grow with the states.
@@ -313,9 +316,6 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
 // test let the stiff fiber-length states go unresolved: ode15s ended 6 deg (shoulder) and
 // 15 deg (elbow) RMS from the 1e-10 answer, against 0.1-0.5 deg with the factor, in fewer steps
 // (docs/open_loop.md).
-// The relative error to which CVODE BDF's Newton corrector converges at loose tolerances.
-constexpr double kCorrectorRelativeError = 1e-6;
-
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
     auto *d = static_cast<CvodeData *>(user);
     const double *yv = N_VGetArrayPointer(y);
