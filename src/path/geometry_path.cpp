@@ -1,6 +1,7 @@
 // GeometryPath: active points, then the wrap passes. See geometry_path.h.
 #include "path/geometry_path.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -171,6 +172,8 @@ PathResult GeometryPath::make_result() const {
     r.nodes.reserve(points_.size() + 2 * wraps_.size());
     r.wrap_order_.assign(wraps_.size(), 0);
     r.wrap_status_.assign(wraps_.size(), 0);
+    r.wrap_memo_.resize(wraps_.size() * PathResult::kWrapMemoSize);
+    r.wrap_memo_count_.assign(wraps_.size(), 0);
     return r;
 }
 
@@ -246,6 +249,29 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     int *order = out.wrap_order_.data();
     int *status = out.wrap_status_.data();
     for (int i = 0; i < nw; ++i) order[i] = i;
+    std::fill(out.wrap_memo_count_.begin(), out.wrap_memo_count_.end(), 0);
+    // The wrap of segment (pa, pb) by wrap w: recalled when an earlier pass computed it.
+    auto wrap_of = [&](int w, const Vec3 &pa, const Vec3 &pb, WrapSegmentResult &r) {
+        constexpr int K = PathResult::kWrapMemoSize;
+        PathResult::WrapMemo *memo = &out.wrap_memo_[static_cast<size_t>(w) * K];
+        int &count = out.wrap_memo_count_[w];
+        for (int k = 0; k < std::min(count, K); ++k) {
+            if (memo[k].pa == pa && memo[k].pb == pb) {
+                r = memo[k].result;
+                return memo[k].status;
+            }
+        }
+        const Wrap &wr = wraps_[w];
+        const WrapStatus st =
+            wrap_segment(wr.surface, wr.method, pa, pb, nw == 1, options_.wrap, r);
+        PathResult::WrapMemo &slot = memo[count % K];
+        slot.pa = pa;
+        slot.pb = pb;
+        slot.status = st;
+        slot.result = r;
+        ++count;
+        return st;
+    };
 
     const int max_passes = nw < 2 ? 1 : options_.max_passes;
     double last_length = std::numeric_limits<double>::infinity();
@@ -284,8 +310,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
                 const Vec3 pa = X_WG * na.position;
                 const Vec3 pb = X_WG * nb.position;
                 WrapSegmentResult r;
-                const WrapStatus st =
-                    wrap_segment(wr.surface, wr.method, pa, pb, nw == 1, options_.wrap, r);
+                const WrapStatus st = wrap_of(w, pa, pb, r);
                 status[i] = static_cast<int>(st);
                 if (st == WrapStatus::Mandatory) {
                     // The segment cuts the object: it must wrap (the first such segment wins).

@@ -49,6 +49,17 @@ struct PathResult {
     // Scratch space for compute() (one entry per PathWrap); not part of the result.
     std::vector<int> wrap_order_;
     std::vector<int> wrap_status_;
+    // The wraps of segments computed earlier in this compute(), kWrapMemoSize per PathWrap: a
+    // later pass that hands a wrap the very same segment (bit for bit) takes the result from
+    // here instead of computing it again.
+    struct WrapMemo {
+        SimTK::Vec3 pa, pb;
+        WrapStatus status = WrapStatus::NoWrap;
+        WrapSegmentResult result;
+    };
+    static constexpr int kWrapMemoSize = 4;
+    std::vector<WrapMemo> wrap_memo_;
+    std::vector<int> wrap_memo_count_;  // entries written per PathWrap (ring, newest last)
 };
 
 // Choices that differ between OpenSim releases (the defaults reproduce OpenSim 4.1).
