@@ -771,6 +771,133 @@ Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12) {
     return sum;
 }
 
+// The fan's sum from a few of its directions. Along the chord, the direction from a sample to
+// its closest surface point is the surface normal there, an analytic function of the position
+// on the chord as long as the closest point moves smoothly (it does unless the chord passes the
+// ellipsoid's medial region). So it is interpolated by a polynomial through kFanNodes + 1
+// Chebyshev-Lobatto nodes, and the 298 samples' sum becomes a fixed weighted sum of the node
+// directions. The interpolant through every other node gives a second sum; when the two differ
+// by more than kFanAgreement of the sum's size the function is not smooth enough to trust
+// either, and the caller falls back to summing all 298 samples.
+constexpr int kFanNodes = 64;
+constexpr double kFanAgreement = 1e-10;
+
+struct FanQuadrature {
+    double node[kFanNodes + 1];        // positions on the chord, 0..1
+    double fine[kFanNodes + 1];        // weights of all nodes
+    double coarse[kFanNodes / 2 + 1];  // weights of the even-numbered nodes alone
+    // Node i's multiplier extrapolated from nodes i - 1 .. i - 4 (a cubic; fewer nodes near the
+    // start, where the chord meets the surface and t = 0): weights of their multipliers. The
+    // nodes are symmetric about the middle, so the same weights serve the sweep from the end.
+    double extrapolation[kFanNodes / 2 + 1][4];
+};
+
+// Sum over the samples x_j = j / 300 (j = 1..298) of each Lagrange basis polynomial on the nodes
+// x[0..n] (Chebyshev-Lobatto, barycentric weights (-1)^i, halved at the ends).
+void lagrange_sums(const double *x, int n, double *sum) {
+    for (int i = 0; i <= n; ++i) sum[i] = 0.0;
+    for (int j = 1; j < kFanSamples - 1; ++j) {
+        const double xj = static_cast<double>(j) / kFanSamples;
+        double b[kFanNodes + 1], total = 0.0;
+        int exact = -1;
+        for (int i = 0; i <= n && exact < 0; ++i) {
+            if (xj == x[i]) exact = i;
+            const double w = ((i % 2) ? -1.0 : 1.0) * ((i == 0 || i == n) ? 0.5 : 1.0);
+            b[i] = w / (xj - x[i]);
+            total += b[i];
+        }
+        if (exact >= 0) {
+            sum[exact] += 1.0;
+            continue;
+        }
+        for (int i = 0; i <= n; ++i) sum[i] += b[i] / total;
+    }
+}
+
+FanQuadrature make_fan_quadrature() {
+    FanQuadrature q{};
+    for (int i = 0; i <= kFanNodes; ++i)
+        q.node[i] = 0.5 * (1.0 - std::cos(kPi * static_cast<double>(i) / kFanNodes));
+    lagrange_sums(q.node, kFanNodes, q.fine);
+    double even[kFanNodes / 2 + 1];
+    for (int i = 0; i <= kFanNodes / 2; ++i) even[i] = q.node[2 * i];
+    lagrange_sums(even, kFanNodes / 2, q.coarse);
+    for (int i = 0; i <= kFanNodes / 2; ++i) {
+        const int m = std::min(i, 4);
+        for (int k = 0; k < 4; ++k) {
+            double basis = k < m ? 1.0 : 0.0;
+            for (int l = 0; l < m && k < m; ++l)
+                if (l != k)
+                    basis *=
+                        (q.node[i] - q.node[i - 1 - l]) / (q.node[i - 1 - k] - q.node[i - 1 - l]);
+            q.extrapolation[i][k] = basis;
+        }
+    }
+    return q;
+}
+
+const FanQuadrature &fan_quadrature() {
+    static const FanQuadrature q = make_fan_quadrature();  // immutable once built
+    return q;
+}
+
+// The outward normal at the closest surface point to p (inside), with its multiplier t solved
+// to full precision from the start in t; false if Newton's method does not reach the root that
+// gives the closest point.
+bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) {
+    const double a2u2 = a2[0] * p[0] * p[0], b2v2 = a2[1] * p[1] * p[1], c2w2 = a2[2] * p[2] * p[2];
+    const double least = std::min(a2[0], std::min(a2[1], a2[2]));
+    bool converged = false;
+    for (int i = 0; i < 40 && !converged; ++i) {
+        const double P = t + a2[0], Q = t + a2[1], R = t + a2[2];
+        const double P2 = P * P, Q2 = Q * Q, R2 = R * R;
+        const double f = P2 * Q2 * R2 - a2u2 * Q2 * R2 - b2v2 * P2 * R2 - c2w2 * P2 * Q2;
+        const double fp = 2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2 * Q * R * (Q + R) -
+                                 b2v2 * P * R * (P + R) - c2w2 * P * Q * (P + Q));
+        if (fp == 0.0) return false;
+        const double step = f / fp;
+        t -= step;
+        converged = std::fabs(step) <= 1e-9 * (std::fabs(t) + least);
+    }
+    if (!converged || !(t + least > 0.0)) return false;
+    const double P = t + a2[0], Q = t + a2[1], R = t + a2[2];
+    return unit_or_zero(Vec3(p[0] * Q * R, p[1] * P * R, p[2] * P * Q), normal) > 0.0;
+}
+
+// The fan's sum by interpolation; false where it cannot be trusted (see above).
+bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12, Vec3 &sum) {
+    const FanQuadrature &fq = fan_quadrature();
+    const double a2[3] = {ax[0] * ax[0], ax[1] * ax[1], ax[2] * ax[2]};
+    Vec3 fine(0, 0, 0), coarse(0, 0, 0);
+    // Two sweeps, from each end of the chord to its middle, side by side: the node positions are
+    // symmetric, so both use the same extrapolation weights, and the processor works on one
+    // sweep's Newton iteration while the other waits on a division.
+    double t_prev[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
+    constexpr int kHalf = kFanNodes / 2;
+    for (int i = 0; i <= kHalf; ++i) {
+        const int sweeps = i < kHalf ? 2 : 1;  // the middle node once
+        for (int w = 0; w < sweeps; ++w) {
+            const int node = w == 0 ? i : kFanNodes - i;
+            const Vec3 p = r1 + fq.node[node] * r12;
+            if (on_a_coordinate_plane(p)) return false;
+            double t = 0.0;
+            for (int k = 0; k < 4; ++k) t += fq.extrapolation[i][k] * t_prev[w][k];
+            Vec3 normal;
+            if (!closest_normal(a2, p, t, normal)) {
+                t = closest_point_start(ax, p);
+                if (!closest_normal(a2, p, t, normal)) return false;
+            }
+            fine += fq.fine[node] * normal;
+            if (node % 2 == 0) coarse += fq.coarse[node / 2] * normal;
+            for (int k = 3; k > 0; --k) t_prev[w][k] = t_prev[w][k - 1];
+            t_prev[w][0] = t;
+        }
+    }
+    if (!((fine - coarse).norm() <= kFanAgreement * fine.norm())) return false;
+    sum = fine;
+    return true;
+}
+
 // Inverse of a 4x4 matrix by Gauss-Jordan elimination, swapping rows only on a zero pivot.
 bool invert4(const double in[4][4], double inv[4][4]) {
     double m[4][4];
@@ -1087,7 +1214,9 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
             // (2) Fan estimate: average direction from chord samples to their nearest surface
             // points.
             const Vec3 sv_mid = r1 + 0.5 * r12;
-            Vec3 v_sum = fan_direction_sum(a, r1, r12);
+            Vec3 v_sum;
+            if (!fan_direction_sum_interpolated(a, r1, r12, v_sum))
+                v_sum = fan_direction_sum(a, r1, r12);
             unit_or_zero(v_sum, v_sum);
             const Vec3 fan_c1 = sv_mid + v_sum;
             if (mu[best] <= kMuBlendMin) {
