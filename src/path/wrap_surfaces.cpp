@@ -118,32 +118,56 @@ const Vec3 kAxisDir(0, 0, 1);
 // this works on heights: the angle turned is computed once, and the samples' directions again
 // only when the number of pieces changes.
 
-// The cosine of the angle between (x, y, z) and the axis (0 for a zero vector).
-double cos_to_axis(double x, double y, double z) {
-    const double mag = std::sqrt(x * x + y * y + z * z);
-    return mag == 0.0 ? 0.0 : z / mag;
-}
+// One tangent point's refinement. Its position around the axis, its path point p and, while
+// the number of 2 mm pieces stays the same, the helix sample w's position around the axis are
+// fixed; so the horizontal parts of both angles' vectors, and where the line p-w passes the
+// generator, are computed once per piece count and only the heights move. The arithmetic is
+// the same, operation for operation, as evaluating the full vectors every step.
+struct RefinedTangent {
+    Vec3 p;
+    double rx = 0, ry = 0;
+    double h_in = 0;               // |(r - p) horizontal|^2
+    double wx = 0, wy = 0;         // the sample's position around the axis
+    double h_out = 0;              // |(w - r) horizontal|^2
+    double horizontal = 0, s = 0;  // |(w - p) horizontal|^2; the foot parameter along p-w
 
-// One refinement step for the tangent point at (rx, ry, rz); returns false, leaving rz, when the
-// path already meets the surface tangentially there (or the step is undefined).
-bool refine_tangent_height(const Vec3 &p, double rx, double ry, double &rz, const Vec3 &w) {
-    const double cos_in = cos_to_axis(rx - p[0], ry - p[1], rz - p[2]);
-    const double cos_out = cos_to_axis(w[0] - rx, w[1] - ry, w[2] - rz);
-    const double threshold = 0.1 * kPi / 180.0;
-    // |acos a - acos b| >= |a - b|: the arc cosines are needed only near the threshold.
-    const bool clearly_off = std::fabs(cos_in) <= 1.0 && std::fabs(cos_out) <= 1.0 &&
-                             std::fabs(cos_in - cos_out) > threshold;
-    if (!clearly_off && !(std::fabs(std::acos(cos_in) - std::acos(cos_out)) > threshold))
-        return false;
-    // The generator's point nearest the line p-w: where the line's horizontal projection passes
-    // closest to the generator's foot.
-    const double dx = w[0] - p[0], dy = w[1] - p[1], dz = w[2] - p[2];
-    const double horizontal = dx * dx + dy * dy;
-    if (dz == 0.0 || !(horizontal > kRoundoff * (horizontal + dz * dz))) return false;
-    const double s = ((rx - p[0]) * dx + (ry - p[1]) * dy) / horizontal;
-    rz += 1.5 * (p[2] + s * dz - rz);
-    return true;
-}
+    RefinedTangent(const Vec3 &path_point, double x, double y) : p(path_point), rx(x), ry(y) {
+        const double x_in = rx - p[0], y_in = ry - p[1];
+        h_in = x_in * x_in + y_in * y_in;
+    }
+    void set_sample(double x, double y) {
+        wx = x;
+        wy = y;
+        const double x_out = wx - rx, y_out = wy - ry;
+        h_out = x_out * x_out + y_out * y_out;
+        const double dx = wx - p[0], dy = wy - p[1];
+        horizontal = dx * dx + dy * dy;
+        s = horizontal > 0.0 ? ((rx - p[0]) * dx + (ry - p[1]) * dy) / horizontal : 0.0;
+    }
+    // OpenSim's step r += 1.5 (q - r) for the tangent point at height rz with the sample at
+    // height wz; returns false, leaving rz, when the path already meets the surface
+    // tangentially there (or the step is undefined).
+    bool step(double &rz, double wz) const {
+        const double z_in = rz - p[2];
+        const double mag_in = std::sqrt(h_in + z_in * z_in);
+        const double cos_in = mag_in == 0.0 ? 0.0 : z_in / mag_in;
+        const double z_out = wz - rz;
+        const double mag_out = std::sqrt(h_out + z_out * z_out);
+        const double cos_out = mag_out == 0.0 ? 0.0 : z_out / mag_out;
+        const double threshold = 0.1 * kPi / 180.0;
+        // |acos a - acos b| >= |a - b|: the arc cosines are needed only near the threshold.
+        const bool clearly_off = std::fabs(cos_in) <= 1.0 && std::fabs(cos_out) <= 1.0 &&
+                                 std::fabs(cos_in - cos_out) > threshold;
+        if (!clearly_off && !(std::fabs(std::acos(cos_in) - std::acos(cos_out)) > threshold))
+            return false;
+        // The generator's point nearest the line p-w: where the line's horizontal projection
+        // passes closest to the generator's foot.
+        const double dz = wz - p[2];
+        if (dz == 0.0 || !(horizontal > kRoundoff * (horizontal + dz * dz))) return false;
+        rz += 1.5 * (p[2] + s * dz - rz);
+        return true;
+    }
+};
 
 // The helical surface path between tangent points r1 and r2 (refining them as OpenSim does).
 double helix_path(double radius, const Vec3 &p1, const Vec3 &p2, bool long_way, bool refine,
@@ -183,8 +207,9 @@ double helix_path(double radius, const Vec3 &p1, const Vec3 &p2, bool long_way, 
     const double arc = radius * theta;
     const double turn = ux * vy - uy * vx;  // > 0: from r1 to r2 anticlockwise about +z
     const double spin = (long_way ? -1.0 : 1.0) * (turn > 0.0 ? 1.0 : -1.0);
+    RefinedTangent side1(p1, r1[0], r1[1]), side2(p2, r2[0], r2[1]);
     int pieces_sampled = -1;
-    double cos1 = 0, sin1 = 0, cos2 = 0, sin2 = 0;
+    double t1 = 0;
     double length = 0;
     for (int iteration = 0;; ++iteration) {
         const double axial = r2[2] - r1[2];
@@ -194,20 +219,18 @@ double helix_path(double radius, const Vec3 &p1, const Vec3 &p2, bool long_way, 
         const int pieces = static_cast<int>(length / 0.002);
         if (pieces < 2) break;
         if (turn == 0.0) break;  // OpenSim gets NaN: no refinement
-        const double t1 = 1.0 / pieces;
         if (pieces != pieces_sampled) {
-            cos1 = std::cos(spin * t1 * theta);
-            sin1 = std::sin(spin * t1 * theta);
-            cos2 = std::cos(spin * (1.0 - t1) * theta);
-            sin2 = std::sin(spin * (1.0 - t1) * theta);
+            t1 = 1.0 / pieces;
+            const double cos1 = std::cos(spin * t1 * theta), sin1 = std::sin(spin * t1 * theta);
+            const double cos2 = std::cos(spin * (1.0 - t1) * theta);
+            const double sin2 = std::sin(spin * (1.0 - t1) * theta);
+            side1.set_sample(radius * (cos1 * ux - sin1 * uy), radius * (sin1 * ux + cos1 * uy));
+            side2.set_sample(radius * (cos2 * ux - sin2 * uy), radius * (sin2 * ux + cos2 * uy));
             pieces_sampled = pieces;
         }
-        const Vec3 w1(radius * (cos1 * ux - sin1 * uy), radius * (sin1 * ux + cos1 * uy),
-                      r1[2] + t1 * axial);
-        const Vec3 w2(radius * (cos2 * ux - sin2 * uy), radius * (sin2 * ux + cos2 * uy),
-                      r1[2] + (1.0 - t1) * axial);
-        const bool moved1 = refine_tangent_height(p1, r1[0], r1[1], r1[2], w1);
-        const bool moved2 = refine_tangent_height(p2, r2[0], r2[1], r2[2], w2);
+        const double w1z = r1[2] + t1 * axial, w2z = r1[2] + (1.0 - t1) * axial;
+        const bool moved1 = side1.step(r1[2], w1z);
+        const bool moved2 = side2.step(r2[2], w2z);
         if (!moved1 && !moved2) break;
     }
     return length;
@@ -774,64 +797,92 @@ Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12) {
 // The fan's sum from a few of its directions. Along the chord, the direction from a sample to
 // its closest surface point is the surface normal there, an analytic function of the position
 // on the chord as long as the closest point moves smoothly (it does unless the chord passes the
-// ellipsoid's medial region). So it is interpolated by a polynomial through kFanNodes + 1
-// Chebyshev-Lobatto nodes, and the 298 samples' sum becomes a fixed weighted sum of the node
-// directions. The interpolant through every other node gives a second sum; when the two differ
-// by more than kFanAgreement of the sum's size the function is not smooth enough to trust
-// either, and the caller falls back to summing all 298 samples.
-constexpr int kFanNodes = 64;
-constexpr double kFanAgreement = 1e-10;
+// ellipsoid's medial region). So it is interpolated by a polynomial through the Chebyshev-Lobatto
+// nodes, and the 298 samples' sum becomes a fixed weighted sum of the node directions. First 33
+// nodes; if the interpolant's last Chebyshev coefficients are not below kFanTail (the function
+// is not resolved), 32 more in between (65 nodes, nested); if still not, the caller sums all
+// 298 samples.
+constexpr int kFanNodes = 64;      // the finer set; the coarser one is every other node
+constexpr int kFanTailTerms = 4;   // the coefficients of degree n - 3 .. n
+constexpr double kFanTail = 1e-9;  // their largest size that counts as resolved (see below)
 
-struct FanQuadrature {
-    double node[kFanNodes + 1];        // positions on the chord, 0..1
-    double fine[kFanNodes + 1];        // weights of all nodes
-    double coarse[kFanNodes / 2 + 1];  // weights of the even-numbered nodes alone
-    // Node i's multiplier extrapolated from nodes i - 1 .. i - 4 (a cubic; fewer nodes near the
-    // start, where the chord meets the surface and t = 0): weights of their multipliers. The
-    // nodes are symmetric about the middle, so the same weights serve the sweep from the end.
-    double extrapolation[kFanNodes / 2 + 1][4];
+// One node set: n + 1 Chebyshev-Lobatto nodes.
+template <int n>
+struct FanNodeSet {
+    double node[n + 1];  // positions on the chord, 0..1
+    double sum[n + 1];   // the 298 samples' sum of each node's Lagrange basis polynomial
+    // The Chebyshev coefficients of degree n - 3 .. n from the node values: c = tail . g.
+    double tail[kFanTailTerms][n + 1];
 };
 
-// Sum over the samples x_j = j / 300 (j = 1..298) of each Lagrange basis polynomial on the nodes
-// x[0..n] (Chebyshev-Lobatto, barycentric weights (-1)^i, halved at the ends).
-void lagrange_sums(const double *x, int n, double *sum) {
-    for (int i = 0; i <= n; ++i) sum[i] = 0.0;
+struct FanQuadrature {
+    FanNodeSet<kFanNodes / 2> coarse;
+    FanNodeSet<kFanNodes> fine;
+    // Coarse node i's multiplier extrapolated from nodes i - 1 .. i - 4 (a cubic; fewer near the
+    // start, where the chord meets the surface and t = 0). The nodes are symmetric about the
+    // middle, so the same weights serve the sweep from the other end.
+    double extrapolation[kFanNodes / 4 + 1][4];
+    // Fine node 2i + 1's multiplier interpolated from the coarse nodes first_of[i] .. + 3.
+    double between[kFanNodes / 2][4];
+    int first_of[kFanNodes / 2];
+};
+
+// Weights of the cubic (or lower, m < 4 points) through (x[k], .) evaluated at x0.
+void lagrange_weights(double x0, const double *x, int m, double *w) {
+    for (int k = 0; k < 4; ++k) {
+        w[k] = k < m ? 1.0 : 0.0;
+        for (int l = 0; l < m && k < m; ++l)
+            if (l != k) w[k] *= (x0 - x[l]) / (x[k] - x[l]);
+    }
+}
+
+template <int n>
+void make_node_set(FanNodeSet<n> &set) {
+    for (int i = 0; i <= n; ++i)
+        set.node[i] = 0.5 * (1.0 - std::cos(kPi * static_cast<double>(i) / n));
+    // Sum over the samples x_j = j / 300 (j = 1..298) of each Lagrange basis polynomial
+    // (barycentric weights (-1)^i, halved at the ends).
+    for (int i = 0; i <= n; ++i) set.sum[i] = 0.0;
     for (int j = 1; j < kFanSamples - 1; ++j) {
         const double xj = static_cast<double>(j) / kFanSamples;
-        double b[kFanNodes + 1], total = 0.0;
+        double b[n + 1], total = 0.0;
         int exact = -1;
         for (int i = 0; i <= n && exact < 0; ++i) {
-            if (xj == x[i]) exact = i;
+            if (xj == set.node[i]) exact = i;
             const double w = ((i % 2) ? -1.0 : 1.0) * ((i == 0 || i == n) ? 0.5 : 1.0);
-            b[i] = w / (xj - x[i]);
+            b[i] = w / (xj - set.node[i]);
             total += b[i];
         }
         if (exact >= 0) {
-            sum[exact] += 1.0;
+            set.sum[exact] += 1.0;
             continue;
         }
-        for (int i = 0; i <= n; ++i) sum[i] += b[i] / total;
+        for (int i = 0; i <= n; ++i) set.sum[i] += b[i] / total;
+    }
+    // c_k = (2 / n) sum'' g_i cos(pi k i / n), the end terms halved (up to a sign per k).
+    for (int r = 0; r < kFanTailTerms; ++r) {
+        const int k = n - kFanTailTerms + 1 + r;
+        for (int i = 0; i <= n; ++i)
+            set.tail[r][i] = (2.0 / n) * ((i == 0 || i == n) ? 0.5 : 1.0) *
+                             std::cos(kPi * static_cast<double>(k) * i / n);
     }
 }
 
 FanQuadrature make_fan_quadrature() {
     FanQuadrature q{};
-    for (int i = 0; i <= kFanNodes; ++i)
-        q.node[i] = 0.5 * (1.0 - std::cos(kPi * static_cast<double>(i) / kFanNodes));
-    lagrange_sums(q.node, kFanNodes, q.fine);
-    double even[kFanNodes / 2 + 1];
-    for (int i = 0; i <= kFanNodes / 2; ++i) even[i] = q.node[2 * i];
-    lagrange_sums(even, kFanNodes / 2, q.coarse);
-    for (int i = 0; i <= kFanNodes / 2; ++i) {
+    make_node_set(q.coarse);
+    make_node_set(q.fine);
+    const double *x = q.coarse.node;
+    for (int i = 0; i <= kFanNodes / 4; ++i) {
         const int m = std::min(i, 4);
-        for (int k = 0; k < 4; ++k) {
-            double basis = k < m ? 1.0 : 0.0;
-            for (int l = 0; l < m && k < m; ++l)
-                if (l != k)
-                    basis *=
-                        (q.node[i] - q.node[i - 1 - l]) / (q.node[i - 1 - k] - q.node[i - 1 - l]);
-            q.extrapolation[i][k] = basis;
-        }
+        const double before[4] = {x[std::max(i - 1, 0)], x[std::max(i - 2, 0)],
+                                  x[std::max(i - 3, 0)], x[std::max(i - 4, 0)]};
+        lagrange_weights(x[i], before, m, q.extrapolation[i]);
+    }
+    for (int i = 0; i < kFanNodes / 2; ++i) {
+        const int first = std::min(std::max(i - 1, 0), kFanNodes / 2 - 3);
+        q.first_of[i] = first;
+        lagrange_weights(q.fine.node[2 * i + 1], x + first, 4, q.between[i]);
     }
     return q;
 }
@@ -839,6 +890,18 @@ FanQuadrature make_fan_quadrature() {
 const FanQuadrature &fan_quadrature() {
     static const FanQuadrature q = make_fan_quadrature();  // immutable once built
     return q;
+}
+
+// The size of the largest of the interpolant's last Chebyshev coefficients.
+template <int n>
+double fan_tail(const FanNodeSet<n> &set, const Vec3 *g) {
+    double largest = 0.0;
+    for (int r = 0; r < kFanTailTerms; ++r) {
+        Vec3 c(0, 0, 0);
+        for (int i = 0; i <= n; ++i) c += set.tail[r][i] * g[i];
+        largest = std::max(largest, c.norm());
+    }
+    return largest;
 }
 
 // The outward normal at the closest surface point to p (inside), with its multiplier t solved
@@ -868,86 +931,88 @@ bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) 
 bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12, Vec3 &sum) {
     const FanQuadrature &fq = fan_quadrature();
     const double a2[3] = {ax[0] * ax[0], ax[1] * ax[1], ax[2] * ax[2]};
-    Vec3 fine(0, 0, 0), coarse(0, 0, 0);
-    // Two sweeps, from each end of the chord to its middle, side by side: the node positions are
-    // symmetric, so both use the same extrapolation weights, and the processor works on one
-    // sweep's Newton iteration while the other waits on a division.
+    constexpr int kCoarse = kFanNodes / 2;
+    Vec3 g[kFanNodes + 1];  // directions at the fine nodes (coarse node i is fine node 2i)
+    double t_at[kCoarse + 1];
+    // The normal at chord position s, Newton starting from t; false if it fails.
+    auto solve = [&](double s, double &t, Vec3 &normal) {
+        const Vec3 p = r1 + s * r12;
+        if (on_a_coordinate_plane(p)) return false;
+        if (closest_normal(a2, p, t, normal)) return true;
+        t = closest_point_start(ax, p);
+        return closest_normal(a2, p, t, normal);
+    };
+    // The coarse nodes in two sweeps, from each end of the chord to its middle, side by side, so
+    // the processor works on one sweep's Newton iteration while the other waits on a division.
     double t_prev[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
-    constexpr int kHalf = kFanNodes / 2;
-    for (int i = 0; i <= kHalf; ++i) {
-        const int sweeps = i < kHalf ? 2 : 1;  // the middle node once
+    for (int i = 0; i <= kCoarse / 2; ++i) {
+        const int sweeps = i < kCoarse / 2 ? 2 : 1;  // the middle node once
         for (int w = 0; w < sweeps; ++w) {
-            const int node = w == 0 ? i : kFanNodes - i;
-            const Vec3 p = r1 + fq.node[node] * r12;
-            if (on_a_coordinate_plane(p)) return false;
+            const int node = w == 0 ? i : kCoarse - i;
             double t = 0.0;
             for (int k = 0; k < 4; ++k) t += fq.extrapolation[i][k] * t_prev[w][k];
-            Vec3 normal;
-            if (!closest_normal(a2, p, t, normal)) {
-                t = closest_point_start(ax, p);
-                if (!closest_normal(a2, p, t, normal)) return false;
-            }
-            fine += fq.fine[node] * normal;
-            if (node % 2 == 0) coarse += fq.coarse[node / 2] * normal;
+            if (!solve(fq.coarse.node[node], t, g[2 * node])) return false;
+            t_at[node] = t;
             for (int k = 3; k > 0; --k) t_prev[w][k] = t_prev[w][k - 1];
             t_prev[w][0] = t;
         }
     }
-    if (!((fine - coarse).norm() <= kFanAgreement * fine.norm())) return false;
-    sum = fine;
+    Vec3 coarse_g[kCoarse + 1];
+    for (int i = 0; i <= kCoarse; ++i) coarse_g[i] = g[2 * i];
+    if (fan_tail(fq.coarse, coarse_g) <= kFanTail) {
+        sum = Vec3(0, 0, 0);
+        for (int i = 0; i <= kCoarse; ++i) sum += fq.coarse.sum[i] * coarse_g[i];
+        return true;
+    }
+    // The nodes in between, each started from the cubic through its coarse neighbours.
+    for (int i = 0; i < kCoarse; ++i) {
+        double t = 0.0;
+        for (int k = 0; k < 4; ++k) t += fq.between[i][k] * t_at[fq.first_of[i] + k];
+        if (!solve(fq.fine.node[2 * i + 1], t, g[2 * i + 1])) return false;
+    }
+    if (!(fan_tail(fq.fine, g) <= kFanTail)) return false;
+    sum = Vec3(0, 0, 0);
+    for (int i = 0; i <= kFanNodes; ++i) sum += fq.fine.sum[i] * g[i];
     return true;
 }
 
-// Inverse of a 4x4 matrix by Gauss-Jordan elimination, swapping rows only on a zero pivot.
-bool invert4(const double in[4][4], double inv[4][4]) {
-    double m[4][4];
-    int row[4] = {0, 1, 2, 3};
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) {
-            m[i][j] = in[i][j];
-            inv[i][j] = (i == j) ? 1.0 : 0.0;
-        }
-    auto is_zero = [](double x) { return std::fabs(x) < 1e-300; };
-    for (int r = 0; r < 3; ++r) {
-        if (is_zero(m[row[r]][r])) {
-            int k = r + 1;
-            for (; k < 4; ++k)
-                if (!is_zero(m[row[k]][r])) break;
-            if (k == 4) return false;
-            std::swap(row[r], row[k]);
-        }
-        for (int k = r + 1; k < 4; ++k) {
-            if (is_zero(m[row[k]][r])) continue;
-            const double f = m[row[k]][r] / m[row[r]][r];
-            m[row[k]][r] = 0.0;
-            for (int j = r + 1; j < 4; ++j) m[row[k]][j] -= m[row[r]][j] * f;
-            for (int j = 0; j < 4; ++j) inv[row[k]][j] -= inv[row[r]][j] * f;
+// Solves A x = b for a symmetric 4x4 A by an LDL^T factorisation (A = J J^T plus damping on
+// the diagonal, so no pivoting is needed); false on a zero pivot (A singular).
+bool solve_symmetric4(const double A[4][4], const double b[4], double x[4]) {
+    double L[4][4] = {}, d[4], inv_d[4];
+    for (int k = 0; k < 4; ++k) {
+        double dk = A[k][k];
+        for (int j = 0; j < k; ++j) dk -= L[k][j] * L[k][j] * d[j];
+        if (!(std::fabs(dk) >= 1e-300)) return false;
+        d[k] = dk;
+        inv_d[k] = 1.0 / dk;
+        for (int i = k + 1; i < 4; ++i) {
+            double v = A[i][k];
+            for (int j = 0; j < k; ++j) v -= L[i][j] * L[k][j] * d[j];
+            L[i][k] = v * inv_d[k];
         }
     }
-    if (is_zero(m[row[3]][3])) return false;
-    for (int r = 3; r >= 0; --r) {
-        const double f = 1.0 / m[row[r]][r];
-        m[row[r]][r] = 1.0;
-        for (int j = 0; j < 4; ++j) inv[row[r]][j] *= f;
-        for (int k = r - 1; k >= 0; --k) {
-            const double g = m[row[k]][r];
-            if (is_zero(g)) continue;
-            m[row[k]][r] = 0.0;
-            for (int j = 0; j < 4; ++j) inv[row[k]][j] -= inv[row[r]][j] * g;
-        }
+    double y[4];
+    for (int i = 0; i < 4; ++i) {
+        y[i] = b[i];
+        for (int j = 0; j < i; ++j) y[i] -= L[i][j] * y[j];
     }
-    // Rows of `inv` follow the pivot order; put them back in natural order.
-    double tmp[4][4];
-    for (int r = 0; r < 4; ++r)
-        for (int j = 0; j < 4; ++j) tmp[r][j] = inv[row[r]][j];
-    for (int r = 0; r < 4; ++r)
-        for (int j = 0; j < 4; ++j) inv[r][j] = tmp[r][j];
+    for (int i = 3; i >= 0; --i) {
+        x[i] = y[i] * inv_d[i];
+        for (int j = i + 1; j < 4; ++j) x[i] -= L[j][i] * x[j];
+    }
     return true;
 }
 
 // Moves r (starting on the surface) to the point where the line from p touches the ellipsoid,
 // staying in the plane vs.x + vs4 = 0: a damped Gauss-Newton iteration on four residuals (plane,
 // surface, tangent plane through r, tangent plane through p), as in OpenSim.
+// x^100 by squaring (six multiplications instead of pow).
+inline double power100(double x) {
+    const double x2 = x * x, x4 = x2 * x2, x8 = x4 * x4, x16 = x8 * x8, x32 = x16 * x16;
+    return x32 * x32 * x32 * x4;
+}
+
 void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &m, const Vec3 &a,
                        const Vec3 &vs, double vs4) {
     if (std::fabs(pe) < 0.0001) {
@@ -956,39 +1021,41 @@ void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &m, const V
     }
     const int max_outer = 50, max_inner = 1000;
     double alpha = 0.01;
+    const Vec3 inv_a2(1.0 / sq(a[0]), 1.0 / sq(a[1]), 1.0 / sq(a[2]));
     Vec3 nr;
-    for (int i = 0; i < 3; ++i) nr[i] = 2.0 * (r[i] - m[i]) / sq(a[i]);
+    for (int i = 0; i < 3; ++i) nr[i] = 2.0 * (r[i] - m[i]) * inv_a2[i];
     double d1 = -dot3(nr, r);
     double e[4];
     auto residuals = [&]() {
-        for (int i = 0; i < 3; ++i) nr[i] = 2.0 * (r[i] - m[i]) / sq(a[i]);
+        for (int i = 0; i < 3; ++i) nr[i] = 2.0 * (r[i] - m[i]) * inv_a2[i];
         e[0] = dot3(vs, r) + vs4;
         e[1] = -1.0;
-        for (int i = 0; i < 3; ++i) e[1] += sq((r[i] - m[i]) / a[i]);
+        for (int i = 0; i < 3; ++i) e[1] += sq(r[i] - m[i]) * inv_a2[i];
         e[2] = dot3(nr, r) + d1;
         e[3] = dot3(nr, p) + d1;
         return sq(e[0]) + sq(e[1]) + sq(e[2]) + sq(e[3]);
     };
+    Vec3 pm;
+    unit_or_zero(p - m, pm);
     double ssq_old = residuals();
     double ssq = ssq_old;
     for (int outer = 0; ssq > kEllipsoidTiny && outer < max_outer; ++outer) {
         double J[4][4];
         for (int i = 0; i < 3; ++i) {
             J[i][0] = vs[i];
-            J[i][1] = 2.0 * (r[i] - m[i]) / sq(a[i]);
-            J[i][2] = 2.0 * (2.0 * r[i] - m[i]) / sq(a[i]);
-            J[i][3] = 2.0 * p[i] / sq(a[i]);
+            J[i][1] = 2.0 * (r[i] - m[i]) * inv_a2[i];
+            J[i][2] = 2.0 * (2.0 * r[i] - m[i]) * inv_a2[i];
+            J[i][3] = 2.0 * p[i] * inv_a2[i];
         }
         J[3][0] = 0.0;
         J[3][1] = 0.0;
         J[3][2] = 1.0;
         J[3][3] = 1.0;
-        Vec3 pr, pm;
+        Vec3 pr;
         unit_or_zero(p - r, pr);
-        unit_or_zero(p - m, pm);
         const double pcos = dot3(pr, pm);
-        const double damp = pcos > 0.1 ? 1.0 - std::pow(pcos, 100) : 1.0;
-        double g[4], JJ[4][4], diag[4], JJinv[4][4], step[4] = {0, 0, 0, 0};
+        const double damp = pcos > 0.1 ? 1.0 - power100(pcos) : 1.0;
+        double g[4], JJ[4][4], diag[4], step[4] = {0, 0, 0, 0};
         for (int i = 0; i < 4; ++i) {
             g[i] = 0.0;
             for (int j = 0; j < 4; ++j) g[i] -= J[i][j] * e[j];
@@ -1002,14 +1069,9 @@ void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &m, const V
         // Increase the damping until a step lowers the residual.
         for (int inner = 0; ssq >= ssq_old && inner < max_inner; ++inner) {
             for (int i = 0; i < 4; ++i) JJ[i][i] = diag[i] * (1.0 + alpha);
-            if (!invert4(JJ, JJinv)) {
-                for (int i = 0; i < 4; ++i)
-                    for (int j = 0; j < 4; ++j) JJinv[i][j] = 0.0;
-            }
-            for (int i = 0; i < 4; ++i) {
-                step[i] = 0.0;
-                for (int j = 0; j < 4; ++j) step[i] += damp * JJinv[i][j] * g[j] / 16.0;
-            }
+            double x[4];
+            if (!solve_symmetric4(JJ, g, x)) x[0] = x[1] = x[2] = x[3] = 0.0;
+            for (int i = 0; i < 4; ++i) step[i] = damp / 16.0 * x[i];
             for (int i = 0; i < 3; ++i) r[i] += step[i];
             d1 += step[3];
             ssq_old = ssq;
