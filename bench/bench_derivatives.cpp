@@ -1,10 +1,15 @@
 // One derivative evaluation (x, u in; xdot out) through the C ABI, median of many, beside a
 // bare Simbody realize(Acceleration) of the same skeleton (muscles left out) in the same run.
-// usage: bench_derivatives [MODEL.osim ...]   (default: models/arm26.osim)
+// usage: bench_derivatives [MODEL.osim ...]   (default: models/arm26.osim, at its default pose
+// and along its bundled 1 s flexion run)
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "derivative_timing.h"
+#include "tools/forward_tool.h"
 
 namespace {
 
@@ -23,11 +28,46 @@ void print_timing(const std::string &path) {
 
 }  // namespace
 
+// arm26 at every step of its bundled 1 s flexion run (the forward tool's, at 1e-5), where
+// more of the wraps are active than at the default pose.
+void print_timing_along_flexion() {
+    const std::string dir = std::string(SINEW_SOURCE_DIR) + "/models/";
+    sinew::ForwardOptions o;
+    o.model_file = dir + "arm26.osim";
+    o.controls_file = dir + "arm26_flexion_controls.xml";
+    o.equilibrate = true;
+    o.quiet = true;
+    char tmpl[] = "/tmp/sinew_bench_XXXXXX";
+    if (!mkdtemp(tmpl)) return;
+    o.results_directory = tmpl;
+    o.name = "flexion";
+    const sinew::ForwardResult run = sinew::run_forward(o);
+    std::remove(run.states_path.c_str());
+    rmdir(tmpl);
+    if (!run.ok) {
+        std::printf("flexion run: %s\n", run.message.c_str());
+        return;
+    }
+    const bench::DerivativeTiming t = bench::time_derivative_along(o.model_file, run.states);
+    if (!t.ok) {
+        std::printf("flexion run: %s\n", t.error.c_str());
+        return;
+    }
+    std::printf(
+        "%-40s                       | sinew_derivatives %8.2f us | bare Simbody "
+        "realize(Acceleration) %6.2f us | ratio %5.2fx\n",
+        ("  along its flexion run (batches of its " + std::to_string(run.states.rows.size()) +
+         " states)")
+            .c_str(),
+        t.sinew_us, t.bare_us, t.ratio);
+}
+
 int main(int argc, char **argv) {
     std::printf(
         "medians of 21 batches of 2000 calls each, the two kinds alternating; one thread\n");
     if (argc < 2) {
         print_timing(std::string(SINEW_SOURCE_DIR) + "/models/arm26.osim");
+        print_timing_along_flexion();
     } else {
         for (int i = 1; i < argc; ++i) print_timing(argv[i]);
     }

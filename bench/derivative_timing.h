@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/model_reader.h"
+#include "io/storage.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
 #include "sinew/sinew.h"
@@ -76,6 +77,64 @@ inline DerivativeTiming time_derivative(const std::string &file, const char *opt
     for (int b = 0; b < batches; ++b) {
         ours.push_back(batch_us(sinew_call, calls));
         bare.push_back(batch_us(bare_call, calls));
+        ratio.push_back(ours.back() / bare.back());
+    }
+    t.sinew_us = median(ours);
+    t.bare_us = median(bare);
+    t.ratio = median(ratio);
+    t.ok = true;
+    sinew_instance_free(s);
+    sinew_model_free(m);
+    return t;
+}
+
+// The same two kinds of call at the states of a run (`run`'s rows, columns matched to the
+// model's state names; excitations 0.2) rather than at one pose: each batch goes through
+// every row once, so the figures are medians of per-batch means over the whole motion.
+inline DerivativeTiming time_derivative_along(const std::string &file, const sinew::Storage &run,
+                                              int batches = 21) {
+    DerivativeTiming t;
+    char err[1024];
+    sinew_model *m = nullptr;
+    if (sinew_model_load_ex(file.c_str(), nullptr, &m, err, sizeof err) != SINEW_OK) {
+        t.error = err;
+        return t;
+    }
+    sinew_instance *s = nullptr;
+    sinew_instance_new(m, &s);
+    t.num_states = sinew_num_states(m);
+    t.num_inputs = sinew_num_inputs(m);
+    std::vector<double> x(t.num_states), xdot(t.num_states), u(t.num_inputs, 0.2);
+    sinew_initial_states(s, 0.0, x.data());
+    std::vector<int> column(t.num_states);
+    for (int i = 0; i < t.num_states; ++i) {
+        column[i] = run.column(sinew_state_name(m, i));
+        if (column[i] < 0) {
+            t.error = std::string("the run has no column ") + sinew_state_name(m, i);
+            return t;
+        }
+    }
+    auto skeleton =
+        sinew::Plant::build(sinew::read_model_file(file), sinew::parse_load_options("muscles=off"));
+    SimTK::State st = skeleton->default_state();
+    skeleton->system().realize(st, SimTK::Stage::Instance);
+    const int rows = static_cast<int>(run.rows.size());
+    std::vector<double> xs(skeleton->num_states());
+    auto sinew_call = [&](int r) {
+        for (int i = 0; i < t.num_states; ++i) x[i] = run.rows[r][column[i]];
+        sinew_derivatives(s, run.rows[r][0], x.data(), u.data(), xdot.data());
+    };
+    // The skeleton's states are the model's first ones (coordinates, then speeds).
+    auto bare_call = [&](int r) {
+        for (size_t i = 0; i < xs.size(); ++i) xs[i] = run.rows[r][column[i]];
+        skeleton->x_to_state(xs.data(), st);
+        st.setTime(run.rows[r][0]);
+        skeleton->system().realize(st, SimTK::Stage::Acceleration);
+    };
+    std::vector<double> ours, bare, ratio;
+    for (int b = 0; b < batches; ++b) {
+        ours.push_back(batch_us(sinew_call, rows));
+        bare.push_back(batch_us(bare_call, rows));
         ratio.push_back(ours.back() / bare.back());
     }
     t.sinew_us = median(ours);
