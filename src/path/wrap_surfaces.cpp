@@ -802,9 +802,12 @@ Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12) {
 // nodes; if the interpolant's last Chebyshev coefficients are not below kFanTail (the function
 // is not resolved), 32 more in between (65 nodes, nested); if still not, the caller sums all
 // 298 samples.
-constexpr int kFanNodes = 64;      // the finer set; the coarser one is every other node
-constexpr int kFanTailTerms = 4;   // the coefficients of degree n - 3 .. n
-constexpr double kFanTail = 1e-9;  // their largest size that counts as resolved (see below)
+constexpr int kFanNodes = 64;     // the finer set; the coarser one is every other node
+constexpr int kFanTailTerms = 4;  // the coefficients of degree n - 3 .. n
+// Their largest size that counts as resolved. The sum's error runs at about 1e-3 of it (checked
+// against the 298 samples solved one by one: within 1e-13 wherever accepted), far below the up
+// to 7e-10 that OpenSim's own stopping rule leaves in the sum (docs/design_notes.md item 12).
+constexpr double kFanTail = 1e-9;
 
 // One node set: n + 1 Chebyshev-Lobatto nodes.
 template <int n>
@@ -905,8 +908,9 @@ double fan_tail(const FanNodeSet<n> &set, const Vec3 *g) {
 }
 
 // The outward normal at the closest surface point to p (inside), with its multiplier t solved
-// to full precision from the start in t; false if Newton's method does not reach the root that
-// gives the closest point.
+// to full precision from the start in t (Newton stops after a step below 1e-9 of the
+// multiplier's scale, which leaves an error near that step's square); false if it does not
+// reach the root that gives the closest point.
 bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) {
     const double a2u2 = a2[0] * p[0] * p[0], b2v2 = a2[1] * p[1] * p[1], c2w2 = a2[2] * p[2] * p[2];
     const double least = std::min(a2[0], std::min(a2[1], a2[2]));
@@ -1004,14 +1008,15 @@ bool solve_symmetric4(const double A[4][4], const double b[4], double x[4]) {
     return true;
 }
 
-// Moves r (starting on the surface) to the point where the line from p touches the ellipsoid,
-// staying in the plane vs.x + vs4 = 0: a damped Gauss-Newton iteration on four residuals (plane,
-// surface, tangent plane through r, tangent plane through p), as in OpenSim.
 // x^100 by squaring (six multiplications instead of pow).
 inline double power100(double x) {
     const double x2 = x * x, x4 = x2 * x2, x8 = x4 * x4, x16 = x8 * x8, x32 = x16 * x16;
     return x32 * x32 * x32 * x4;
 }
+
+// Moves r (starting on the surface) to the point where the line from p touches the ellipsoid,
+// staying in the plane vs.x + vs4 = 0: a damped Gauss-Newton iteration on four residuals (plane,
+// surface, tangent plane through r, tangent plane through p), as in OpenSim.
 
 void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &m, const Vec3 &a,
                        const Vec3 &vs, double vs4) {
