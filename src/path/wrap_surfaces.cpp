@@ -615,6 +615,22 @@ void nearest_on_ellipse(double a, double b, double u, double v, double &x, doubl
     y = b2 * v / Q;
 }
 
+// The closest-point polynomial in the Lagrange multiplier t for a point with weighted squares
+// w = (a^2 u^2, b^2 v^2, c^2 w^2): f(t) = P^2 Q^2 R^2 - w_0 Q^2 R^2 - w_1 P^2 R^2 - w_2 P^2 Q^2
+// with P = t + a^2 etc. (degree 6); f_of gives f, slope_of its derivative.
+struct MultiplierPolynomial {
+    double P, Q, R, P2, Q2, R2;
+    MultiplierPolynomial(const double a2[3], double t)
+        : P(t + a2[0]), Q(t + a2[1]), R(t + a2[2]), P2(P * P), Q2(Q * Q), R2(R * R) {}
+    double f_of(double w0, double w1, double w2) const {
+        return P2 * Q2 * R2 - w0 * Q2 * R2 - w1 * P2 * R2 - w2 * P2 * Q2;
+    }
+    double slope_of(double w0, double w1, double w2) const {
+        return 2.0 * (P * Q * R * (Q * R + P * R + P * Q) - w0 * Q * R * (Q + R) -
+                      w1 * P * R * (P + R) - w2 * P * Q * (P + Q));
+    }
+};
+
 // OpenSim's Newton iteration for the closest point on the ellipsoid with squared semi-axes a2 to
 // points p[k] off the coordinate planes: on the degree-6 polynomial f in the Lagrange multiplier
 // t, stopping at |f| < 1e-9, for count <= K points side by side from the starts in t (running K
@@ -636,19 +652,14 @@ void closest_point_multipliers(const double a2[3], const Vec3 *p, double *t, boo
     for (int i = 0; i < 64 && running > 0; ++i) {
         for (int k = 0; k < count; ++k) {
             if (done[k]) continue;
-            const double P = t[k] + a2[0], Q = t[k] + a2[1], R = t[k] + a2[2];
-            const double P2 = P * P, Q2 = Q * Q, R2 = R * R;
-            const double f =
-                P2 * Q2 * R2 - a2u2[k] * Q2 * R2 - b2v2[k] * P2 * R2 - c2w2[k] * P2 * Q2;
+            const MultiplierPolynomial poly(a2, t[k]);
+            const double f = poly.f_of(a2u2[k], b2v2[k], c2w2[k]);
             if (std::fabs(f) < 1e-9) {
                 done[k] = true;
                 --running;
                 continue;
             }
-            const double fp =
-                2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2[k] * Q * R * (Q + R) -
-                       b2v2[k] * P * R * (P + R) - c2w2[k] * P * Q * (P + Q));
-            const double step = f / fp;
+            const double step = f / poly.slope_of(a2u2[k], b2v2[k], c2w2[k]);
             t[k] -= step;
             // A step this small leaves |f| near f'' step^2 / 2, far below the tolerance that the
             // next evaluation would confirm; the iteration stops where OpenSim's would.
@@ -916,13 +927,10 @@ bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) 
     const double least = std::min(a2[0], std::min(a2[1], a2[2]));
     bool converged = false;
     for (int i = 0; i < 40 && !converged; ++i) {
-        const double P = t + a2[0], Q = t + a2[1], R = t + a2[2];
-        const double P2 = P * P, Q2 = Q * Q, R2 = R * R;
-        const double f = P2 * Q2 * R2 - a2u2 * Q2 * R2 - b2v2 * P2 * R2 - c2w2 * P2 * Q2;
-        const double fp = 2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2 * Q * R * (Q + R) -
-                                 b2v2 * P * R * (P + R) - c2w2 * P * Q * (P + Q));
+        const MultiplierPolynomial poly(a2, t);
+        const double fp = poly.slope_of(a2u2, b2v2, c2w2);
         if (fp == 0.0) return false;
-        const double step = f / fp;
+        const double step = poly.f_of(a2u2, b2v2, c2w2) / fp;
         t -= step;
         converged = std::fabs(step) <= 1e-9 * (std::fabs(t) + least);
     }
