@@ -3,12 +3,15 @@
 // compute(), and arm26's BRA over the TRI cylinder (numbers hand-copied from arm26.osim).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "allocation_counter.h"
 #include "model/error.h"
 #include "path/geometry_path.h"
+#include "path/wrap_surfaces.h"
 
 namespace {
 
@@ -715,6 +718,69 @@ TEST(PathWrapping, Arm26BrachialisOverTricepsCylinder) {
     }
     EXPECT_GT(wrapped, 0);                 // the TRI cylinder is in play near full extension
     EXPECT_LT(worst, 0.04 * 2.26893 / n);  // no jumps (moment arm < 4 cm times the step)
+}
+
+// The closest point on the ellipsoid (semi-axes a, centred at the origin) to p inside it, by
+// bisection on the Lagrange multiplier: t in (-min a^2, 0] with sum a_i^2 p_i^2 / (t + a_i^2)^2
+// = 1, where that sum falls monotonically. Returns the outward unit normal there.
+Vec3 normal_at_closest_point_by_bisection(const Vec3 &a, const Vec3 &p) {
+    const Vec3 a2(a[0] * a[0], a[1] * a[1], a[2] * a[2]);
+    double lo = -std::min(a2[0], std::min(a2[1], a2[2])), hi = 0.0;
+    for (int i = 0; i < 200 && hi - lo > 0.0; ++i) {
+        const double t = 0.5 * (lo + hi);
+        if (t == lo || t == hi) break;
+        double sum = 0.0;
+        for (int k = 0; k < 3; ++k) sum += a2[k] * p[k] * p[k] / ((t + a2[k]) * (t + a2[k]));
+        (sum > 1.0 ? lo : hi) = t;
+    }
+    const double t = 0.5 * (lo + hi);
+    const Vec3 n(p[0] / (t + a2[0]), p[1] / (t + a2[1]), p[2] / (t + a2[2]));
+    return n / n.norm();
+}
+
+// The point of the ellipsoid's surface in direction u from its centre.
+Vec3 surface_point(const Vec3 &a, const Vec3 &u) {
+    double s = 0.0;
+    for (int k = 0; k < 3; ++k) s += u[k] * u[k] / (a[k] * a[k]);
+    return u / std::sqrt(s);
+}
+
+// The hybrid fan's sum from its interpolant (src/path/wrap_surfaces.cpp) against the 298
+// samples themselves, each closest point found by bisection instead (an independent route):
+// within 1e-12 of the sum's size wherever the interpolant is accepted, and accepted for most
+// chords a wrap makes (ends on the surface up to 40 degrees apart seen from the centre).
+TEST(PathWrapping, EllipsoidFanInterpolationMatchesTheSampledSum) {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    std::uniform_real_distribution<double> spread(0.05, 0.7);  // rad, about the centre
+    const Vec3 shapes[] = {Vec3(1.0, 1.0, 1.0), Vec3(0.9, 1.4, 0.7), Vec3(0.5, 1.0, 1.5),
+                           Vec3(1.2, 1.2, 0.6)};
+    int tried = 0, accepted = 0;
+    double worst = 0.0;
+    for (const Vec3 &a : shapes) {
+        for (int c = 0; c < 150; ++c) {
+            Vec3 u(gauss(rng), gauss(rng), gauss(rng));
+            u /= u.norm();
+            Vec3 side = SimTK::cross(u, Vec3(gauss(rng), gauss(rng), gauss(rng)));
+            side /= side.norm();
+            const double angle = spread(rng);
+            const Vec3 r1 = surface_point(a, u);
+            const Vec3 r2 = surface_point(a, std::cos(angle) * u + std::sin(angle) * side);
+            const Vec3 r12 = r2 - r1;
+            Vec3 reference(0, 0, 0);
+            for (int j = 1; j <= 298; ++j)
+                reference += normal_at_closest_point_by_bisection(a, r1 + (j / 300.0) * r12);
+            Vec3 sum;
+            ++tried;
+            if (!sinew::path::detail::fan_direction_sum_interpolated(a, r1, r12, sum)) continue;
+            ++accepted;
+            worst = std::max(worst, (sum - reference).norm() / reference.norm());
+        }
+    }
+    std::printf("fan interpolation: %d of %d chords accepted; largest difference %.2e of the sum\n",
+                accepted, tried, worst);
+    EXPECT_LT(worst, 1e-12);
+    EXPECT_GE(accepted, tried * 8 / 10);
 }
 
 }  // namespace

@@ -939,7 +939,11 @@ bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) 
     return unit_or_zero(Vec3(p[0] * Q * R, p[1] * P * R, p[2] * P * Q), normal) > 0.0;
 }
 
-// The fan's sum by interpolation; false where it cannot be trusted (see above).
+}  // namespace
+
+namespace detail {
+
+// The fan's sum by interpolation (see above).
 bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12, Vec3 &sum) {
     const FanQuadrature &fq = fan_quadrature();
     const double a2[3] = {ax[0] * ax[0], ax[1] * ax[1], ax[2] * ax[2]};
@@ -987,6 +991,10 @@ bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &
     for (int i = 0; i <= kFanNodes; ++i) sum += fq.fine.sum[i] * g[i];
     return true;
 }
+
+}  // namespace detail
+
+namespace {
 
 // Solves A x = b for a symmetric 4x4 A by an LDL^T factorisation (A = J J^T plus damping on
 // the diagonal, so no pivoting is needed); false on a zero pivot (A singular).
@@ -1290,7 +1298,7 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
             // points.
             const Vec3 sv_mid = r1 + 0.5 * r12;
             Vec3 v_sum;
-            if (!fan_direction_sum_interpolated(a, r1, r12, v_sum))
+            if (!detail::fan_direction_sum_interpolated(a, r1, r12, v_sum))
                 v_sum = fan_direction_sum(a, r1, r12);
             unit_or_zero(v_sum, v_sum);
             const Vec3 fan_c1 = sv_mid + v_sum;

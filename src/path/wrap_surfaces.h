@@ -68,4 +68,14 @@ WrapStatus wrap_segment(const WrapSurface &surface, WrapMethod method, const Sim
                         const SimTK::Vec3 &p2, bool single_wrap, const WrapOptions &options,
                         WrapSegmentResult &out);
 
+namespace detail {
+// The sum, over the 298 samples r1 + (j / 300) r12 (j = 1..298) of a chord inside the
+// ellipsoid with these semi-axes (centred at the origin), of the unit vectors to the samples'
+// closest surface points: the ellipsoid "hybrid" method's fan, by interpolation. Returns false
+// where the interpolant cannot be trusted (wrap_segment then sums the samples one by one).
+// Exposed for tests.
+bool fan_direction_sum_interpolated(const SimTK::Vec3 &semi_axes, const SimTK::Vec3 &r1,
+                                    const SimTK::Vec3 &r12, SimTK::Vec3 &sum);
+}  // namespace detail
+
 }  // namespace sinew::path
