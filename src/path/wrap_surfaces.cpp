@@ -906,13 +906,14 @@ const FanQuadrature &fan_quadrature() {
     return q;
 }
 
-// The size of the largest of the interpolant's last Chebyshev coefficients.
+// The size of the largest of the interpolant's last Chebyshev coefficients (node i's value at
+// g[stride * i]).
 template <int n>
-double fan_tail(const FanNodeSet<n> &set, const Vec3 *g) {
+double fan_tail(const FanNodeSet<n> &set, const Vec3 *g, int stride) {
     double largest = 0.0;
     for (int r = 0; r < kFanTailTerms; ++r) {
         Vec3 c(0, 0, 0);
-        for (int i = 0; i <= n; ++i) c += set.tail[r][i] * g[i];
+        for (int i = 0; i <= n; ++i) c += set.tail[r][i] * g[stride * i];
         largest = std::max(largest, c.norm());
     }
     return largest;
@@ -973,11 +974,9 @@ bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &
             t_prev[w][0] = t;
         }
     }
-    Vec3 coarse_g[kCoarse + 1];
-    for (int i = 0; i <= kCoarse; ++i) coarse_g[i] = g[2 * i];
-    if (fan_tail(fq.coarse, coarse_g) <= kFanTail) {
+    if (fan_tail(fq.coarse, g, 2) <= kFanTail) {
         sum = Vec3(0, 0, 0);
-        for (int i = 0; i <= kCoarse; ++i) sum += fq.coarse.sum[i] * coarse_g[i];
+        for (int i = 0; i <= kCoarse; ++i) sum += fq.coarse.sum[i] * g[2 * i];
         return true;
     }
     // The nodes in between, each started from the cubic through its coarse neighbours.
@@ -986,7 +985,7 @@ bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &
         for (int k = 0; k < 4; ++k) t += fq.between[i][k] * t_at[fq.first_of[i] + k];
         if (!solve(fq.fine.node[2 * i + 1], t, g[2 * i + 1])) return false;
     }
-    if (!(fan_tail(fq.fine, g) <= kFanTail)) return false;
+    if (!(fan_tail(fq.fine, g, 1) <= kFanTail)) return false;
     sum = Vec3(0, 0, 0);
     for (int i = 0; i <= kFanNodes; ++i) sum += fq.fine.sum[i] * g[i];
     return true;
