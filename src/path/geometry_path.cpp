@@ -249,9 +249,14 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     int *order = out.wrap_order_.data();
     int *status = out.wrap_status_.data();
     for (int i = 0; i < nw; ++i) order[i] = i;
+    const int max_passes = nw < 2 ? 1 : options_.max_passes;
     std::fill(out.wrap_memo_count_.begin(), out.wrap_memo_count_.end(), 0);
-    // The wrap of segment (pa, pb) by wrap w: recalled when an earlier pass computed it.
+    // The wrap of segment (pa, pb) by wrap w: recalled when an earlier pass computed it (with
+    // one pass there is nothing to recall).
     auto wrap_of = [&](int w, const Vec3 &pa, const Vec3 &pb, WrapSegmentResult &r) {
+        const Wrap &wr = wraps_[w];
+        if (max_passes == 1)
+            return wrap_segment(wr.surface, wr.method, pa, pb, nw == 1, options_.wrap, r);
         constexpr int K = PathResult::kWrapMemoSize;
         PathResult::WrapMemo *memo = &out.wrap_memo_[static_cast<size_t>(w) * K];
         int &count = out.wrap_memo_count_[w];
@@ -261,7 +266,6 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
                 return memo[k].status;
             }
         }
-        const Wrap &wr = wraps_[w];
         const WrapStatus st =
             wrap_segment(wr.surface, wr.method, pa, pb, nw == 1, options_.wrap, r);
         PathResult::WrapMemo &slot = memo[count % K];
@@ -273,7 +277,6 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
         return st;
     };
 
-    const int max_passes = nw < 2 ? 1 : options_.max_passes;
     double last_length = std::numeric_limits<double>::infinity();
     for (int pass = 0; pass < max_passes; ++pass) {
         out.geodesic_missed_wrap = -1;  // the last pass's wraps are the result

@@ -82,9 +82,9 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     SimTK::SubsystemIndex subsystem() const { return subsystem_; }
     int first_z() const { return first_z_; }
 
-    // Body poses, coordinate values and rates of s into the workspace; paths computed.
     // Writes ws.notice for muscle m, whose path's geodesic search failed.
     void note_geodesic_miss(const SimTK::State &s, MuscleWorkspace &ws, int m) const;
+    // Body poses, coordinate values and rates of s into the workspace; paths computed.
     void update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const;
 
     // Stations of muscle m's current path's nodes into the workspace (computed once per

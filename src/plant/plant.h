@@ -140,10 +140,10 @@ class Plant {
     int coordinate_q_index(int c) const { return coordinate_q_[c]; }
     SimTK::MobilizedBodyIndex body_mobod(int body) const { return body_mobod_[body]; }
 
-    // Per-muscle results of the last realize(Dynamics) of s (the muscle force's workspace).
     // The last Dynamics-stage evaluation's warning about the muscle paths (a geodesic search that
     // failed, with ellipsoid_wrap=geodesic); empty if none.
     const std::string &path_notice(const SimTK::State &s) const;
+    // Per-muscle results of the last realize(Dynamics) of s (the muscle force's workspace).
     const muscle::MuscleOutputs &muscle_outputs(const SimTK::State &s, int m) const;
     double muscle_path_length(const SimTK::State &s, int m) const;
     double muscle_path_speed(const SimTK::State &s, int m) const;
