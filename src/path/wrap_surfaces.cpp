@@ -263,6 +263,21 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
 
     if (sq(p1[0]) + sq(p1[1]) < rr || sq(p2[0]) + sq(p2[1]) < rr) return WrapStatus::InsideRadius;
 
+    if (!constrained) {
+        // Without a quadrant only a segment that cuts the cylinder wraps (the test below). The
+        // segment's line passes the axis at the distance of its projection normal to the axis
+        // from the origin, and its nearest point is at the projection's foot; when either
+        // clearly rules out a cut (margins far above the rounding below), it is NoWrap already.
+        const double dx = p2[0] - p1[0], dy = p2[1] - p1[1];
+        const double dd = dx * dx + dy * dy;
+        const double across = p1[0] * dy - p1[1] * dx;    // distance * sqrt(dd)
+        const double along = -(p1[0] * dx + p1[1] * dy);  // foot parameter * dd
+        const double slack =
+            1e-9 * (dd + (std::fabs(p1[0]) + std::fabs(p1[1])) * (std::fabs(dx) + std::fabs(dy)));
+        if (across * across >= rr * dd * (1.0 + 1e-9) || along <= -slack || along >= dd + slack)
+            return WrapStatus::NoWrap;
+    }
+
     // Closest approach of the segment to the cylinder's finite axis.
     const Vec3 axis_lo(0, 0, -0.5 * cyl.length), axis_hi(0, 0, 0.5 * cyl.length);
     Vec3 near_seg(kNaN, kNaN, kNaN), near_axis(kNaN, kNaN, kNaN);
@@ -277,6 +292,32 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
             return WrapStatus::NoWrap;
     }
 
+    if (constrained && (sign_of(p1[ax]) == sg || sign_of(p2[ax]) == sg)) {
+        // At least one end on the active side: wrap if the segment cuts the cylinder, or if it
+        // passes the inactive side with its ends on opposite sides.
+        if (crosses) {
+            status = WrapStatus::Mandatory;
+        } else if (sign_of(p1[ax]) != sign_of(p2[ax]) && sign_of(near_seg[ax]) != sg) {
+            status = WrapStatus::Wrapped;
+        } else {
+            return WrapStatus::NoWrap;
+        }
+    }
+    // (With both ends on the inactive side OpenSim goes on and wraps over the active side.)
+
+    // OpenSim gives up when both tangent points end beyond the cylinder's ends (the check
+    // below). Their heights are known to lie within the ends' heights widened by their
+    // difference D on each side (each starts at its own end's height and slides only to within
+    // D of the other's), so when that whole band is beyond one end the answer is already NoWrap,
+    // without computing them. The margin covers the rounding of the full computation.
+    const double half = cyl.length / 2.0;
+    {
+        const double lo = std::min(p1[2], p2[2]), hi = std::max(p1[2], p2[2]);
+        const double margin = 1e-9 * (1.0 + half + std::fabs(lo) + std::fabs(hi));
+        if (2.0 * lo - hi > half + margin || 2.0 * hi - lo < -half - margin)
+            return WrapStatus::NoWrap;
+    }
+
     Vec3 foot1, foot2;
     double t;
     foot_on_line(p1, kAxisPoint, kAxisDir, foot1, t);
@@ -287,21 +328,16 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
 
     Vec3 r1, r2;
     if (constrained) {
-        if (sign_of(p1[ax]) == sg || sign_of(p2[ax]) == sg) {
-            // At least one end on the active side: wrap if the segment cuts the cylinder, or
-            // if it passes the inactive side with its ends on opposite sides.
-            if (crosses) {
-                status = WrapStatus::Mandatory;
-            } else if (sign_of(p1[ax]) != sign_of(p2[ax]) && sign_of(near_seg[ax]) != sg) {
-                status = WrapStatus::Wrapped;
-            } else {
-                return WrapStatus::NoWrap;
-            }
-        }
-        // (With both ends on the inactive side OpenSim goes on and wraps over the active side.)
         const Vec3 r1am = r1a - foot1, r1bm = r1b - foot1, r2am = r2a - foot2, r2bm = r2b - foot2;
-        const double alpha = std::acos(dot3(r1am, r2bm) / (r1am.norm() * r2bm.norm()));
-        const double beta = std::acos(dot3(r1bm, r2am) / (r1bm.norm() * r2am.norm()));
+        // OpenSim compares the angles alpha = acos(cos_alpha) and beta = acos(cos_beta). The
+        // arc cosine decreases with a slope of at least 1, so cosines more than 1e-12 apart
+        // already decide it (its rounding is far smaller); closer ones take the arc cosines.
+        const double cos_alpha = dot3(r1am, r2bm) / (r1am.norm() * r2bm.norm());
+        const double cos_beta = dot3(r1bm, r2am) / (r1bm.norm() * r2am.norm());
+        const bool decided = std::fabs(cos_alpha) <= 1.0 && std::fabs(cos_beta) <= 1.0 &&
+                             std::fabs(cos_alpha - cos_beta) > 1e-12;
+        const bool alpha_gt_beta =
+            decided ? cos_alpha < cos_beta : std::acos(cos_alpha) > std::acos(cos_beta);
         const bool a1_on = sign_of(r1a[ax]) == sg, b1_on = sign_of(r1b[ax]) == sg;
         const bool a2_on = sign_of(r2a[ax]) == sg, b2_on = sign_of(r2b[ax]) == sg;
         // Two pairings are possible: (r1b, r2a) and (r1a, r2b). "far" tells whether the chosen
@@ -309,12 +345,12 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
         auto pick_ba = [&](bool far_if_alpha_gt_beta) {
             r1 = r1b;
             r2 = r2a;
-            far_side = (alpha > beta) == far_if_alpha_gt_beta;
+            far_side = alpha_gt_beta == far_if_alpha_gt_beta;
         };
         auto pick_ab = [&](bool far_if_alpha_gt_beta) {
             r1 = r1a;
             r2 = r2b;
-            far_side = (alpha > beta) == far_if_alpha_gt_beta;
+            far_side = alpha_gt_beta == far_if_alpha_gt_beta;
         };
         if (a1_on && b1_on) {
             if (a2_on)
@@ -330,7 +366,7 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
                 pick_ba(false);
             } else if (b2_on) {
                 pick_ab(true);
-            } else if (alpha > beta) {  // no candidate on the active side
+            } else if (alpha_gt_beta) {  // no candidate on the active side
                 r1 = r1a;
                 r2 = r2b;
                 far_side = true;
@@ -411,7 +447,6 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
     double geodesic_arc = 0;
     if (exact_geodesic) geodesic_arc = geodesic_helix(radius, p1, p2, long_way, r1, r2);
     // Tangent points both beyond the cylinder's ends: no wrap.
-    const double half = cyl.length / 2.0;
     if ((r1[2] < -half || r1[2] > half) && (r2[2] < -half || r2[2] > half))
         return WrapStatus::NoWrap;
 
@@ -1029,12 +1064,15 @@ inline double power100(double x) {
     return x32 * x32 * x32 * x4;
 }
 
-// Moves r (starting on the surface) to the point where the line from p touches the ellipsoid,
-// staying in the plane vs.x + vs4 = 0: a damped Gauss-Newton iteration on four residuals (plane,
-// surface, tangent plane through r, tangent plane through p), as in OpenSim.
-
-void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &m, const Vec3 &a,
-                       const Vec3 &vs, double vs4) {
+// Moves r (starting on the surface) to the point where the line from p touches the ellipsoid
+// (centred at the origin, semi-axes a), staying in the plane vs.x + vs4 = 0: a damped
+// Gauss-Newton iteration on four residuals (plane, surface, tangent plane through r, tangent
+// plane through p), as in OpenSim. OpenSim's centre offset m is zero here, and the Jacobian's
+// constant and repeated entries are taken as such: 2 (2 r) / a^2 is exactly twice the surface
+// normal 2 r / a^2, J J^T is symmetric, and its last row is (0, 0, 1, 1); each remaining
+// operation is OpenSim's, in its order.
+void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &a, const Vec3 &vs,
+                       double vs4) {
     if (std::fabs(pe) < 0.0001) {
         r = p;
         return;
@@ -1042,49 +1080,52 @@ void ellipsoid_tangent(double pe, Vec3 &r, const Vec3 &p, const Vec3 &m, const V
     const int max_outer = 50, max_inner = 1000;
     double alpha = 0.01;
     const Vec3 inv_a2(1.0 / sq(a[0]), 1.0 / sq(a[1]), 1.0 / sq(a[2]));
-    Vec3 nr;
-    for (int i = 0; i < 3; ++i) nr[i] = 2.0 * (r[i] - m[i]) * inv_a2[i];
+    Vec3 nr;  // the surface normal 2 r / a^2 at the current r
+    for (int i = 0; i < 3; ++i) nr[i] = 2.0 * r[i] * inv_a2[i];
     double d1 = -dot3(nr, r);
     double e[4];
     auto residuals = [&]() {
-        for (int i = 0; i < 3; ++i) nr[i] = 2.0 * (r[i] - m[i]) * inv_a2[i];
+        for (int i = 0; i < 3; ++i) nr[i] = 2.0 * r[i] * inv_a2[i];
         e[0] = dot3(vs, r) + vs4;
         e[1] = -1.0;
-        for (int i = 0; i < 3; ++i) e[1] += sq(r[i] - m[i]) * inv_a2[i];
+        for (int i = 0; i < 3; ++i) e[1] += sq(r[i]) * inv_a2[i];
         e[2] = dot3(nr, r) + d1;
         e[3] = dot3(nr, p) + d1;
         return sq(e[0]) + sq(e[1]) + sq(e[2]) + sq(e[3]);
     };
-    Vec3 pm;
-    unit_or_zero(p - m, pm);
+    Vec3 pm, np;  // the unit direction to p; the column 2 p / a^2, fixed
+    unit_or_zero(p, pm);
+    for (int i = 0; i < 3; ++i) np[i] = 2.0 * p[i] * inv_a2[i];
     double ssq_old = residuals();
     double ssq = ssq_old;
     for (int outer = 0; ssq > kEllipsoidTiny && outer < max_outer; ++outer) {
-        double J[4][4];
+        // Rows 0..2 of the Jacobian (row 3 is (0, 0, 1, 1)); nr is current after residuals().
+        double J[3][4];
         for (int i = 0; i < 3; ++i) {
             J[i][0] = vs[i];
-            J[i][1] = 2.0 * (r[i] - m[i]) * inv_a2[i];
-            J[i][2] = 2.0 * (2.0 * r[i] - m[i]) * inv_a2[i];
-            J[i][3] = 2.0 * p[i] * inv_a2[i];
+            J[i][1] = nr[i];
+            J[i][2] = 2.0 * nr[i];
+            J[i][3] = np[i];
         }
-        J[3][0] = 0.0;
-        J[3][1] = 0.0;
-        J[3][2] = 1.0;
-        J[3][3] = 1.0;
         Vec3 pr;
         unit_or_zero(p - r, pr);
         const double pcos = dot3(pr, pm);
         const double damp = pcos > 0.1 ? 1.0 - power100(pcos) : 1.0;
         double g[4], JJ[4][4], diag[4], step[4] = {0, 0, 0, 0};
-        for (int i = 0; i < 4; ++i) {
+        for (int i = 0; i < 3; ++i) {
             g[i] = 0.0;
             for (int j = 0; j < 4; ++j) g[i] -= J[i][j] * e[j];
         }
-        for (int i = 0; i < 4; ++i)
-            for (int j = 0; j < 4; ++j) {
-                JJ[i][j] = 0.0;
-                for (int k = 0; k < 4; ++k) JJ[i][j] += J[i][k] * J[j][k];
+        g[3] = -e[2] - e[3];
+        for (int i = 0; i < 3; ++i) {
+            for (int j = i; j < 3; ++j) {
+                double v = 0.0;
+                for (int k = 0; k < 4; ++k) v += J[i][k] * J[j][k];
+                JJ[i][j] = JJ[j][i] = v;
             }
+            JJ[i][3] = JJ[3][i] = J[i][2] + J[i][3];
+        }
+        JJ[3][3] = 2.0;
         for (int i = 0; i < 4; ++i) diag[i] = JJ[i][i];
         // Increase the damping until a step lowers the residual.
         for (int inner = 0; ssq >= ssq_old && inner < max_inner; ++inner) {
@@ -1200,8 +1241,8 @@ bool shortest_geodesic_from_planes(const Vec3 &dims, double factor, const Vec3 &
             const double reach = (-bb + std::sqrt(bb * bb - 4.0 * aa * cc)) / (2.0 * aa);
             if (!std::isfinite(reach)) continue;
             Vec3 r1 = mid + reach * side * across, r2 = r1, w1, w2;
-            ellipsoid_tangent(p1e, r1, p1, m, a, vs, vs4);
-            ellipsoid_tangent(p2e, r2, p2, m, a, vs, vs4);
+            ellipsoid_tangent(p1e, r1, p1, a, vs, vs4);
+            ellipsoid_tangent(p2e, r2, p2, a, vs, vs4);
             double length = 0;
             ellipsoid_surface_path(r1, r2, m, a, vs, vs4, false, factor, length, w1, w2);
             Vec3 g1 = r1 / factor, g2;
@@ -1263,12 +1304,11 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
     Vec3 mu;
     unit_or_zero(p21, mu);
     double t[3];
-    Vec3 t_sv[3], t_c1[3];
+    Vec3 t_sv[3];
     for (int i = 0; i < 3; ++i) {
         mu[i] = std::fabs(mu[i]);
         t[i] = (m[i] - r1[i]) / r12[i];
         t_sv[i] = r1 + t[i] * r12;
-        t_c1[i] = nearest_on_ellipsoid(a, t_sv[i], i);
     }
     int best = 0;
     for (int i = 1; i < 3; ++i)
@@ -1289,7 +1329,7 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
             if (s < 1.0) mu[best] = kMuBlendMin + s * (mu[best] - kMuBlendMin);
         }
         if (method == WrapMethod::Axial || mu[best] > kMuBlendMin) {
-            c1 = t_c1[best];
+            c1 = nearest_on_ellipsoid(a, t_sv[best], best);  // only the chosen plane's
             sv = t_sv[best];
         }
         if (method == WrapMethod::Hybrid && mu[best] < kMuBlendMax) {
@@ -1349,8 +1389,8 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
     unit_or_zero(cross3(p21, p1 - c1), vs);
     const double vs4 = -dot3(vs, c1);
 
-    ellipsoid_tangent(p1e, r1, p1, m, a, vs, vs4);
-    ellipsoid_tangent(p2e, r2, p2, m, a, vs, vs4);
+    ellipsoid_tangent(p1e, r1, p1, a, vs, vs4);
+    ellipsoid_tangent(p2e, r2, p2, a, vs, vs4);
 
     bool far_side = false;
     double length = 0;
