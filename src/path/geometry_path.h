@@ -49,6 +49,7 @@ struct PathResult {
     // Scratch space for compute() (one entry per PathWrap); not part of the result.
     std::vector<int> wrap_order_;
     std::vector<int> wrap_status_;
+    std::vector<SimTK::Transform> wrap_from_ground_;  // X_WG of each wrap surface's frame
     // The wraps of segments computed earlier in this compute(), kWrapMemoSize per PathWrap: a
     // later pass that hands a wrap the very same segment (bit for bit) takes the result from
     // here instead of computing it again.

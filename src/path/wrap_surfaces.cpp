@@ -851,9 +851,11 @@ Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12) {
 constexpr int kFanNodes = 64;     // the finer set; the coarser one is every other node
 constexpr int kFanTailTerms = 4;  // the coefficients of degree n - 3 .. n
 // Their largest size that counts as resolved. The sum's error runs at about 1e-3 of it (checked
-// against the 298 samples solved one by one: within 1e-13 wherever accepted), far below the up
-// to 7e-10 that OpenSim's own stopping rule leaves in the sum (docs/design_notes.md item 12).
-constexpr double kFanTail = 1e-9;
+// against the 298 samples each solved to full precision: within 2e-13 of the sum's size wherever
+// accepted), far below the up to 7e-10 that OpenSim's own stopping rule leaves in the sum
+// (docs/design_notes.md item 12). (1e-9 sent most fans along arm26's flexion to 65 nodes for
+// sums within 5e-14.)
+constexpr double kFanTail = 1e-8;
 
 // One node set: n + 1 Chebyshev-Lobatto nodes.
 template <int n>
@@ -955,20 +957,26 @@ double fan_tail(const FanNodeSet<n> &set, const Vec3 *g, int stride) {
 }
 
 // The outward normal at the closest surface point to p (inside), with its multiplier t solved
-// to full precision from the start in t (Newton stops after a step below 1e-9 of the
-// multiplier's scale, which leaves an error near that step's square); false if it does not
-// reach the root that gives the closest point.
+// to full precision from the start in t; false if it does not reach the root that gives the
+// closest point. Newton stops after a step below 1e-9 of the multiplier's scale (the error
+// left is near that step's square), or once two steps show quadratic convergence that leaves
+// less than 1e-16 of the scale: the next step would be about |s1|^3 / s0^2, at rounding level.
 bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) {
     const double a2u2 = a2[0] * p[0] * p[0], b2v2 = a2[1] * p[1] * p[1], c2w2 = a2[2] * p[2] * p[2];
     const double least = std::min(a2[0], std::min(a2[1], a2[2]));
     bool converged = false;
+    double previous = 0.0;  // the last step's size
     for (int i = 0; i < 40 && !converged; ++i) {
         const MultiplierPolynomial poly(a2, t);
         const double fp = poly.slope_of(a2u2, b2v2, c2w2);
         if (fp == 0.0) return false;
         const double step = poly.f_of(a2u2, b2v2, c2w2) / fp;
         t -= step;
-        converged = std::fabs(step) <= 1e-9 * (std::fabs(t) + least);
+        const double size = std::fabs(step), scale = std::fabs(t) + least;
+        converged =
+            size <= 1e-9 * scale ||
+            (size <= 1e-3 * previous && size * size * size <= 1e-16 * scale * previous * previous);
+        previous = size;
     }
     if (!converged || !(t + least > 0.0)) return false;
     const double P = t + a2[0], Q = t + a2[1], R = t + a2[2];

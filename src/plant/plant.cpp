@@ -522,9 +522,16 @@ int Plant::input_index(const std::string &name) const {
     return -1;
 }
 
+// The state's Y is one contiguous vector; its elements are written through a pointer because
+// each Vector element access is an out-of-line call.
 void Plant::x_to_state(const double *x, SimTK::State &s) const {
     SimTK::Vector &y = s.updY();
-    for (size_t i = 0; i < x_to_y_.size(); ++i) y[x_to_y_[i]] = x[i];
+    if (!y.hasContiguousData() || y.size() == 0) {
+        for (size_t i = 0; i < x_to_y_.size(); ++i) y[x_to_y_[i]] = x[i];
+        return;
+    }
+    double *yp = &y[0];
+    for (size_t i = 0; i < x_to_y_.size(); ++i) yp[x_to_y_[i]] = x[i];
 }
 
 void Plant::state_to_x(const SimTK::State &s, double *x) const {
@@ -534,7 +541,12 @@ void Plant::state_to_x(const SimTK::State &s, double *x) const {
 
 void Plant::ydot_to_xdot(const SimTK::State &s, double *xdot) const {
     const SimTK::Vector &ydot = s.getYDot();
-    for (size_t i = 0; i < x_to_y_.size(); ++i) xdot[i] = ydot[x_to_y_[i]];
+    if (!ydot.hasContiguousData() || ydot.size() == 0) {
+        for (size_t i = 0; i < x_to_y_.size(); ++i) xdot[i] = ydot[x_to_y_[i]];
+        return;
+    }
+    const double *yp = &ydot[0];
+    for (size_t i = 0; i < x_to_y_.size(); ++i) xdot[i] = yp[x_to_y_[i]];
 }
 
 void Plant::set_excitations(SimTK::State &s, const double *u) const {
