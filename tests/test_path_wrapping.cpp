@@ -783,4 +783,64 @@ TEST(PathWrapping, EllipsoidFanInterpolationMatchesTheSampledSum) {
     EXPECT_GE(accepted, tried * 8 / 10);
 }
 
+// The cylinder's early NoWrap decisions (a segment whose line clearly misses the axis, tangent
+// points that must end beyond the cylinder's ends) give what the full computation gives, bit
+// for bit: status, tangent points and arc, over random segments around cylinders of random
+// size, with and without quadrants, refinement and the exact geodesic.
+TEST(PathWrapping, CylinderEarlyDecisionsMatchTheFullComputation) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const int quadrants[][2] = {{0, 0}, {0, 1}, {0, -1}, {1, 1}, {1, -1}};
+    int compared = 0, wrapped = 0, missed_axis = 0, beyond_ends = 0;
+    for (int c = 0; c < 200000; ++c) {
+        sinew::path::WrapSurface cyl;
+        cyl.type = WrapType::Cylinder;
+        cyl.radius = 0.01 + 0.04 * unit(rng);
+        cyl.length = 0.02 + 0.28 * unit(rng);
+        cyl.wrap_axis = quadrants[c % 5][0];
+        cyl.wrap_sign = quadrants[c % 5][1];
+        auto around = [&]() {
+            const double rho = cyl.radius * (1.001 + 4.0 * unit(rng));
+            const double theta = 2.0 * M_PI * unit(rng);
+            return Vec3(rho * std::cos(theta), rho * std::sin(theta),
+                        cyl.length * (3.0 * unit(rng) - 1.5));
+        };
+        const Vec3 p1 = around(), p2 = around();
+        const bool refine = (c / 5) % 2 == 0, geodesic = (c / 10) % 4 == 0;
+        sinew::path::WrapSegmentResult full, screened;
+        const auto expected =
+            sinew::path::detail::wrap_cylinder_unscreened(cyl, p1, p2, refine, geodesic, full);
+        sinew::path::WrapOptions options;
+        options.cylinder_geodesic = geodesic;
+        options.skip_cylinder_refinement = !refine;
+        const auto got =
+            sinew::path::wrap_segment(cyl, WrapMethod::Hybrid, p1, p2, true, options, screened);
+        ++compared;
+        ASSERT_EQ(static_cast<int>(got), static_cast<int>(expected)) << "segment " << c;
+        if (got == sinew::path::WrapStatus::Wrapped || got == sinew::path::WrapStatus::Mandatory) {
+            ++wrapped;
+            for (int k = 0; k < 3; ++k) {
+                ASSERT_EQ(screened.r1[k], full.r1[k]) << "segment " << c;
+                ASSERT_EQ(screened.r2[k], full.r2[k]) << "segment " << c;
+            }
+            ASSERT_EQ(screened.arc_length, full.arc_length) << "segment " << c;
+        }
+        // How often the early decisions' conditions hold (so the comparison covers them).
+        const double dx = p2[0] - p1[0], dy = p2[1] - p1[1];
+        const double across = p1[0] * dy - p1[1] * dx;
+        if (cyl.wrap_sign == 0 &&
+            across * across > 1.01 * (cyl.radius * cyl.radius) * (dx * dx + dy * dy))
+            ++missed_axis;
+        const double lo = std::min(p1[2], p2[2]), hi = std::max(p1[2], p2[2]);
+        if (2.0 * lo - hi > 0.51 * cyl.length || 2.0 * hi - lo < -0.51 * cyl.length) ++beyond_ends;
+    }
+    std::printf(
+        "cylinder early decisions: %d segments compared, %d wrapped; line misses the "
+        "axis %d, tangent points beyond the ends %d\n",
+        compared, wrapped, missed_axis, beyond_ends);
+    EXPECT_GT(wrapped, compared / 20);
+    EXPECT_GT(missed_axis, compared / 20);
+    EXPECT_GT(beyond_ends, compared / 20);
+}
+
 }  // namespace

@@ -251,8 +251,10 @@ double cylinder_tangents(double radius, const Vec3 &p, const Vec3 &foot, Vec3 &t
     return dist;
 }
 
+// `screen`: decide the clear NoWrap cases early (below); false computes them in full, as
+// OpenSim does (for the test that the two agree).
 WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2, bool refine,
-                         bool exact_geodesic, WrapSegmentResult &out) {
+                         bool exact_geodesic, WrapSegmentResult &out, bool screen = true) {
     const double radius = cyl.radius;
     const double rr = radius * radius;
     WrapStatus status = WrapStatus::Wrapped;
@@ -263,7 +265,7 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
 
     if (sq(p1[0]) + sq(p1[1]) < rr || sq(p2[0]) + sq(p2[1]) < rr) return WrapStatus::InsideRadius;
 
-    if (!constrained) {
+    if (screen && !constrained) {
         // Without a quadrant only a segment that cuts the cylinder wraps (the test below). The
         // segment's line passes the axis at the distance of its projection normal to the axis
         // from the origin, and its nearest point is at the projection's foot; when either
@@ -311,7 +313,7 @@ WrapStatus wrap_cylinder(const WrapSurface &cyl, const Vec3 &p1, const Vec3 &p2,
     // D of the other's), so when that whole band is beyond one end the answer is already NoWrap,
     // without computing them. The margin covers the rounding of the full computation.
     const double half = cyl.length / 2.0;
-    {
+    if (screen) {
         const double lo = std::min(p1[2], p2[2]), hi = std::max(p1[2], p2[2]);
         const double margin = 1e-9 * (1.0 + half + std::fabs(lo) + std::fabs(hi));
         if (2.0 * lo - hi > half + margin || 2.0 * hi - lo < -half - margin)
@@ -986,6 +988,11 @@ bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) 
 }  // namespace
 
 namespace detail {
+
+WrapStatus wrap_cylinder_unscreened(const WrapSurface &cylinder, const Vec3 &p1, const Vec3 &p2,
+                                    bool refine, bool exact_geodesic, WrapSegmentResult &out) {
+    return wrap_cylinder(cylinder, p1, p2, refine, exact_geodesic, out, false);
+}
 
 // The fan's sum by interpolation (see above).
 bool fan_direction_sum_interpolated(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12, Vec3 &sum) {

@@ -69,6 +69,12 @@ WrapStatus wrap_segment(const WrapSurface &surface, WrapMethod method, const Sim
                         WrapSegmentResult &out);
 
 namespace detail {
+// The cylinder without its early NoWrap decisions (every case computed in full, as OpenSim
+// does); wrap_segment must give the same answer bit for bit. Exposed for tests.
+WrapStatus wrap_cylinder_unscreened(const WrapSurface &cylinder, const SimTK::Vec3 &p1,
+                                    const SimTK::Vec3 &p2, bool refine, bool exact_geodesic,
+                                    WrapSegmentResult &out);
+
 // The sum, over the 298 samples r1 + (j / 300) r12 (j = 1..298) of a chord inside the
 // ellipsoid with these semi-axes (centred at the origin), of the unit vectors to the samples'
 // closest surface points: the ellipsoid "hybrid" method's fan, by interpolation. Returns false
