@@ -1,7 +1,9 @@
 // Wall time of the pole demo's closed loop in the stub host (docs/closed_loop.md): median of 5
 // runs each of 1 s and 5 s (seed 1, ode45 reltol 1e-3, and CVODE BDF for 1 s), the real-time
 // factor (simulated / wall time), and the cost per derivative evaluation. The paper's run took
-// 5.9 s. Nothing is asserted.
+// 5.9 s. Also, measured in the same run as a reference for this shared machine's speed: one
+// derivative of arm26_pole through the C ABI and a bare Simbody realize(Acceleration) of its
+// skeleton (bench_derivatives' timing). Nothing is asserted.
 // usage: bench_closed_loop [runs]   (default 5)
 #include <algorithm>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "derivative_timing.h"
 #include "pole_demo.h"
 
 using namespace sinew::stub;
@@ -47,6 +50,13 @@ int main(int argc, char **argv) {
             1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg,
             last.stopped ? " (fell, stopped)" : "");
     }
+    const std::string model = std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim";
+    const bench::DerivativeTiming t = bench::time_derivative(model, nullptr, 11, 1000);
+    if (t.ok)
+        std::printf(
+            "same run, for scale: one arm26_pole derivative %.1f us, its bare skeleton's "
+            "realize(Acceleration) %.1f us\n",
+            t.sinew_us, t.bare_us);
     std::printf("target: 100x real time; the paper's run: 5.9 s\n");
     return 0;
 }
