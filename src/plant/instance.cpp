@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "model/error.h"
 #include "plant/spec_geometry.h"
@@ -15,7 +16,9 @@ Instance::Instance(std::shared_ptr<const Plant> plant)
       u_clamped_(plant_->num_inputs(), 0.0),
       y_scratch_(plant_->outputs().size(), 0.0),
       x_scratch_(plant_->num_states(), 0.0),
-      xdot_scratch_(plant_->num_states(), 0.0) {
+      xdot_scratch_(plant_->num_states(), 0.0),
+      loaded_x_(plant_->num_states(), 0.0),
+      loaded_u_(plant_->num_inputs(), 0.0) {
     message_.reserve(512);
 }
 
@@ -49,15 +52,32 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
         message_ = std::to_string(clamped) +
                    " excitation(s) outside [0, 1] clamped at t = " + std::to_string(t);
     }
-    state_.setTime(t);
-    plant_->x_to_state(x, state_);
-    if (nu > 0) plant_->set_excitations(state_, u_clamped_.data());
+    // A host evaluates the outputs and then the derivatives at the same t and x (Simulink's
+    // minor steps), often with the same u too: what is bitwise unchanged since the last load is
+    // not set again, so the stages already realized for it stay valid (Simbody invalidates them
+    // on any set, even of an equal value). The results are those of a fresh load, bit for bit.
+    const bool same_state = loaded_ && t == loaded_t_ &&
+                            (nx == 0 || std::memcmp(x, loaded_x_.data(), nx * sizeof(double)) == 0);
+    if (!same_state) {
+        state_.setTime(t);
+        plant_->x_to_state(x, state_);
+        std::copy(x, x + nx, loaded_x_.begin());
+        loaded_t_ = t;
+    }
+    if (nu > 0 && !(same_state &&
+                    std::memcmp(u_clamped_.data(), loaded_u_.data(), nu * sizeof(double)) == 0)) {
+        plant_->set_excitations(state_, u_clamped_.data());
+        std::copy(u_clamped_.begin(), u_clamped_.end(), loaded_u_.begin());
+    }
+    loaded_ = false;  // until the state is realized: a throw leaves it unknown
     plant_->system().realize(state_, stage);
+    loaded_ = true;
     return status;
 }
 
 Status Instance::initial_states(double t0, double *x0) {
     try {
+        loaded_ = false;
         state_ = plant_->default_state();
         state_.setTime(t0);
         plant_->system().realize(state_, SimTK::Stage::Instance);
@@ -227,6 +247,7 @@ Status Instance::project(double t, double *x, double position_tolerance,
             }
         if (plant_->num_constraints() == 0) return Status::Ok;
         load(t, x, u_clamped_.data(), SimTK::Stage::Time);
+        loaded_ = false;  // the projection moves the state away from x
         plant_->system().projectQ(state_, position_tolerance);
         plant_->system().realize(state_, SimTK::Stage::Position);
         plant_->system().projectU(state_, velocity_tolerance);

@@ -31,7 +31,11 @@ class Instance {
 
     // The State after the last evaluation (realized as far as that call went).
     const SimTK::State &state() const { return state_; }
-    SimTK::State &upd_state() { return state_; }
+    // Mutable access: the caller may change the state, so the next load sets everything again.
+    SimTK::State &upd_state() {
+        loaded_ = false;
+        return state_;
+    }
 
     // Loads x, t and u into the state and realizes it to `stage`; checks inputs. Returns
     // Warning when excitations were clamped. Throws on failure.
@@ -53,6 +57,12 @@ class Instance {
     std::vector<double> xdot_scratch_;
     std::string message_;
     long derivative_calls_ = 0;
+    // What the state holds since the last successful load: its t, x and clamped u (loaded_
+    // false when unknown: none yet, a failed realize, a projection or mutable access since).
+    bool loaded_ = false;
+    double loaded_t_ = 0;
+    std::vector<double> loaded_x_;
+    std::vector<double> loaded_u_;
 };
 
 }  // namespace sinew
