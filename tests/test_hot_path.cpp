@@ -7,6 +7,8 @@
 // same skeleton (muscles left out) through the same state change: Sinew must add nothing.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -97,5 +99,84 @@ std::vector<Case> cases() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, HotPath, ::testing::ValuesIn(cases()));
+
+// An instance sets in its state only what changed since its last evaluation (a host's outputs
+// and then derivatives at one t and x realize the state once). Every call must still give, bit
+// for bit, what a fresh instance gives for the same arguments: after outputs at the same (t, x)
+// with other inputs, the same call again, one bit of one state changed, a projection, and
+// after a failed call.
+TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
+    const std::string file = sinew::test::source_path("models/arm26_pole.osim");
+    const char *options =
+        "external_force=pole@0,0.15,0@ground;outputs=states,muscle_forces,fiber_lengths";
+    char err[1024];
+    sinew_model *m = nullptr;
+    ASSERT_EQ(sinew_model_load_ex(file.c_str(), options, &m, err, sizeof err), SINEW_OK) << err;
+    const int nx = sinew_num_states(m), nu = sinew_num_inputs(m), ny = sinew_num_outputs(m);
+    sinew_instance *s = nullptr;
+    ASSERT_EQ(sinew_instance_new(m, &s), SINEW_OK);
+    std::vector<double> x(nx), u1(nu, 0.2), u2(nu, 0.3), xdot(nx), fresh_xdot(nx), y(ny),
+        fresh_y(ny);
+    ASSERT_LT(sinew_initial_states(s, 0.0, x.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_equilibrate(s, 0.0, x.data(), u1.data()), SINEW_ERROR);
+    for (int k = 0; k < nu; ++k) u2[k] = 0.1 + 0.05 * k;
+    auto fresh = [&](double t, const std::vector<double> &xs, const std::vector<double> &us) {
+        sinew_instance *f = nullptr;
+        EXPECT_EQ(sinew_instance_new(m, &f), SINEW_OK);
+        std::vector<double> x0(nx);
+        EXPECT_LT(sinew_initial_states(f, 0.0, x0.data()), SINEW_ERROR);
+        EXPECT_LT(sinew_derivatives(f, t, xs.data(), us.data(), fresh_xdot.data()), SINEW_ERROR)
+            << sinew_last_error(f);
+        EXPECT_LT(sinew_outputs(f, t, xs.data(), us.data(), fresh_y.data()), SINEW_ERROR);
+        sinew_instance_free(f);
+    };
+    auto same = [](const std::vector<double> &a, const std::vector<double> &b) {
+        return std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+    };
+    int compared = 0;
+    // Outputs, then derivatives at the same (t, x) with other inputs.
+    ASSERT_LT(sinew_outputs(s, 0.01, x.data(), u1.data(), y.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_derivatives(s, 0.01, x.data(), u2.data(), xdot.data()), SINEW_ERROR);
+    fresh(0.01, x, u2);
+    EXPECT_TRUE(same(xdot, fresh_xdot)) << "derivatives after outputs with other inputs";
+    ++compared;
+    // The same call again, and outputs with those inputs.
+    ASSERT_LT(sinew_derivatives(s, 0.01, x.data(), u2.data(), xdot.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_outputs(s, 0.01, x.data(), u2.data(), y.data()), SINEW_ERROR);
+    EXPECT_TRUE(same(xdot, fresh_xdot)) << "the same derivative call again";
+    EXPECT_TRUE(same(y, fresh_y)) << "outputs after derivatives at the same arguments";
+    compared += 2;
+    // One bit of each state in turn.
+    for (int k = 0; k < nx; ++k) {
+        std::vector<double> xk = x;
+        xk[k] = std::nextafter(xk[k], 1e300);
+        ASSERT_LT(sinew_derivatives(s, 0.01, xk.data(), u2.data(), xdot.data()), SINEW_ERROR);
+        fresh(0.01, xk, u2);
+        EXPECT_TRUE(same(xdot, fresh_xdot)) << "state " << k << " moved by one bit";
+        ++compared;
+    }
+    // A projection of a perturbed state (it writes the projected state back), then the
+    // perturbed state as it was before.
+    std::vector<double> perturbed = x;
+    perturbed[0] += 1e-3;
+    std::vector<double> xp = perturbed;
+    ASSERT_EQ(sinew_project(s, 0.01, xp.data(), 1e-10), SINEW_OK) << sinew_last_error(s);
+    ASSERT_FALSE(same(xp, perturbed));
+    ASSERT_LT(sinew_derivatives(s, 0.01, perturbed.data(), u2.data(), xdot.data()), SINEW_ERROR);
+    fresh(0.01, perturbed, u2);
+    EXPECT_TRUE(same(xdot, fresh_xdot)) << "after a projection";
+    ++compared;
+    fresh(0.01, x, u2);  // the last good arguments below
+    // A failed call (a non-finite input), then the last good arguments.
+    std::vector<double> bad = u2;
+    bad[0] = std::nan("");
+    EXPECT_EQ(sinew_derivatives(s, 0.01, x.data(), bad.data(), xdot.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_derivatives(s, 0.01, x.data(), u2.data(), xdot.data()), SINEW_ERROR);
+    EXPECT_TRUE(same(xdot, fresh_xdot)) << "after a failed call";
+    ++compared;
+    EXPECT_EQ(compared, nx + 5);
+    sinew_instance_free(s);
+    sinew_model_free(m);
+}
 
 }  // namespace
