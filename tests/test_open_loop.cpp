@@ -66,17 +66,17 @@ constexpr double kTightAbstol = 1e-10;
 constexpr double kDenseInterval = 1e-4;
 
 // Tolerances at 1e-8, host vs forward tool (the target for the angles; the others are
-// ours). The largest differences are taken over t >= kSettled: the
-// 2.x form starts at the optimal fiber lengths (the setup's states file), far from equilibrium,
-// and the fibers jump by up to 3 mm in the first ~30 us, faster than the forward tool's first
-// step (6 us), then settle over a few ms; linear interpolation between rows cannot follow that,
-// so over the whole run only a looser bound holds (what the interpolation allows, not the
-// integration). Measured over t >= 5 ms: fibers 1.5e-7 m (2.x; 1.2e-8 m for the 3.x form);
-// over the whole run fibers 8.7e-6 m (2.x). The activations' bound is set by the runs' own
-// accuracy: at 1e-8 the forward tool's largest activation error against the 1e-10 truth is
-// 3e-6 (2.x) to 6e-6 (3.x), so two such runs need not agree more closely than that. (They
-// agreed to 4e-7 until a 5e-14 change in the wrap computation moved the forward tool's step
-// sequence and made it 1.4e-6, the same for all three host solvers.)
+// ours). The largest differences are taken over t >= kSettled: the 2.x form starts at the
+// optimal fiber lengths (the setup's states file), far from equilibrium, and the fibers jump by
+// up to 3 mm in the first ~30 us, faster than the forward tool's first step (6 us), then settle
+// over a few ms; linear interpolation between rows cannot follow that, so over the whole run
+// only a looser bound holds (what the interpolation allows, not the integration). Measured over
+// t >= 5 ms: fibers 1.5e-7 m (2.x; 1.2e-8 m for the 3.x form); over the whole run fibers
+// 8.7e-6 m (2.x). The activations' bound is set by the runs' own accuracy: at 1e-8 the forward
+// tool's largest activation error against the 1e-10 truth is 3e-6 (2.x) to 6e-6 (3.x), so two
+// such runs need not agree more closely than that. (They agreed to 4e-7 until a 5e-14 change
+// in the wrap computation moved the forward tool's step sequence and made it 1.4e-6, the same
+// for all three host solvers.)
 constexpr double kAngleRmsTight = 1e-4 * kDeg;  // rad, RMS per joint, whole run
 constexpr double kSettled = 5e-3;               // s
 constexpr double kActivationMaxTight = 1e-5;    // largest |difference| of any activation

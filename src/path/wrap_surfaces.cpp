@@ -127,7 +127,6 @@ struct RefinedTangent {
     Vec3 p;
     double rx = 0, ry = 0;
     double h_in = 0;               // |(r - p) horizontal|^2
-    double wx = 0, wy = 0;         // the sample's position around the axis
     double h_out = 0;              // |(w - r) horizontal|^2
     double horizontal = 0, s = 0;  // |(w - p) horizontal|^2; the foot parameter along p-w
 
@@ -135,9 +134,8 @@ struct RefinedTangent {
         const double x_in = rx - p[0], y_in = ry - p[1];
         h_in = x_in * x_in + y_in * y_in;
     }
-    void set_sample(double x, double y) {
-        wx = x;
-        wy = y;
+    // The sample w's position around the axis (wx, wy).
+    void set_sample(double wx, double wy) {
         const double x_out = wx - rx, y_out = wy - ry;
         h_out = x_out * x_out + y_out * y_out;
         const double dx = wx - p[0], dy = wy - p[1];
