@@ -280,16 +280,17 @@ void SfunctionBlock::terminate() {
     S_.error_status = nullptr;
 }
 
-std::vector<std::string> SfunctionBlock::model_names(bool inputs) const {
-    std::vector<std::string> names;
-    if (sfunction_name_ != "sinew_sfun" || param_text_.empty()) return names;
+void SfunctionBlock::read_model_names() const {
+    if (names_read_) return;
+    names_read_ = true;
+    if (sfunction_name_ != "sinew_sfun" || param_text_.empty()) return;
     auto load = reinterpret_cast<LoadFn>(dlsym(handle_, "sinew_model_load_ex"));
     auto free_model = reinterpret_cast<FreeFn>(dlsym(handle_, "sinew_model_free"));
-    auto count = reinterpret_cast<CountFn>(
-        dlsym(handle_, inputs ? "sinew_num_inputs" : "sinew_num_outputs"));
-    auto name =
-        reinterpret_cast<NameFn>(dlsym(handle_, inputs ? "sinew_input_name" : "sinew_output_name"));
-    if (!load || !free_model || !count || !name) return names;
+    auto num_inputs = reinterpret_cast<CountFn>(dlsym(handle_, "sinew_num_inputs"));
+    auto num_outputs = reinterpret_cast<CountFn>(dlsym(handle_, "sinew_num_outputs"));
+    auto input_name = reinterpret_cast<NameFn>(dlsym(handle_, "sinew_input_name"));
+    auto output_name = reinterpret_cast<NameFn>(dlsym(handle_, "sinew_output_name"));
+    if (!load || !free_model || !num_inputs || !num_outputs || !input_name || !output_name) return;
     // The options the S-function builds from parameters 6 (model_options) and 5 (outputs).
     std::string options = param_text_.size() > 5 ? param_text_[5] : "";
     if (param_text_.size() > 4 && !param_text_[4].empty())
@@ -298,29 +299,31 @@ std::vector<std::string> SfunctionBlock::model_names(bool inputs) const {
     char err[1024] = {0};
     int status = load(param_text_[0].c_str(), options.empty() ? nullptr : options.c_str(), &model,
                       err, sizeof err);
-    if (status >= 3 || model == nullptr) return names;
-    int n = count(model);
-    for (int i = 0; i < n; ++i) {
-        const char *s = name(model, i);
-        names.push_back(s ? s : "");
-    }
+    if (status >= 3 || model == nullptr) return;
+    auto read = [&](CountFn count, NameFn name, std::vector<std::string> &names) {
+        const int n = count(model);
+        for (int i = 0; i < n; ++i) {
+            const char *text = name(model, i);
+            names.push_back(text ? text : "");
+        }
+    };
+    read(num_inputs, input_name, input_names_);
+    read(num_outputs, output_name, output_names_);
     free_model(model);
-    return names;
 }
 
 std::vector<std::string> SfunctionBlock::model_input_names() const {
-    return model_names(true);
+    read_model_names();
+    return input_names_;
 }
 std::vector<std::string> SfunctionBlock::model_output_names() const {
-    return model_names(false);
+    read_model_names();
+    return output_names_;
 }
 
 std::string SfunctionBlock::output_label(int port, int i) const {
     if (port == 0) {
-        if (!output_names_known_) {
-            output_names_ = model_output_names();
-            output_names_known_ = true;
-        }
+        read_model_names();
         if (i < static_cast<int>(output_names_.size()))
             return output_names_[static_cast<size_t>(i)];
     }

@@ -56,7 +56,8 @@ class SfunctionBlock : public Block {
     void call(const char *method, void (*fn)(SimStruct *));
     void check(const char *method);
     void record(const char *method);
-    std::vector<std::string> model_names(bool inputs) const;
+    // Loads the model once and keeps both name lists (a load costs milliseconds).
+    void read_model_names() const;
     static void on_warning(void *host, const char *path, const char *msg);
 
     std::string module_;
@@ -76,8 +77,8 @@ class SfunctionBlock : public Block {
     bool recording_ = false;
     std::vector<SfunctionCall> calls_;
     std::vector<std::string> warnings_;
-    mutable std::vector<std::string> output_names_;
-    mutable bool output_names_known_ = false;
+    mutable std::vector<std::string> input_names_, output_names_;
+    mutable bool names_read_ = false;
 };
 
 }  // namespace sinew::stub
