@@ -3,7 +3,10 @@
 // factor (simulated / wall time), and the cost per derivative evaluation. The paper's run took
 // 5.9 s. Also, measured in the same run as a reference for this shared machine's speed: one
 // derivative of arm26_pole through the C ABI and a bare Simbody realize(Acceleration) of its
-// skeleton (bench_derivatives' timing). Nothing is asserted.
+// skeleton (bench_derivatives' timing). Then the floor that this skeleton's cost puts under any
+// of the host's solvers: fixed-step RK4 (ode4, the cheapest per step) at growing steps until it
+// can no longer integrate the run, and the fewest evaluations any solver needed, times the bare
+// skeleton's realize (muscles, wrapping and host counted as free). Nothing is asserted.
 // usage: bench_closed_loop [runs]   (default 5)
 #include <algorithm>
 #include <cstdio>
@@ -25,6 +28,15 @@ int main(int argc, char **argv) {
     struct Case {
         double duration;
         SolverKind kind;
+    };
+    long fewest_evals = -1;  // per simulated second, over the completed runs
+    std::string fewest_by;
+    auto note_evals = [&](const PoleDemoResult &r, double duration, const std::string &by) {
+        const long per_second = static_cast<long>(r.run.stats.derivative_evals / duration + 0.5);
+        if (!r.stopped && (fewest_evals < 0 || per_second < fewest_evals)) {
+            fewest_evals = per_second;
+            fewest_by = by;
+        }
     };
     for (Case c : {Case{1, SolverKind::DormandPrince45}, Case{5, SolverKind::DormandPrince45},
                    Case{1, SolverKind::CvodeBdf}}) {
@@ -49,14 +61,44 @@ int main(int argc, char **argv) {
             last.run.stats.steps, last.run.stats.derivative_evals,
             1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg,
             last.stopped ? " (fell, stopped)" : "");
+        note_evals(last, c.duration, solver_kind_name(c.kind));
+    }
+    // ode4: four evaluations a step, no error control; the muscles' fast states bound its step.
+    for (double h : {0.005, 0.004, 0.0035, 0.003, 0.0025, 0.002, 0.0015, 0.001}) {
+        PoleDemoOptions o;
+        o.solver.kind = SolverKind::Rk4;
+        o.solver.fixed_step = h;
+        o.sfunction = SINEW_STUB_SFUNCTION;
+        o.stop_angle_deg = 90;  // a failure ends the run and is reported, not thrown
+        const PoleDemoResult r = run_pole_demo(o, setup);
+        if (r.stopped) {
+            std::printf("1 s ode4 h = %g ms: fails (%s)\n", 1e3 * h, r.message.c_str());
+            continue;
+        }
+        std::printf(
+            "1 s ode4 h = %g ms: wall %.3f s | %.1fx real time | %ld derivative evaluations | "
+            "largest pole angle %.3f deg\n",
+            1e3 * h, r.wall_seconds, 1.0 / r.wall_seconds, r.run.stats.derivative_evals,
+            r.max_pole_angle_deg);
+        note_evals(r, 1.0, "ode4 h = " + std::to_string(1e3 * h).substr(0, 4) + " ms");
+        break;  // the largest step that completes
     }
     const std::string model = std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim";
     const bench::DerivativeTiming t = bench::time_derivative(model, nullptr, 11, 1000);
-    if (t.ok)
+    if (t.ok) {
         std::printf(
             "same run, for scale: one arm26_pole derivative %.1f us, its bare skeleton's "
             "realize(Acceleration) %.1f us\n",
             t.sinew_us, t.bare_us);
+        if (fewest_evals > 0) {
+            const double floor_ms = 1e-3 * fewest_evals * t.bare_us;
+            std::printf(
+                "floor: the fewest evaluations of any completed run, %ld per simulated second "
+                "(%s), times the bare skeleton's realize: %.1f ms per simulated second, at most "
+                "%.0fx real time with muscles, wrapping and host free\n",
+                fewest_evals, fewest_by.c_str(), floor_ms, 1e3 / floor_ms);
+        }
+    }
     std::printf("target: 100x real time; the paper's run: 5.9 s\n");
     return 0;
 }
