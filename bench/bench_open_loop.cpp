@@ -78,8 +78,9 @@ double median(std::vector<double> v) {
 }
 
 struct Timing {
-    double seconds = 0;  // median wall time
-    double cpu = 0;      // median CPU time
+    double seconds = 0;      // median wall time
+    double cpu = 0;          // median CPU time
+    double integration = 0;  // median wall time of the integration alone (no loads, no start)
     long evals = 0;
     long steps = 0;
     long rejected = 0;
@@ -104,7 +105,7 @@ sinew::ForwardOptions forward_options(const Form &form, double tol, const std::s
 Timing time_forward(const Form &form, double tol, int runs, const std::string &dir,
                     double tf = 1.0) {
     Timing t;
-    std::vector<double> wall, cpu;
+    std::vector<double> wall, cpu, integration;
     for (int i = 0; i < runs; ++i) {
         auto start = Clock::now();
         double cpu0 = cpu_seconds();
@@ -118,9 +119,11 @@ Timing time_forward(const Form &form, double tol, int runs, const std::string &d
         }
         t.evals = r.derivative_evaluations;
         t.steps = r.steps;
+        integration.push_back(r.integration_seconds);
     }
     t.seconds = median(wall);
     t.cpu = median(cpu);
+    if (!integration.empty()) t.integration = median(integration);
     return t;
 }
 
@@ -143,7 +146,7 @@ Timing time_host(const Form &form, const std::string &solver, double tol, int ru
                  const std::string &start_file, const std::string &dir, double tf = 1.0) {
     using namespace sinew::stub;
     Timing t;
-    std::vector<double> wall, cpu;
+    std::vector<double> wall, cpu, integration;
     const std::string text = host_description(
         form, solver, tol, start_file, dir + "/host_" + form.key + "_" + solver + ".sto", tf);
     for (int i = 0; i < runs; ++i) {
@@ -159,6 +162,7 @@ Timing time_host(const Form &form, const std::string &solver, double tol, int ru
             t.evals = r.stats.derivative_evals;
             t.steps = r.stats.steps;
             t.rejected = r.stats.rejected;
+            integration.push_back(r.solve_seconds);
         } catch (const std::exception &e) {
             t.ok = false;
             t.error = e.what();
@@ -169,6 +173,7 @@ Timing time_host(const Form &form, const std::string &solver, double tol, int ru
     }
     t.seconds = median(wall);
     t.cpu = median(cpu);
+    if (!integration.empty()) t.integration = median(integration);
     return t;
 }
 
@@ -194,8 +199,8 @@ void print_row(const char *who, const Timing &t, double startup_cpu) {
         std::printf("  %-22s FAILED: %s\n", who, t.error.c_str());
         return;
     }
-    std::printf("  %-22s %9.1f ms %9.1f ms %8ld %8ld %8ld %10.1f us %10.1f us\n", who,
-                1e3 * t.seconds, 1e3 * t.cpu, t.steps, t.rejected, t.evals,
+    std::printf("  %-22s %9.1f ms %9.1f ms %9.1f ms %8ld %8ld %8ld %10.1f us %10.1f us\n", who,
+                1e3 * t.seconds, 1e3 * t.cpu, 1e3 * t.integration, t.steps, t.rejected, t.evals,
                 t.evals > 0 ? 1e6 * t.seconds / t.evals : 0.0,
                 t.evals > 0 ? 1e6 * (t.cpu - startup_cpu) / t.evals : 0.0);
 }
@@ -235,8 +240,9 @@ int main(int argc, char **argv) {
     std::filesystem::create_directories(dir);
     std::printf(
         "arm26 open loop, 0..1 s, static-optimisation excitations; median of %d runs, "
-        "wall and CPU time end to end\n(cpu/eval*: CPU time per derivative evaluation without "
-        "the start-up, (cpu - start-up cpu) / evals)\n",
+        "wall and CPU time end to end\n(integration: the wall time of the integration loop "
+        "alone, its rows included; cpu/eval*: CPU time per derivative evaluation without the "
+        "start-up, (cpu - start-up cpu) / evals)\n",
         runs);
     try {
         for (const Form &form : kForms) {
@@ -258,11 +264,11 @@ int main(int argc, char **argv) {
                     "tolerance %g (host: reltol %g, abstol auto; forward tool: accuracy "
                     "%g)\n",
                     tol, tol, tol);
-                std::printf("  %-22s %12s %12s %8s %8s %8s %13s %13s\n", "", "wall", "cpu", "steps",
-                            "rejected", "evals", "wall/eval", "cpu/eval*");
+                std::printf("  %-22s %12s %12s %12s %8s %8s %8s %13s %13s\n", "", "wall", "cpu",
+                            "integration", "steps", "rejected", "evals", "wall/eval", "cpu/eval*");
                 Timing fwd = time_forward(form, tol, runs, dir);
                 print_row("forward tool rk-merson", fwd, fwd0.cpu);
-                double best = 0, best_cpu = 0;
+                double best = 0, best_cpu = 0, best_integration = 0;
                 std::string best_name;
                 for (const auto &s : solvers) {
                     Timing h = time_host(form, s, tol, runs, start, dir);
@@ -270,6 +276,7 @@ int main(int argc, char **argv) {
                     if (h.ok && (best_name.empty() || h.cpu < best_cpu)) {
                         best = h.seconds;
                         best_cpu = h.cpu;
+                        best_integration = h.integration;
                         best_name = s;
                     }
                 }
@@ -281,6 +288,12 @@ int main(int argc, char **argv) {
                         best_name.c_str(), 1e3 * fwd.seconds, 1e3 * best, fwd.seconds / best,
                         1e3 * fwd.cpu, 1e3 * best_cpu, fwd.cpu / best_cpu, 1e3 * best,
                         1e3 * best_cpu);
+                if (!best_name.empty() && fwd.ok && best_integration > 0)
+                    std::printf(
+                        "  integration alone (no model loads, no files read, no start): "
+                        "forward tool %.1f ms / best host %.1f ms = %.2fx\n",
+                        1e3 * fwd.integration, 1e3 * best_integration,
+                        fwd.integration / best_integration);
             }
         }
     } catch (const std::exception &e) {

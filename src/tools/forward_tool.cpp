@@ -192,6 +192,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (controls) plant->set_excitation_provider(state, controls.get());
     record(t0, x.data());
 
+    const auto integration_start = Clock::now();
     const std::string &method = options.integrator;
     if (method == "cpodes") {
         // Debian's Simbody 3.7 is built with assertions on, and its CPodes wrapper trips one
@@ -318,6 +319,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
         throw Error("forward: unknown integrator '" + method +
                     "' (rk-merson, rk-feldberg, rk3, cvode-bdf, cvode-adams)");
     }
+    result.integration_seconds =
+        std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
     progress.finish(result.states.rows.back()[0], result.steps);
     result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();

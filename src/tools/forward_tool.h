@@ -38,6 +38,7 @@ struct ForwardResult {
     int steps = 0;            // integrator steps taken
     long derivative_evaluations = 0;
     double wall_seconds = 0;
+    double integration_seconds = 0;  // the integrator's part of wall_seconds (rows included)
 };
 
 // Runs the simulation. Throws sinew::Error for bad setup (model, files); an integrator failure

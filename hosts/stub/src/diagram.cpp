@@ -2,6 +2,7 @@
 #include "diagram.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
 
@@ -263,7 +264,10 @@ RunResult Diagram::run(double t0, double tf, const SolverOptions &options) {
         initialize(t0, tf);
         System system(*this);
         std::vector<double> x = x0_;
+        const auto start = std::chrono::steady_clock::now();
         result.stats = solve(system, t0, tf, x, options);
+        result.solve_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         result.final_states = x;
         result.t_end = result.stats.t_end;
     } catch (...) {

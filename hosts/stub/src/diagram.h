@@ -99,6 +99,7 @@ struct RunResult {
     SolveStats stats;
     std::vector<double> final_states;
     double t_end = 0;
+    double solve_seconds = 0;  // wall time of the integration (major steps and logging included)
 };
 
 class Diagram {
