@@ -63,7 +63,8 @@ int main(int argc, char **argv) {
             last.stopped ? " (fell, stopped)" : "");
         note_evals(last, c.duration, solver_kind_name(c.kind));
     }
-    // ode4: four evaluations a step, no error control; the muscles' fast states bound its step.
+    // ode4: four evaluations a step and no error control, so its stability alone bounds the step
+    // (the muscles' fast states, the controller's derivative filter).
     for (double h : {0.005, 0.004, 0.0035, 0.003, 0.0025, 0.002, 0.0015, 0.001}) {
         PoleDemoOptions o;
         o.solver.kind = SolverKind::Rk4;
@@ -80,7 +81,9 @@ int main(int argc, char **argv) {
             "largest pole angle %.3f deg\n",
             1e3 * h, r.wall_seconds, 1.0 / r.wall_seconds, r.run.stats.derivative_evals,
             r.max_pole_angle_deg);
-        note_evals(r, 1.0, "ode4 h = " + std::to_string(1e3 * h).substr(0, 4) + " ms");
+        char by[32];
+        std::snprintf(by, sizeof by, "ode4 h = %g ms", 1e3 * h);
+        note_evals(r, 1.0, by);
         break;  // the largest step that completes
     }
     const std::string model = std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim";
