@@ -64,8 +64,10 @@ int main(int argc, char **argv) {
         note_evals(last, c.duration, solver_kind_name(c.kind));
     }
     // ode4: four evaluations a step and no error control, so its stability alone bounds the step
-    // (the muscles' fast states, the controller's derivative filter).
-    for (double h : {0.005, 0.004, 0.0035, 0.003, 0.0025, 0.002, 0.0015, 0.001}) {
+    // (the muscles' fast states, the controller's derivative filter). Steps that divide the
+    // pushes' 10 ms period, so that no push adds a step.
+    for (int per_push = 2; per_push <= 10; ++per_push) {
+        const double h = 0.01 / per_push;
         PoleDemoOptions o;
         o.solver.kind = SolverKind::Rk4;
         o.solver.fixed_step = h;
@@ -73,16 +75,16 @@ int main(int argc, char **argv) {
         o.stop_angle_deg = 90;  // a failure ends the run and is reported, not thrown
         const PoleDemoResult r = run_pole_demo(o, setup);
         if (r.stopped) {
-            std::printf("1 s ode4 h = %g ms: fails (%s)\n", 1e3 * h, r.message.c_str());
+            std::printf("1 s ode4 h = %.3g ms: fails (%s)\n", 1e3 * h, r.message.c_str());
             continue;
         }
         std::printf(
-            "1 s ode4 h = %g ms: wall %.3f s | %.1fx real time | %ld derivative evaluations | "
+            "1 s ode4 h = %.3g ms: wall %.3f s | %.1fx real time | %ld derivative evaluations | "
             "largest pole angle %.3f deg\n",
             1e3 * h, r.wall_seconds, 1.0 / r.wall_seconds, r.run.stats.derivative_evals,
             r.max_pole_angle_deg);
         char by[32];
-        std::snprintf(by, sizeof by, "ode4 h = %g ms", 1e3 * h);
+        std::snprintf(by, sizeof by, "ode4 h = %.3g ms", 1e3 * h);
         note_evals(r, 1.0, by);
         break;  // the largest step that completes
     }
