@@ -79,8 +79,8 @@ int main(int argc, char **argv) {
             continue;
         }
         std::printf(
-            "1 s ode4 h = %.3g ms: wall %.3f s | %.1fx real time | %ld derivative evaluations | "
-            "largest pole angle %.3f deg\n",
+            "1 s ode4 h = %.3g ms (one run): wall %.3f s | %.1fx real time | %ld derivative "
+            "evaluations | largest pole angle %.3f deg\n",
             1e3 * h, r.wall_seconds, 1.0 / r.wall_seconds, r.run.stats.derivative_evals,
             r.max_pole_angle_deg);
         char by[32];
