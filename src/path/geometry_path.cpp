@@ -172,6 +172,7 @@ PathResult GeometryPath::make_result() const {
     r.nodes.reserve(points_.size() + 2 * wraps_.size());
     r.wrap_order_.assign(wraps_.size(), 0);
     r.wrap_status_.assign(wraps_.size(), 0);
+    r.wrap_to_ground_.resize(wraps_.size());
     r.wrap_from_ground_.resize(wraps_.size());
     r.wrap_memo_.resize(wraps_.size() * PathResult::kWrapMemoSize);
     r.wrap_memo_count_.assign(wraps_.size(), 0);
@@ -253,9 +254,13 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     const int max_passes = nw < 2 ? 1 : options_.max_passes;
     std::fill(out.wrap_memo_count_.begin(), out.wrap_memo_count_.end(), 0);
     // The surfaces' frames, once for all passes.
+    SimTK::Transform *X_GW_of = out.wrap_to_ground_.data();
     SimTK::Transform *X_WG_of = out.wrap_from_ground_.data();
-    for (int w = 0; w < nw; ++w)
-        if (wraps_[w].active) X_WG_of[w] = ~(X_GB[wraps_[w].body] * wraps_[w].X_BW);
+    for (int w = 0; w < nw; ++w) {
+        if (!wraps_[w].active) continue;
+        X_GW_of[w] = X_GB[wraps_[w].body] * wraps_[w].X_BW;
+        X_WG_of[w] = ~X_GW_of[w];
+    }
     // The wrap of segment (pa, pb) by wrap w: recalled when an earlier pass computed it (with
     // one pass there is nothing to recall).
     auto wrap_of = [&](int w, const Vec3 &pa, const Vec3 &pb, WrapSegmentResult &r) {
@@ -343,7 +348,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
                 t1.body = t2.body = wr.body;
                 t1.location_in_body = wr.X_BW * best.r1;
                 t2.location_in_body = wr.X_BW * best.r2;
-                const Transform X_GW = X_GB[wr.body] * wr.X_BW;
+                const Transform &X_GW = X_GW_of[w];
                 t1.position = X_GW * best.r1;
                 t2.position = X_GW * best.r2;
                 t1.wrap = t2.wrap = w;

@@ -49,7 +49,8 @@ struct PathResult {
     // Scratch space for compute() (one entry per PathWrap); not part of the result.
     std::vector<int> wrap_order_;
     std::vector<int> wrap_status_;
-    std::vector<SimTK::Transform> wrap_from_ground_;  // X_WG of each wrap surface's frame
+    std::vector<SimTK::Transform> wrap_to_ground_;    // X_GW of each wrap surface's frame
+    std::vector<SimTK::Transform> wrap_from_ground_;  // and its inverse X_WG
     // The wraps of segments computed earlier in this compute(), kWrapMemoSize per PathWrap: a
     // later pass that hands a wrap the very same segment (bit for bit) takes the result from
     // here instead of computing it again.
