@@ -155,6 +155,17 @@ TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
         EXPECT_TRUE(same(xdot, fresh_xdot)) << "state " << k << " moved by one bit";
         ++compared;
     }
+    // As a difference-quotient Jacobian calls it: the base state, then one column's state, in
+    // turn (a speed or muscle-state column changes only the later stages' variables).
+    for (int k = 0; k < nx; ++k) {
+        std::vector<double> xk = x;
+        xk[k] += 1e-7 * (1.0 + std::fabs(xk[k]));
+        ASSERT_LT(sinew_derivatives(s, 0.01, x.data(), u2.data(), xdot.data()), SINEW_ERROR);
+        ASSERT_LT(sinew_derivatives(s, 0.01, xk.data(), u2.data(), xdot.data()), SINEW_ERROR);
+        fresh(0.01, xk, u2);
+        EXPECT_TRUE(same(xdot, fresh_xdot)) << "Jacobian column " << k;
+        ++compared;
+    }
     // A projection of a perturbed state (it writes the projected state back), then the
     // perturbed state as it was before.
     std::vector<double> perturbed = x;
@@ -174,7 +185,7 @@ TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
     ASSERT_LT(sinew_derivatives(s, 0.01, x.data(), u2.data(), xdot.data()), SINEW_ERROR);
     EXPECT_TRUE(same(xdot, fresh_xdot)) << "after a failed call";
     ++compared;
-    EXPECT_EQ(compared, nx + 5);
+    EXPECT_EQ(compared, 2 * nx + 5);
     sinew_instance_free(s);
     sinew_model_free(m);
 }

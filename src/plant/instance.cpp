@@ -59,10 +59,21 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
     const bool same_state = loaded_ && t == loaded_t_ &&
                             (nx == 0 || std::memcmp(x, loaded_x_.data(), nx * sizeof(double)) == 0);
     if (!same_state) {
-        state_.setTime(t);
-        plant_->x_to_state(x, state_);
+        // Only what changed is set, so the stages before it stay realized: a difference-quotient
+        // Jacobian's columns for speeds and muscle states keep the Position (and Velocity) stage.
+        const int nc = plant_->num_coordinates();
+        auto same = [&](int from, int to) {
+            return std::memcmp(x + from, loaded_x_.data() + from, (to - from) * sizeof(double)) ==
+                   0;
+        };
+        if (loaded_ && t == loaded_t_ && same(0, nc)) {
+            plant_->x_tail_to_state(x, same(nc, 2 * nc) ? 2 * nc : nc, state_);
+        } else {
+            state_.setTime(t);
+            plant_->x_to_state(x, state_);
+            loaded_t_ = t;
+        }
         std::copy(x, x + nx, loaded_x_.begin());
-        loaded_t_ = t;
     }
     if (nu > 0 && !(same_state &&
                     std::memcmp(u_clamped_.data(), loaded_u_.data(), nu * sizeof(double)) == 0)) {

@@ -534,6 +534,25 @@ void Plant::x_to_state(const double *x, SimTK::State &s) const {
     for (size_t i = 0; i < x_to_y_.size(); ++i) yp[x_to_y_[i]] = x[i];
 }
 
+void Plant::x_tail_to_state(const double *x, int first, SimTK::State &s) const {
+    const int nx = num_states(), nc = num_coordinates(), nq = s.getNQ(), nu = s.getNU();
+    if (first <= nc && nu > 0) {
+        SimTK::Vector &u = s.updU();  // invalidates Velocity
+        for (int i = nc; i < 2 * nc; ++i) u[x_to_y_[i] - nq] = x[i];
+    }
+    if (nx > 2 * nc) {
+        SimTK::Vector &z = s.updZ();  // invalidates Dynamics
+        double *zp = z.hasContiguousData() ? &z[0] : nullptr;
+        for (int i = 2 * nc; i < nx; ++i) {
+            const int k = x_to_y_[i] - nq - nu;
+            if (zp)
+                zp[k] = x[i];
+            else
+                z[k] = x[i];
+        }
+    }
+}
+
 void Plant::state_to_x(const SimTK::State &s, double *x) const {
     const SimTK::Vector &y = s.getY();
     for (size_t i = 0; i < x_to_y_.size(); ++i) x[i] = y[x_to_y_[i]];

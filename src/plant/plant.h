@@ -128,6 +128,10 @@ class Plant {
 
     // x <-> Simbody State.
     void x_to_state(const double *x, SimTK::State &s) const;
+    // Writes only x[first..]: first = num_coordinates() sets the speeds and muscle states (the
+    // Position stage stays valid), 2 num_coordinates() the muscle states alone (Velocity stays
+    // valid). x's other entries must already be in s.
+    void x_tail_to_state(const double *x, int first, SimTK::State &s) const;
     void state_to_x(const SimTK::State &s, double *x) const;
     void ydot_to_xdot(const SimTK::State &s, double *xdot) const;
 
