@@ -33,12 +33,16 @@ inline PowerBalance power_balance(const std::shared_ptr<const Plant> &plant, con
         EXPECT_EQ(inst.derivatives(row[0], row.data() + 1, u.data(), xdot.data()), Status::Ok)
             << inst.message();
         const SimTK::State &s = inst.state();
+        // The accelerations the host sees (xdot's speed entries), in Simbody's U order.
+        const int nc = plant->num_coordinates();
+        SimTK::Vector udot(s.getNU(), 0.0);
+        for (int c = 0; c < nc; ++c) udot[plant->coordinate_u_index(c)] = xdot[nc + c];
         SimTK::Vector inertial;  // M udot + c with no applied forces
         plant->matter().calcResidualForceIgnoringConstraints(
             s, SimTK::Vector(s.getNU(), 0.0),
             SimTK::Vector_<SimTK::SpatialVec>(plant->matter().getNumBodies(),
                                               SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0))),
-            s.getUDot(), inertial);
+            udot, inertial);
         const double ke_rate = ~s.getU() * inertial;
         double power = 0;
         for (int m = 0; m < plant->num_muscles(); ++m)

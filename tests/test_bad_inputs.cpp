@@ -570,7 +570,7 @@ std::vector<Case> catalogue() {
             return a.derivatives();
         });
     add("zero mass and zero inertia on a moving joint (singular mass matrix)", D, "DISCARD",
-        {"derivative of state 1 'theta_u' is not finite", "singular mass matrix"}, [pend] {
+        {"body 'bob' makes the mass matrix singular", "no mass or inertia"}, [pend] {
             std::string t = mutate(pend, "<mass>1</mass>", "<mass>0</mass>");
             t = mutate(t, "1e-6 1e-6 1e-6 0 0 0", "0 0 0 0 0 0");
             return derivatives_at_start(write_scratch_file(dir(), "massless.osim", t), nullptr);

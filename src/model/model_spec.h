@@ -238,6 +238,9 @@ struct LoadOptions {
     std::vector<ExternalLoadSpec> external_loads;  // inputs after the actuators'
     bool cylinder_geodesic = false;   // exact cylinder geodesics instead of OpenSim's tangents
     bool ellipsoid_geodesic = false;  // ellipsoid geodesics instead of OpenSim's planar path
+    // Unconstrained trees: derivatives by Sinew's own articulated-body pass (tree_dynamics.h)
+    // rather than Simbody's realize(Acceleration); the two agree to rounding.
+    bool direct_dynamics = true;
 };
 
 }  // namespace sinew

@@ -20,6 +20,7 @@ Instance::Instance(std::shared_ptr<const Plant> plant)
       loaded_x_(plant_->num_states(), 0.0),
       loaded_u_(plant_->num_inputs(), 0.0) {
     message_.reserve(512);
+    plant_->make_direct_scratch(direct_);
 }
 
 Status Instance::fail(Status status, const std::string &message) {
@@ -138,8 +139,15 @@ Status Instance::note_path_warning(Status status) {
 Status Instance::derivatives(double t, const double *x, const double *u, double *xdot) {
     ++derivative_calls_;
     try {
-        Status status = note_path_warning(load(t, x, u, SimTK::Stage::Acceleration));
-        plant_->ydot_to_xdot(state_, xdot_scratch_.data());
+        Status status = Status::Ok;
+        if (plant_->has_direct_dynamics()) {
+            status = load(t, x, u, SimTK::Stage::Velocity);
+            plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
+            status = note_path_warning(status);
+        } else {
+            status = note_path_warning(load(t, x, u, SimTK::Stage::Acceleration));
+            plant_->ydot_to_xdot(state_, xdot_scratch_.data());
+        }
         const int nx = plant_->num_states();
         for (int i = 0; i < nx; ++i) {
             // A singular mass matrix (a massless, inertia-free body on a moving joint) or NaN

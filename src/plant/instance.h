@@ -63,6 +63,7 @@ class Instance {
     double loaded_t_ = 0;
     std::vector<double> loaded_x_;
     std::vector<double> loaded_u_;
+    Plant::DirectScratch direct_;
 };
 
 }  // namespace sinew

@@ -104,13 +104,17 @@ LoadOptions parse_load_options(const std::string &text) {
                 throw Error("load options: ellipsoid_wrap must be opensim or geodesic, got '" +
                             value + "'");
             o.ellipsoid_geodesic = value == "geodesic";
+        } else if (key == "dynamics") {
+            if (value != "sinew" && value != "simbody")
+                throw Error("load options: dynamics must be sinew or simbody, got '" + value + "'");
+            o.direct_dynamics = value == "sinew";
         } else if (key == "outputs") {
             o.outputs = value;
         } else {
             throw Error(
                 "load options: unknown key '" + key +
                 "' (known: muscles, thelen, gravity, outputs, external_force, cylinder_wrap, "
-                "ellipsoid_wrap)");
+                "ellipsoid_wrap, dynamics)");
         }
     }
     return o;

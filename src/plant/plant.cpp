@@ -373,7 +373,7 @@ void Plant::build_muscles() {
     }
     if (!muscles_.empty() || !actuators_.empty() || !external_loads_.empty()) {
         auto impl = new MuscleForceImpl(*this, forces_.getMySubsystemIndex());
-        SimTK::Force::Custom(forces_, impl);
+        muscle_force_index_ = SimTK::Force::Custom(forces_, impl).getForceIndex();
         muscle_force_ = impl;
     }
 }
@@ -383,6 +383,8 @@ void Plant::build_layout() {
     default_state_ = system_.getDefaultState();
     matter_.setUseEulerAngles(default_state_, true);
     system_.realizeModel(default_state_);
+    if (options_.direct_dynamics && num_constraints_ == 0)
+        tree_ = std::make_unique<TreeDynamics>(matter_, default_state_);
     const int nq = default_state_.getNQ();
     const int nu = default_state_.getNU();
     for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
@@ -566,6 +568,61 @@ void Plant::ydot_to_xdot(const SimTK::State &s, double *xdot) const {
     }
     const double *yp = &ydot[0];
     for (size_t i = 0; i < x_to_y_.size(); ++i) xdot[i] = yp[x_to_y_[i]];
+}
+
+void Plant::make_direct_scratch(DirectScratch &w) const {
+    if (!tree_) return;
+    const int nb = matter_.getNumBodies(), nu = default_state_.getNU();
+    w.body_forces.resize(nb);
+    w.body_one.resize(nb);
+    w.particles.resize(matter_.getNumParticles());
+    w.mobility_forces.resize(nu);
+    w.mobility_one.resize(nu);
+    w.udot.assign(nu, 0.0);
+    tree_->make_scratch(w.tree);
+}
+
+void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const {
+    const int nb = w.body_forces.size(), nu = w.mobility_forces.size();
+    // Contiguous data through pointers: each Vector element access is an out-of-line call.
+    SimTK::SpatialVec *body = nb > 0 ? &w.body_forces[0] : nullptr;
+    double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
+    for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
+    for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
+    // Every force element, as Simbody's Dynamics stage would sum them. The muscle force adds
+    // to what is there; the others write their own arrays.
+    const int nf = forces_.getNumForces();
+    for (int f = 0; f < nf; ++f) {
+        const SimTK::Force &force = forces_.getForce(SimTK::ForceIndex(f));
+        if (force.isDisabled(s)) continue;
+        if (f == muscle_force_index_) {
+            muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
+            continue;
+        }
+        force.calcForceContribution(s, w.body_one, w.particles, w.mobility_one);
+        const SimTK::SpatialVec *body_one = nb > 0 ? &w.body_one[0] : nullptr;
+        const double *mobility_one = nu > 0 ? &w.mobility_one[0] : nullptr;
+        for (int b = 0; b < nb; ++b) body[b] += body_one[b];
+        for (int i = 0; i < nu; ++i) mobility[i] += mobility_one[i];
+    }
+    if (const int singular = tree_->accelerations(s, body, mobility, w.tree, w.udot.data())) {
+        std::string name = "#" + std::to_string(singular);
+        for (size_t b = 0; b < body_mobod_.size(); ++b)
+            if (body_mobod_[b] == singular) name = "'" + spec_.bodies[b].name + "'";
+        throw DiscardError("body " + name +
+                           " makes the mass matrix singular at t = " + std::to_string(s.getTime()) +
+                           " (it has no mass or inertia for its joint to move): the model "
+                           "cannot be evaluated here");
+    }
+    const int nq = s.getNQ();
+    const SimTK::Vector &qdot_v = s.getQDot();
+    const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
+    const double *qdot = qdot_v.size() > 0 ? &qdot_v[0] : nullptr;
+    const double *zdot = zdot_v.size() > 0 ? &zdot_v[0] : nullptr;
+    for (size_t i = 0; i < x_to_y_.size(); ++i) {
+        const int y = x_to_y_[i];
+        xdot[i] = y < nq ? qdot[y] : y < nq + nu ? w.udot[y - nq] : zdot[y - nq - nu];
+    }
 }
 
 void Plant::set_excitations(SimTK::State &s, const double *u) const {

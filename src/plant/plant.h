@@ -19,6 +19,7 @@
 #include "muscle/muscle_model.h"
 #include "path/geometry_path.h"
 #include "plant/force_elements.h"
+#include "plant/tree_dynamics.h"
 
 namespace sinew {
 
@@ -135,6 +136,21 @@ class Plant {
     void state_to_x(const SimTK::State &s, double *x) const;
     void ydot_to_xdot(const SimTK::State &s, double *xdot) const;
 
+    // Derivatives without Simbody's Dynamics and Acceleration stages (unconstrained trees,
+    // unless the load option dynamics=simbody): the forces summed here and TreeDynamics.
+    bool has_direct_dynamics() const { return tree_ != nullptr; }
+    struct DirectScratch {
+        SimTK::Vector_<SimTK::SpatialVec> body_forces, body_one;
+        SimTK::Vector_<SimTK::Vec3> particles;
+        SimTK::Vector mobility_forces, mobility_one;
+        std::vector<double> udot;
+        TreeDynamics::Scratch tree;
+    };
+    void make_direct_scratch(DirectScratch &w) const;
+    // xdot at s realized to Velocity (has_direct_dynamics()); throws DiscardError where the
+    // mass matrix is singular.
+    void direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const;
+
     // Inputs held in the state (a Dynamics-stage discrete variable).
     void set_excitations(SimTK::State &s, const double *u) const;
     void set_excitation_provider(SimTK::State &s, const ExcitationProvider *provider) const;
@@ -177,6 +193,8 @@ class Plant {
     SimTK::SimbodyMatterSubsystem matter_;
     SimTK::GeneralForceSubsystem forces_;
     MuscleForceImpl *muscle_force_ = nullptr;  // owned by the Force::Custom in forces_
+    int muscle_force_index_ = -1;              // its index in forces_
+    std::unique_ptr<TreeDynamics> tree_;       // null: Simbody's realize(Acceleration)
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate

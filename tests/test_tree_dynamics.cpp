@@ -1,0 +1,111 @@
+// Sinew's own articulated-body pass (src/plant/tree_dynamics.h), which evaluates the derivatives
+// of unconstrained models, against Simbody's realize(Acceleration) (the load option
+// dynamics=simbody) on every bundled and shared model, at states scattered around each model's
+// default: the two must agree to rounding.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "io/model_reader.h"
+#include "plant/instance.h"
+#include "plant/load_options.h"
+#include "plant/plant.h"
+#include "test_support.h"
+
+using namespace sinew;
+
+namespace {
+
+struct Case {
+    const char *name;
+    std::string file;
+    bool constrained;  // evaluated by Simbody either way
+};
+
+std::vector<Case> cases() {
+    using test::reference_path;
+    using test::source_path;
+    return {
+        {"arm26", source_path("models/arm26.osim"), false},
+        {"arm26_urdf", source_path("models/arm26.urdf"), false},
+        {"pendulum", source_path("models/pendulum.osim"), false},
+        {"double_pendulum", source_path("models/double_pendulum.osim"), false},
+        {"arm26_pole", source_path("models/arm26_pole.osim"), true},
+        {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false},
+        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false},
+        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false},
+        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true},
+    };
+}
+
+class TreeDynamicsCase : public ::testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
+    const Case &c = GetParam();
+    const ModelSpec spec = read_model_file(c.file);
+    const auto ours = Plant::build(spec, parse_load_options(""));
+    const auto simbody = Plant::build(spec, parse_load_options("dynamics=simbody"));
+    EXPECT_EQ(ours->has_direct_dynamics(), !c.constrained);
+    EXPECT_FALSE(simbody->has_direct_dynamics());
+    Instance a(ours), b(simbody);
+    const int nx = ours->num_states(), nu = ours->num_inputs();
+    std::vector<double> x0(nx), x(nx), u(nu), xa(nx), xb(nx);
+    ASSERT_EQ(a.initial_states(0.0, x0.data()), Status::Ok);
+    std::vector<double> unused(nx);
+    ASSERT_EQ(b.initial_states(0.0, unused.data()), Status::Ok);
+    std::mt19937 random(7);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    double worst = 0, largest = 0;
+    int compared = 0;
+    for (int k = 0; k < 40; ++k) {
+        // Coordinates and speeds scattered by 0.2 of their size (or 0.2), muscle states by 5%.
+        for (int i = 0; i < nx; ++i) {
+            const double size = std::fabs(x0[i]) > 0.01 ? std::fabs(x0[i]) : 1.0;
+            const bool skeleton = i < 2 * ours->num_coordinates();
+            x[i] = x0[i] + (skeleton ? 0.2 : 0.05) * size * normal(random);
+            if (!skeleton) x[i] = std::max(x[i], 0.5 * std::fabs(x0[i]));
+        }
+        for (int i = 0; i < nu; ++i) u[i] = std::fmod(0.37 * k + 0.11 * i, 1.0);
+        const Status sa = a.derivatives(0.01 * k, x.data(), u.data(), xa.data());
+        const Status sb = b.derivatives(0.01 * k, x.data(), u.data(), xb.data());
+        ASSERT_EQ(sa >= Status::Discard, sb >= Status::Discard) << a.message() << b.message();
+        if (sa >= Status::Discard) continue;
+        for (int i = 0; i < nx; ++i) {
+            worst = std::max(worst, std::fabs(xa[i] - xb[i]));
+            largest = std::max(largest, std::fabs(xb[i]));
+        }
+        ++compared;
+    }
+    std::printf("%-20s %2d states compared: largest difference %.2e, largest |xdot| %.2e\n", c.name,
+                compared, worst, largest);
+    EXPECT_GE(compared, 30);
+    // Rounding in an O(n) recursion over up to 23 mobilities, relative to the largest rate.
+    EXPECT_LE(worst, 1e-10 * (1.0 + largest));
+    if (c.constrained) {
+        EXPECT_EQ(worst, 0.0);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, TreeDynamicsCase, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
+
+// A body without mass or inertia on a moving joint makes the mass matrix singular: the call is
+// DISCARD, naming the body (Simbody's path reports the non-finite rate instead).
+TEST(TreeDynamics, SingularMassMatrixNamesTheBody) {
+    ModelSpec spec = read_model_file(test::source_path("models/pendulum.osim"));
+    spec.bodies[1].mass = 0;
+    spec.bodies[1].inertia = {0, 0, 0, 0, 0, 0};
+    const auto plant = Plant::build(spec, parse_load_options(""));
+    ASSERT_TRUE(plant->has_direct_dynamics());
+    Instance inst(plant);
+    std::vector<double> x(plant->num_states()), xdot(plant->num_states(), 7.0);
+    ASSERT_EQ(inst.initial_states(0.0, x.data()), Status::Ok);
+    EXPECT_EQ(inst.derivatives(0.0, x.data(), nullptr, xdot.data()), Status::Discard);
+    EXPECT_NE(inst.message().find("body '" + spec.bodies[1].name + "'"), std::string::npos)
+        << inst.message();
+    EXPECT_EQ(xdot[0], 7.0);  // untouched
+}
