@@ -245,7 +245,8 @@ void Plant::build_bodies_and_joints() {
     }
     build_constraints(coord_mobility);
     if (spec_.gravity != Vec3d{0, 0, 0})
-        SimTK::Force::UniformGravity(forces_, matter_, to_vec3(spec_.gravity));
+        gravity_index_ =
+            SimTK::Force::UniformGravity(forces_, matter_, to_vec3(spec_.gravity)).getForceIndex();
 
     // Map coordinates onto the state's Q and U after building the topology.
     system_.realizeTopology();
@@ -383,8 +384,17 @@ void Plant::build_layout() {
     default_state_ = system_.getDefaultState();
     matter_.setUseEulerAngles(default_state_, true);
     system_.realizeModel(default_state_);
-    if (options_.direct_dynamics && num_constraints_ == 0)
+    if (options_.direct_dynamics && num_constraints_ == 0) {
         tree_ = std::make_unique<TreeDynamics>(matter_, default_state_);
+        body_mass_.assign(matter_.getNumBodies(), 0.0);
+        body_mass_center_.assign(matter_.getNumBodies(), Vec3(0));
+        for (int b = 1; b < matter_.getNumBodies(); ++b) {
+            const SimTK::MassProperties &mp = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b))
+                                                  .getBodyMassProperties(default_state_);
+            body_mass_[b] = mp.getMass();
+            body_mass_center_[b] = mp.getMassCenter();
+        }
+    }
     const int nq = default_state_.getNQ();
     const int nu = default_state_.getNU();
     for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
@@ -597,6 +607,15 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
         if (force.isDisabled(s)) continue;
         if (f == muscle_force_index_) {
             muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
+            continue;
+        }
+        if (f == gravity_index_) {  // m g at each body's mass centre, as Force::UniformGravity
+            for (int b = 1; b < nb; ++b) {
+                const auto &mobod = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
+                const Vec3 weight = body_mass_[b] * to_vec3(spec_.gravity);
+                const Vec3 r = mobod.getBodyTransform(s).R() * body_mass_center_[b];
+                body[b] += SimTK::SpatialVec(r % weight, weight);
+            }
             continue;
         }
         force.calcForceContribution(s, w.body_one, w.particles, w.mobility_one);

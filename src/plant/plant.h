@@ -195,6 +195,9 @@ class Plant {
     MuscleForceImpl *muscle_force_ = nullptr;  // owned by the Force::Custom in forces_
     int muscle_force_index_ = -1;              // its index in forces_
     std::unique_ptr<TreeDynamics> tree_;       // null: Simbody's realize(Acceleration)
+    int gravity_index_ = -1;                   // the UniformGravity's index in forces_
+    std::vector<double> body_mass_;            // by MobilizedBodyIndex (with tree_)
+    std::vector<SimTK::Vec3> body_mass_center_;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate
