@@ -5,6 +5,8 @@
 // temporaries (two vectors per forward-dynamics solve, more with constraints and
 // function-based mobilizers), so each count is compared with a bare Simbody realize of the
 // same skeleton (muscles left out) through the same state change: Sinew must add nothing.
+// Unconstrained models with pin joints take Sinew's own articulated-body pass, which realizes
+// Simbody only to Velocity (docs/design_notes.md item 15): their calls allocate nothing at all.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,6 +27,7 @@ struct Case {
     const char *label;
     std::string file;
     const char *options;
+    bool allocation_free = false;  // no allocation at all, Simbody's included
 };
 
 class HotPath : public ::testing::TestWithParam<Case> {};
@@ -77,6 +80,9 @@ TEST_P(HotPath, DerivativesAndOutputsDoNotAllocate) {
         c.label, most_ours, most_bare, worst_extra);
     EXPECT_GT(most_bare, 0) << "the counter counts (Simbody's realize always allocates)";
     EXPECT_LE(worst_extra, 0) << c.label;
+    if (c.allocation_free) {
+        EXPECT_EQ(most_ours, 0) << c.label;
+    }
     sinew_instance_free(s);
     sinew_model_free(m);
 }
@@ -85,16 +91,16 @@ std::vector<Case> cases() {
     const std::string ref = sinew::test::reference_path("models/");
     return {
         {"arm26 (cylinders, ellipsoids)", sinew::test::source_path("models/arm26.osim"),
-         "outputs=states,muscle_forces,activations,fiber_lengths"},
+         "outputs=states,muscle_forces,activations,fiber_lengths", true},
         {"arm26, geodesic wraps", sinew::test::source_path("models/arm26.osim"),
-         "cylinder_wrap=geodesic;ellipsoid_wrap=geodesic"},
+         "cylinder_wrap=geodesic;ellipsoid_wrap=geodesic", true},
         {"arm26 with the pole (constraint, external force)",
          sinew::test::source_path("models/arm26_pole.osim"), "external_force=pole@0,0.15,0@ground"},
         {"leg6dof9musc (coupler, conditional and moving points)", ref + "leg6dof9musc.osim",
          nullptr},
         {"gait2392 (Millard)", ref + "gait2392_millard2012muscle.osim", nullptr},
-        {"Tug_of_War_Millard", ref + "Tug_of_War_Millard.osim", nullptr},
-        {"double_pendulum (coordinate actuators)", ref + "double_pendulum.osim", nullptr},
+        {"Tug_of_War_Millard", ref + "Tug_of_War_Millard.osim", nullptr, true},
+        {"double_pendulum (coordinate actuators)", ref + "double_pendulum.osim", nullptr, true},
     };
 }
 
