@@ -181,6 +181,19 @@ static sinew_model *sfun_load_model(SimStruct *S, const sfun_params *p) {
     return model;
 }
 
+/* The model mdlInitializeSizes loaded, kept in the block's user data until mdlStart takes it
+   or mdlTerminate frees it (SS_OPTION_CALL_TERMINATE_ON_EXIT guarantees mdlTerminate once
+   mdlInitializeSizes has run, which is what the option is documented for), so a simulation
+   parses the model once rather than in each sizing callback. Null when there is none. */
+static sinew_model *sfun_sized_model(SimStruct *S) {
+    return (sinew_model *)ssGetUserData(S);
+}
+
+static void sfun_forget_sized_model(SimStruct *S) {
+    sinew_model_free(sfun_sized_model(S));
+    ssSetUserData(S, NULL);
+}
+
 /* Writes "name1, name2, ..." of the model's inputs into buf. */
 static void sfun_input_list(const sinew_model *m, char *buf, size_t n) {
     int i, count = sinew_num_inputs(m);
@@ -197,13 +210,18 @@ static void sfun_input_list(const sinew_model *m, char *buf, size_t n) {
 /* Checks a proposed input width against the model; 0 if it fits, else the error is set. */
 static int sfun_check_input_width(SimStruct *S, int_T width) {
     sfun_params *p = (sfun_params *)malloc(sizeof(sfun_params));
-    sinew_model *m;
+    sinew_model *m, *loaded = NULL;
     int nu, ok;
     if (p == NULL) {
         sfun_fail(S, "out of memory");
         return -1;
     }
-    if (sfun_read_params(S, p) != 0 || (m = sfun_load_model(S, p)) == NULL) {
+    if (sfun_read_params(S, p) != 0) {
+        free(p);
+        return -1;
+    }
+    m = sfun_sized_model(S);
+    if (m == NULL && (m = loaded = sfun_load_model(S, p)) == NULL) {
         free(p);
         return -1;
     }
@@ -217,7 +235,7 @@ static int sfun_check_input_width(SimStruct *S, int_T width) {
                   "actuator%s (%s); feed a vector of %d excitations in this order",
                   (int)width, p->text[P_MODEL_FILE], nu, nu == 1 ? "" : "s", names, nu);
     }
-    sinew_model_free(m);
+    sinew_model_free(loaded);
     free(p);
     return ok ? 0 : -1;
 }
@@ -253,6 +271,7 @@ static void mdlInitializeSizes(SimStruct *S) {
     if (ssGetErrorStatus(S) != NULL) return;
 #endif
     for (i = 0; i < P_COUNT; ++i) ssSetSFcnParamTunable(S, i, SS_PRM_NOT_TUNABLE);
+    sfun_forget_sized_model(S); /* from an earlier sizing of this block, if any */
 
     p = (sfun_params *)malloc(sizeof(sfun_params));
     if (p == NULL) {
@@ -267,11 +286,11 @@ static void mdlInitializeSizes(SimStruct *S) {
     nu = sinew_num_inputs(m);
     ny = sinew_num_outputs(m);
     feedthrough = sinew_output_feedthrough(m);
-    sinew_model_free(m);
 
     if (ny < 1) {
         sfun_fail(S, "the output selection '%s' selects no output of '%s'",
                   p->text[P_OUTPUTS][0] ? p->text[P_OUTPUTS] : "states", p->text[P_MODEL_FILE]);
+        sinew_model_free(m);
         free(p);
         return;
     }
@@ -280,6 +299,7 @@ static void mdlInitializeSizes(SimStruct *S) {
 
     if (p->text[P_CONTROLS_FILE][0] == '\0' && nu > 0) {
         if (!ssSetNumInputPorts(S, 1)) {
+            sinew_model_free(m);
             free(p);
             return;
         }
@@ -289,11 +309,13 @@ static void mdlInitializeSizes(SimStruct *S) {
         ssSetInputPortRequiredContiguous(S, 0, 0);
     } else {
         if (!ssSetNumInputPorts(S, 0)) {
+            sinew_model_free(m);
             free(p);
             return;
         }
     }
     if (!ssSetNumOutputPorts(S, 1)) {
+        sinew_model_free(m);
         free(p);
         return;
     }
@@ -307,6 +329,7 @@ static void mdlInitializeSizes(SimStruct *S) {
     ssSetNumNonsampledZCs(S, 0);
     ssSetSimStateCompliance(S, USE_DEFAULT_SIM_STATE);
     ssSetOptions(S, SS_OPTION_EXCEPTION_FREE_CODE | SS_OPTION_CALL_TERMINATE_ON_EXIT);
+    ssSetUserData(S, m); /* for the width callbacks and mdlStart; mdlTerminate frees it */
     free(p);
 }
 
@@ -343,7 +366,9 @@ static void mdlSetDefaultPortDimensionInfo(SimStruct *S) {
             sfun_fail(S, "out of memory");
             return;
         }
-        if (sfun_read_params(S, p) == 0 && (m = sfun_load_model(S, p)) != NULL) {
+        if (sfun_sized_model(S) != NULL) {
+            ssSetInputPortWidth(S, 0, sinew_num_inputs(sfun_sized_model(S)));
+        } else if (sfun_read_params(S, p) == 0 && (m = sfun_load_model(S, p)) != NULL) {
             ssSetInputPortWidth(S, 0, sinew_num_inputs(m));
             sinew_model_free(m);
         }
@@ -417,7 +442,15 @@ static void mdlStart(SimStruct *S) {
         return;
     }
     ssGetPWork(S)[0] = b; /* from here on mdlTerminate frees whatever was made */
-    if (sfun_read_params(S, p) != 0 || (b->model = sfun_load_model(S, p)) == NULL) {
+    if (sfun_read_params(S, p) != 0) {
+        free(p);
+        return;
+    }
+    /* The model the sizing loaded (the block now owns it), or, when there is none (a Fast
+       Restart: sizing ran once, and an earlier simulation's mdlTerminate freed it), anew. */
+    b->model = sfun_sized_model(S);
+    ssSetUserData(S, NULL);
+    if (b->model == NULL && (b->model = sfun_load_model(S, p)) == NULL) {
         free(p);
         return;
     }
@@ -616,6 +649,7 @@ static void mdlDerivatives(SimStruct *S) {
 #endif
 
 static void mdlTerminate(SimStruct *S) {
+    sfun_forget_sized_model(S); /* when mdlStart did not take it */
     if (ssGetPWork(S) != NULL) {
         sfun_free_block((sfun_block *)ssGetPWork(S)[0]);
         ssGetPWork(S)[0] = NULL;

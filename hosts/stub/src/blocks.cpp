@@ -2,6 +2,7 @@
 #include "blocks.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -409,15 +410,24 @@ void write_sto(const std::string &path, const std::string &name,
       << "\ninDegrees=no\nendheader\ntime";
     for (const auto &l : labels) f << '\t' << l;
     f << '\n';
+    // std::to_chars writes what printf's %.15g would (the standard says so), several times
+    // faster: a 1 s arm26 run logs ~10^4 numbers.
+    std::string line;
     char buf[40];
+    auto put = [&](double v) {
+        const std::to_chars_result r =
+            std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 15);
+        line.append(buf, r.ptr);
+    };
     for (size_t r = 0; r < times.size(); ++r) {
-        std::snprintf(buf, sizeof buf, "%.15g", times[r]);
-        f << buf;
+        line.clear();
+        put(times[r]);
         for (double v : rows[r]) {
-            std::snprintf(buf, sizeof buf, "%.15g", v);
-            f << '\t' << buf;
+            line += '\t';
+            put(v);
         }
-        f << '\n';
+        line += '\n';
+        f.write(line.data(), static_cast<std::streamsize>(line.size()));
     }
     if (!f) throw HostError("log: error writing '" + path + "'");
 }
