@@ -109,3 +109,35 @@ TEST(TreeDynamics, SingularMassMatrixNamesTheBody) {
         << inst.message();
     EXPECT_EQ(xdot[0], 7.0);  // untouched
 }
+
+// An acceleration output (NAME.acceleration) is the derivative's speed entry, bit for bit, on
+// either path (arm26: Sinew's pass; arm26_pole: Simbody's constrained dynamics).
+TEST(TreeDynamics, AccelerationOutputsEqualTheDerivatives) {
+    for (const char *model : {"models/arm26.osim", "models/arm26_pole.osim"}) {
+        const ModelSpec spec = read_model_file(test::source_path(model));
+        std::string selection = "outputs=";
+        for (size_t c = 0; c < spec.coordinates.size(); ++c)
+            selection += (c ? "," : "") + spec.coordinates[c].name + ".acceleration";
+        const auto plant = Plant::build(spec, parse_load_options(selection));
+        const int nc = plant->num_coordinates(), nx = plant->num_states();
+        ASSERT_EQ(static_cast<int>(plant->outputs().size()), nc);
+        Instance inst(plant);
+        std::vector<double> x(nx), xdot(nx), y(nc), u(plant->num_inputs(), 0.3);
+        ASSERT_EQ(inst.initial_states(0.0, x.data()), Status::Ok);
+        int compared = 0;
+        for (int k = 0; k < 5; ++k) {
+            x[0] += 0.05;
+            x[nc] += 0.2;  // the first speed
+            // Outputs first (as a host's minor step), then the derivatives at the same point.
+            ASSERT_LT(inst.outputs(0.01 * k, x.data(), u.data(), y.data()), Status::Discard)
+                << inst.message();
+            ASSERT_LT(inst.derivatives(0.01 * k, x.data(), u.data(), xdot.data()), Status::Discard)
+                << inst.message();
+            for (int c = 0; c < nc; ++c) {
+                EXPECT_EQ(y[c], xdot[nc + c]) << model << " coordinate " << c;
+                ++compared;
+            }
+        }
+        EXPECT_EQ(compared, 5 * nc);
+    }
+}

@@ -174,15 +174,21 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
     try {
         const auto &outs = plant_->outputs();
         SimTK::Stage needed = SimTK::Stage::Instance;
+        bool accelerations = false;
         for (const auto &o : outs) {
             if (o.kind == OutputKind::MuscleQuantity && needed < SimTK::Stage::Dynamics)
                 needed = SimTK::Stage::Dynamics;
-            if (o.kind == OutputKind::CoordinateAccel) needed = SimTK::Stage::Acceleration;
+            if (o.kind == OutputKind::CoordinateAccel) accelerations = true;
             if (o.kind == OutputKind::MarkerPosition && needed < SimTK::Stage::Position)
                 needed = SimTK::Stage::Position;
         }
+        // Accelerations as the derivatives compute them, so y and xdot agree bit for bit.
+        const bool direct = accelerations && plant_->has_direct_dynamics();
+        if (direct && needed < SimTK::Stage::Velocity) needed = SimTK::Stage::Velocity;
+        if (accelerations && !direct) needed = SimTK::Stage::Acceleration;
         Status status = load(t, x, u, needed);
-        if (needed >= SimTK::Stage::Dynamics) status = note_path_warning(status);
+        if (direct) plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
+        if (needed >= SimTK::Stage::Dynamics || direct) status = note_path_warning(status);
         double *out = y_scratch_.data();  // copied to y only when every output succeeded
         for (size_t i = 0; i < outs.size(); ++i) {
             const OutputSpec &o = outs[i];
@@ -194,7 +200,9 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
                     out[i] = u_clamped_[o.index];
                     break;
                 case OutputKind::CoordinateAccel:
-                    out[i] = state_.getUDot()[plant_->coordinate_u_index(o.index)];
+                    // x holds the coordinates, then their speeds, in model order.
+                    out[i] = direct ? xdot_scratch_[plant_->num_coordinates() + o.index]
+                                    : state_.getUDot()[plant_->coordinate_u_index(o.index)];
                     break;
                 case OutputKind::MarkerPosition: {
                     const MarkerSpec &mk = plant_->spec().markers[o.index];
