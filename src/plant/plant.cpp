@@ -599,6 +599,7 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
     double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
     for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
     for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
+    tree_->load_poses(s, w.tree);
     // Every force element, as Simbody's Dynamics stage would sum them. The muscle force adds
     // to what is there; the others write their own arrays.
     const int nf = forces_.getNumForces();
@@ -611,9 +612,8 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
         }
         if (f == gravity_index_) {  // m g at each body's mass centre, as Force::UniformGravity
             for (int b = 1; b < nb; ++b) {
-                const auto &mobod = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
                 const Vec3 weight = body_mass_[b] * to_vec3(spec_.gravity);
-                const Vec3 r = mobod.getBodyTransform(s).R() * body_mass_center_[b];
+                const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
                 body[b] += SimTK::SpatialVec(r % weight, weight);
             }
             continue;

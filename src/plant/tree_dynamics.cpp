@@ -71,7 +71,7 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.z.assign(nb, SpatialVec(Vec3(0), Vec3(0)));
     w.coriolis.assign(nb, SpatialVec(Vec3(0), Vec3(0)));
     w.acceleration.assign(nb, SpatialVec(Vec3(0), Vec3(0)));
-    w.origin.assign(nb, Vec3(0));
+    w.pose.assign(nb, SimTK::Transform());
     w.H.assign(num_u_, SpatialVec(Vec3(0), Vec3(0)));
     w.PH.assign(num_u_, SpatialVec(Vec3(0), Vec3(0)));
     w.eps.assign(num_u_, 0.0);
@@ -79,13 +79,15 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.D.assign(num_d_, 0.0);
 }
 
+void TreeDynamics::load_poses(const SimTK::State &s, Scratch &w) const {
+    for (size_t b = 1; b < nodes_.size(); ++b)
+        w.pose[b] = matter_.getMobilizedBody(nodes_[b].index).getBodyTransform(s);
+}
+
 int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_forces,
                                 const double *mobility_forces, Scratch &w, double *udot) const {
     const int nb = static_cast<int>(nodes_.size());
-    for (int b = 1; b < nb; ++b) {
-        w.origin[b] = matter_.getMobilizedBody(nodes_[b].index).getBodyOriginLocation(s);
-        w.z[b] = SpatialVec(Vec3(0), Vec3(0));
-    }
+    for (int b = 1; b < nb; ++b) w.z[b] = SpatialVec(Vec3(0), Vec3(0));
     matter_.realizeArticulatedBodyInertias(s);  // once per q; kept in the State's cache
 
     // Inward: each body's residual force z, reduced to its parent across its free mobilities.
@@ -113,7 +115,7 @@ int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_fo
         cholesky_solve(D, n, y);
         SpatialVec reduced = z;
         for (int k = 0; k < n; ++k) reduced += w.PH[u0 + k] * y[k];
-        const Vec3 p = w.origin[b] - w.origin[node.parent];
+        const Vec3 p = w.pose[b].p() - w.pose[node.parent].p();
         w.z[node.parent] += SpatialVec(reduced[0] + p % reduced[1], reduced[1]);
     }
 
@@ -124,7 +126,7 @@ int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_fo
         SpatialVec A(Vec3(0), Vec3(0));
         if (node.parent != 0) {
             const SpatialVec &Ap = w.acceleration[node.parent];
-            A = SpatialVec(Ap[0], Ap[1] + Ap[0] % (w.origin[b] - w.origin[node.parent]));
+            A = SpatialVec(Ap[0], Ap[1] + Ap[0] % (w.pose[b].p() - w.pose[node.parent].p()));
         }
         double *x = udot + u0;
         for (int k = 0; k < n; ++k) x[k] = w.eps[u0 + k] - spatial_dot(w.PH[u0 + k], A);

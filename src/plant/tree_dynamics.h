@@ -29,17 +29,21 @@ class TreeDynamics {
     // nothing).
     struct Scratch {
         std::vector<SimTK::SpatialVec> z, coriolis, acceleration;  // per body
-        std::vector<SimTK::Vec3> origin;                           // per body, in Ground
+        std::vector<SimTK::Transform> pose;                        // per body: X_GB
         std::vector<SimTK::SpatialVec> H, PH;                      // per mobility
         std::vector<double> eps, rhs;                              // per mobility
         std::vector<double> D;                                     // per body, dof x dof
     };
     void make_scratch(Scratch &w) const;
 
+    // Each body's pose X_GB at s (realized to Position) into w.pose, for the caller's forces
+    // and for accelerations().
+    void load_poses(const SimTK::State &s, Scratch &w) const;
+
     // udot (one per mobility) from applied body forces (one per body, Ground first, at the body
-    // origins, in Ground) and mobility forces, at s realized to Velocity. Returns 0, or the
-    // index of the first body whose D = H^T P H is not positive definite (a massless,
-    // inertia-free body on a moving joint: the mass matrix is singular).
+    // origins, in Ground) and mobility forces, at s realized to Velocity, after load_poses(s, w).
+    // Returns 0, or the index of the first body whose D = H^T P H is not positive definite (a
+    // massless, inertia-free body on a moving joint: the mass matrix is singular).
     int accelerations(const SimTK::State &s, const SimTK::SpatialVec *body_forces,
                       const double *mobility_forces, Scratch &w, double *udot) const;
 
