@@ -209,25 +209,22 @@ static void sfun_input_list(const sinew_model *m, char *buf, size_t n) {
 
 /* Checks a proposed input width against the model; 0 if it fits, else the error is set. */
 static int sfun_check_input_width(SimStruct *S, int_T width) {
-    sfun_params *p = (sfun_params *)malloc(sizeof(sfun_params));
-    sinew_model *m, *loaded = NULL;
-    int nu, ok;
-    if (p == NULL) {
-        sfun_fail(S, "out of memory");
-        return -1;
-    }
-    if (sfun_read_params(S, p) != 0) {
-        free(p);
-        return -1;
-    }
-    m = sfun_sized_model(S);
-    if (m == NULL && (m = loaded = sfun_load_model(S, p)) == NULL) {
-        free(p);
+    const sinew_model *m = sfun_sized_model(S);
+    sfun_params *p;
+    int nu;
+    if (m == NULL) { /* the engine sizes ports only after a successful mdlInitializeSizes */
+        sfun_fail(S, "input port width set before the model was sized");
         return -1;
     }
     nu = sinew_num_inputs(m);
-    ok = width == nu;
-    if (!ok) {
+    if (width == nu) return 0;
+    p = (sfun_params *)malloc(sizeof(sfun_params));
+    if (p == NULL || sfun_read_params(S, p) != 0) { /* for the model's name in the message */
+        if (p == NULL) sfun_fail(S, "out of memory");
+        free(p);
+        return -1;
+    }
+    {
         char names[1024];
         sfun_input_list(m, names, sizeof names);
         sfun_fail(S,
@@ -235,9 +232,8 @@ static int sfun_check_input_width(SimStruct *S, int_T width) {
                   "actuator%s (%s); feed a vector of %d excitations in this order",
                   (int)width, p->text[P_MODEL_FILE], nu, nu == 1 ? "" : "s", names, nu);
     }
-    sinew_model_free(loaded);
     free(p);
-    return ok ? 0 : -1;
+    return -1;
 }
 
 #define MDL_CHECK_PARAMETERS
@@ -358,21 +354,13 @@ static void mdlSetOutputPortWidth(SimStruct *S, int_T port, int_T width) {
 #define MDL_SET_DEFAULT_PORT_DIMENSION_INFO
 #if defined(MDL_SET_DEFAULT_PORT_DIMENSION_INFO) && defined(MATLAB_MEX_FILE)
 static void mdlSetDefaultPortDimensionInfo(SimStruct *S) {
-    /* Unconnected input: size it to the model's inputs. */
+    /* Unconnected input: size it to the model's inputs (the model mdlInitializeSizes kept). */
     if (ssGetNumInputPorts(S) > 0 && ssGetInputPortWidth(S, 0) == DYNAMICALLY_SIZED) {
-        sfun_params *p = (sfun_params *)malloc(sizeof(sfun_params));
-        sinew_model *m;
-        if (p == NULL) {
-            sfun_fail(S, "out of memory");
+        if (sfun_sized_model(S) == NULL) {
+            sfun_fail(S, "port dimensions set before the model was sized");
             return;
         }
-        if (sfun_sized_model(S) != NULL) {
-            ssSetInputPortWidth(S, 0, sinew_num_inputs(sfun_sized_model(S)));
-        } else if (sfun_read_params(S, p) == 0 && (m = sfun_load_model(S, p)) != NULL) {
-            ssSetInputPortWidth(S, 0, sinew_num_inputs(m));
-            sinew_model_free(m);
-        }
-        free(p);
+        ssSetInputPortWidth(S, 0, sinew_num_inputs(sfun_sized_model(S)));
     }
 }
 #endif

@@ -60,6 +60,7 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
     const bool same_state = loaded_ && t == loaded_t_ &&
                             (nx == 0 || std::memcmp(x, loaded_x_.data(), nx * sizeof(double)) == 0);
     if (!same_state) {
+        direct_current_ = false;
         // Only what changed is set, so the stages before it stay realized: a difference-quotient
         // Jacobian's columns for speeds and muscle states keep the Position (and Velocity) stage.
         const int nc = plant_->num_coordinates();
@@ -78,6 +79,7 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
     }
     if (nu > 0 && !(same_state &&
                     std::memcmp(u_clamped_.data(), loaded_u_.data(), nu * sizeof(double)) == 0)) {
+        direct_current_ = false;
         plant_->set_excitations(state_, u_clamped_.data());
         std::copy(u_clamped_.begin(), u_clamped_.end(), loaded_u_.begin());
     }
@@ -136,13 +138,19 @@ Status Instance::note_path_warning(Status status) {
     return Status::Warning;
 }
 
+void Instance::evaluate_direct() {
+    if (loaded_ && direct_current_) return;
+    plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
+    direct_current_ = true;
+}
+
 Status Instance::derivatives(double t, const double *x, const double *u, double *xdot) {
     ++derivative_calls_;
     try {
         Status status = Status::Ok;
         if (plant_->has_direct_dynamics()) {
             status = load(t, x, u, SimTK::Stage::Velocity);
-            plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
+            evaluate_direct();
             status = note_path_warning(status);
         } else {
             status = note_path_warning(load(t, x, u, SimTK::Stage::Acceleration));
@@ -182,12 +190,15 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
             if (o.kind == OutputKind::MarkerPosition && needed < SimTK::Stage::Position)
                 needed = SimTK::Stage::Position;
         }
-        // Accelerations as the derivatives compute them, so y and xdot agree bit for bit.
-        const bool direct = accelerations && plant_->has_direct_dynamics();
-        if (direct && needed < SimTK::Stage::Velocity) needed = SimTK::Stage::Velocity;
+        // Muscle quantities and accelerations as the derivatives compute them: y and xdot agree
+        // bit for bit, and a host's derivatives at the same arguments (Simulink's minor steps)
+        // reuse the evaluation instead of repeating the muscles.
+        const bool direct =
+            plant_->has_direct_dynamics() && (accelerations || needed >= SimTK::Stage::Dynamics);
+        if (direct) needed = SimTK::Stage::Velocity;
         if (accelerations && !direct) needed = SimTK::Stage::Acceleration;
         Status status = load(t, x, u, needed);
-        if (direct) plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
+        if (direct) evaluate_direct();
         if (needed >= SimTK::Stage::Dynamics || direct) status = note_path_warning(status);
         double *out = y_scratch_.data();  // copied to y only when every output succeeded
         for (size_t i = 0; i < outs.size(); ++i) {

@@ -64,6 +64,12 @@ class Instance {
     std::vector<double> loaded_x_;
     std::vector<double> loaded_u_;
     Plant::DirectScratch direct_;
+    // xdot_scratch_ and the muscle workspace hold the direct evaluation of the loaded state
+    // (plants with direct dynamics); cleared whenever load() sets anything.
+    bool direct_current_ = false;
+    // The direct evaluation of the loaded state, unless it is current. Throws as
+    // Plant::direct_derivatives.
+    void evaluate_direct();
 };
 
 }  // namespace sinew

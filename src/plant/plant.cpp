@@ -386,12 +386,12 @@ void Plant::build_layout() {
     system_.realizeModel(default_state_);
     if (options_.direct_dynamics && num_constraints_ == 0) {
         tree_ = std::make_unique<TreeDynamics>(matter_, default_state_);
-        body_mass_.assign(matter_.getNumBodies(), 0.0);
+        body_weight_.assign(matter_.getNumBodies(), Vec3(0));
         body_mass_center_.assign(matter_.getNumBodies(), Vec3(0));
         for (int b = 1; b < matter_.getNumBodies(); ++b) {
             const SimTK::MassProperties &mp = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b))
                                                   .getBodyMassProperties(default_state_);
-            body_mass_[b] = mp.getMass();
+            body_weight_[b] = mp.getMass() * to_vec3(spec_.gravity);
             body_mass_center_[b] = mp.getMassCenter();
         }
     }
@@ -612,9 +612,8 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
         }
         if (f == gravity_index_) {  // m g at each body's mass centre, as Force::UniformGravity
             for (int b = 1; b < nb; ++b) {
-                const Vec3 weight = body_mass_[b] * to_vec3(spec_.gravity);
                 const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
-                body[b] += SimTK::SpatialVec(r % weight, weight);
+                body[b] += SimTK::SpatialVec(r % body_weight_[b], body_weight_[b]);
             }
             continue;
         }

@@ -160,10 +160,11 @@ class Plant {
     int coordinate_q_index(int c) const { return coordinate_q_[c]; }
     SimTK::MobilizedBodyIndex body_mobod(int body) const { return body_mobod_[body]; }
 
-    // The last Dynamics-stage evaluation's warning about the muscle paths (a geodesic search that
+    // The last evaluation's warning about the muscle paths (a geodesic search that
     // failed, with ellipsoid_wrap=geodesic); empty if none.
     const std::string &path_notice(const SimTK::State &s) const;
-    // Per-muscle results of the last realize(Dynamics) of s (the muscle force's workspace).
+    // Per-muscle results of the last evaluation of s: realize(Dynamics), or the direct
+    // derivatives (the muscle force's workspace either way).
     const muscle::MuscleOutputs &muscle_outputs(const SimTK::State &s, int m) const;
     double muscle_path_length(const SimTK::State &s, int m) const;
     double muscle_path_speed(const SimTK::State &s, int m) const;
@@ -196,7 +197,7 @@ class Plant {
     int muscle_force_index_ = -1;              // its index in forces_
     std::unique_ptr<TreeDynamics> tree_;       // null: Simbody's realize(Acceleration)
     int gravity_index_ = -1;                   // the UniformGravity's index in forces_
-    std::vector<double> body_mass_;            // by MobilizedBodyIndex (with tree_)
+    std::vector<SimTK::Vec3> body_weight_;     // m g, by MobilizedBodyIndex (with tree_)
     std::vector<SimTK::Vec3> body_mass_center_;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
