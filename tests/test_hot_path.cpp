@@ -196,4 +196,75 @@ TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
     sinew_model_free(m);
 }
 
+// The same on a plant with direct dynamics (arm26: no constraint), where outputs that need the
+// muscles take the derivatives' evaluation and the derivatives at the same arguments reuse it:
+// each pair of calls as a host makes them (outputs, then derivatives; other inputs; a state moved
+// by one bit; a failed call in between) gives a fresh instance's results bit for bit.
+TEST(HotPath, ReusedDirectEvaluationsGiveTheResultsOfAFreshInstance) {
+    const std::string file = sinew::test::source_path("models/arm26.osim");
+    const char *options = "outputs=states,muscle_forces,fiber_lengths,r_elbow_flex.acceleration";
+    char err[1024];
+    sinew_model *m = nullptr;
+    ASSERT_EQ(sinew_model_load_ex(file.c_str(), options, &m, err, sizeof err), SINEW_OK) << err;
+    const int nx = sinew_num_states(m), nu = sinew_num_inputs(m), ny = sinew_num_outputs(m);
+    sinew_instance *s = nullptr;
+    ASSERT_EQ(sinew_instance_new(m, &s), SINEW_OK);
+    std::vector<double> x(nx), u1(nu, 0.2), u2(nu, 0.3), xdot(nx), fresh_xdot(nx), y(ny),
+        fresh_y(ny);
+    ASSERT_LT(sinew_initial_states(s, 0.0, x.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_equilibrate(s, 0.0, x.data(), u1.data()), SINEW_ERROR);
+    for (int k = 0; k < nu; ++k) u2[k] = 0.1 + 0.05 * k;
+    auto fresh = [&](const std::vector<double> &xs, const std::vector<double> &us) {
+        sinew_instance *f = nullptr;
+        EXPECT_EQ(sinew_instance_new(m, &f), SINEW_OK);
+        std::vector<double> x0(nx);
+        EXPECT_LT(sinew_initial_states(f, 0.0, x0.data()), SINEW_ERROR);
+        EXPECT_LT(sinew_derivatives(f, 0.01, xs.data(), us.data(), fresh_xdot.data()), SINEW_ERROR);
+        sinew_instance_free(f);
+        EXPECT_EQ(sinew_instance_new(m, &f), SINEW_OK);
+        EXPECT_LT(sinew_initial_states(f, 0.0, x0.data()), SINEW_ERROR);
+        EXPECT_LT(sinew_outputs(f, 0.01, xs.data(), us.data(), fresh_y.data()), SINEW_ERROR);
+        sinew_instance_free(f);
+    };
+    auto same = [](const std::vector<double> &a, const std::vector<double> &b) {
+        return std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+    };
+    auto pair = [&](const std::vector<double> &xs, const std::vector<double> &us,
+                    const std::string &what) {
+        ASSERT_LT(sinew_outputs(s, 0.01, xs.data(), us.data(), y.data()), SINEW_ERROR);
+        ASSERT_LT(sinew_derivatives(s, 0.01, xs.data(), us.data(), xdot.data()), SINEW_ERROR);
+        fresh(xs, us);
+        EXPECT_TRUE(same(y, fresh_y)) << "outputs, " << what;
+        EXPECT_TRUE(same(xdot, fresh_xdot)) << "derivatives, " << what;
+    };
+    int compared = 0;
+    pair(x, u1, "first pair");
+    pair(x, u2, "other inputs");
+    pair(x, u2, "the same pair again");
+    compared += 3;
+    // Derivatives first, then outputs, at new arguments.
+    std::vector<double> x2 = x;
+    x2[1] += 0.01;
+    ASSERT_LT(sinew_derivatives(s, 0.01, x2.data(), u1.data(), xdot.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_outputs(s, 0.01, x2.data(), u1.data(), y.data()), SINEW_ERROR);
+    fresh(x2, u1);
+    EXPECT_TRUE(same(y, fresh_y)) << "outputs after derivatives";
+    EXPECT_TRUE(same(xdot, fresh_xdot)) << "derivatives before outputs";
+    ++compared;
+    for (int k = 0; k < nx; ++k) {
+        std::vector<double> xk = x;
+        xk[k] = std::nextafter(xk[k], 1e300);
+        pair(xk, u2, "state " + std::to_string(k) + " moved by one bit");
+        ++compared;
+    }
+    std::vector<double> bad = u2;
+    bad[0] = std::nan("");
+    EXPECT_EQ(sinew_outputs(s, 0.01, x.data(), bad.data(), y.data()), SINEW_ERROR);
+    pair(x, u2, "after a failed call");
+    ++compared;
+    EXPECT_EQ(compared, nx + 5);
+    sinew_instance_free(s);
+    sinew_model_free(m);
+}
+
 }  // namespace
