@@ -32,6 +32,10 @@ inline PowerBalance power_balance(const std::shared_ptr<const Plant> &plant, con
         const auto &row = states.rows[i];
         EXPECT_EQ(inst.derivatives(row[0], row.data() + 1, u.data(), xdot.data()), Status::Ok)
             << inst.message();
+        // Realized to Velocity for Simbody's inertial forces below (Sinew's own kinematics
+        // leave it unrealized); at the same arguments the load sets nothing, so the muscles'
+        // results stay those of the derivatives.
+        EXPECT_EQ(inst.load(row[0], row.data() + 1, u.data(), SimTK::Stage::Velocity), Status::Ok);
         const SimTK::State &s = inst.state();
         // The accelerations the host sees (xdot's speed entries), in Simbody's U order.
         const int nc = plant->num_coordinates();

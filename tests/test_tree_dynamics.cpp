@@ -1,7 +1,8 @@
-// Sinew's own articulated-body pass (src/plant/tree_dynamics.h), which evaluates the derivatives
-// of unconstrained models, against Simbody's realize(Acceleration) (the load option
+// Sinew's own dynamics (src/plant/tree_dynamics.h), which evaluate the derivatives of
+// unconstrained models, against Simbody's realize(Acceleration) (the load option
 // dynamics=simbody) on every bundled and shared model, at states scattered around each model's
-// default: the two must agree to rounding.
+// default: they must agree to rounding. Both of Sinew's sources are checked: its own kinematics
+// (the default on trees of pins, sliders and welds) and Simbody's (kinematics=simbody).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,42 +22,38 @@ namespace {
 struct Case {
     const char *name;
     std::string file;
-    bool constrained;  // evaluated by Simbody either way
+    bool constrained;     // evaluated by Simbody either way
+    bool own_kinematics;  // pins, sliders and welds only, no other forces
 };
 
 std::vector<Case> cases() {
     using test::reference_path;
     using test::source_path;
     return {
-        {"arm26", source_path("models/arm26.osim"), false},
-        {"arm26_urdf", source_path("models/arm26.urdf"), false},
-        {"pendulum", source_path("models/pendulum.osim"), false},
-        {"double_pendulum", source_path("models/double_pendulum.osim"), false},
-        {"arm26_pole", source_path("models/arm26_pole.osim"), true},
-        {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false},
-        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false},
-        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false},
-        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true},
+        {"arm26", source_path("models/arm26.osim"), false, true},
+        {"arm26_urdf", source_path("models/arm26.urdf"), false, true},
+        {"pendulum", source_path("models/pendulum.osim"), false, true},
+        {"double_pendulum", source_path("models/double_pendulum.osim"), false, true},
+        {"arm26_pole", source_path("models/arm26_pole.osim"), true, false},
+        {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false, true},
+        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false, false},
+        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false,
+         false},
+        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true, false},
     };
 }
 
 class TreeDynamicsCase : public ::testing::TestWithParam<Case> {};
 
-}  // namespace
-
-TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
-    const Case &c = GetParam();
-    const ModelSpec spec = read_model_file(c.file);
-    const auto ours = Plant::build(spec, parse_load_options(""));
-    const auto simbody = Plant::build(spec, parse_load_options("dynamics=simbody"));
-    EXPECT_EQ(ours->has_direct_dynamics(), !c.constrained);
-    EXPECT_FALSE(simbody->has_direct_dynamics());
+// The largest difference of `ours`'s derivatives from Simbody's over 40 scattered states.
+double largest_difference(const Case &c, const std::shared_ptr<const Plant> &ours,
+                          const std::shared_ptr<const Plant> &simbody) {
     Instance a(ours), b(simbody);
     const int nx = ours->num_states(), nu = ours->num_inputs();
     std::vector<double> x0(nx), x(nx), u(nu), xa(nx), xb(nx);
-    ASSERT_EQ(a.initial_states(0.0, x0.data()), Status::Ok);
+    EXPECT_EQ(a.initial_states(0.0, x0.data()), Status::Ok);
     std::vector<double> unused(nx);
-    ASSERT_EQ(b.initial_states(0.0, unused.data()), Status::Ok);
+    EXPECT_EQ(b.initial_states(0.0, unused.data()), Status::Ok);
     std::mt19937 random(7);
     std::normal_distribution<double> normal(0.0, 1.0);
     double worst = 0, largest = 0;
@@ -72,8 +69,8 @@ TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
         for (int i = 0; i < nu; ++i) u[i] = std::fmod(0.37 * k + 0.11 * i, 1.0);
         const Status sa = a.derivatives(0.01 * k, x.data(), u.data(), xa.data());
         const Status sb = b.derivatives(0.01 * k, x.data(), u.data(), xb.data());
-        ASSERT_EQ(sa >= Status::Discard, sb >= Status::Discard) << a.message() << b.message();
-        if (sa >= Status::Discard) continue;
+        EXPECT_EQ(sa >= Status::Discard, sb >= Status::Discard) << a.message() << b.message();
+        if (sa >= Status::Discard || sb >= Status::Discard) continue;
         for (int i = 0; i < nx; ++i) {
             worst = std::max(worst, std::fabs(xa[i] - xb[i]));
             largest = std::max(largest, std::fabs(xb[i]));
@@ -85,8 +82,30 @@ TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
     EXPECT_GE(compared, 30);
     // Rounding in an O(n) recursion over up to 23 mobilities, relative to the largest rate.
     EXPECT_LE(worst, 1e-10 * (1.0 + largest));
+    return worst;
+}
+
+}  // namespace
+
+TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
+    const Case &c = GetParam();
+    const ModelSpec spec = read_model_file(c.file);
+    const auto own = Plant::build(spec, parse_load_options(""));
+    const auto simbody_kinematics = Plant::build(spec, parse_load_options("kinematics=simbody"));
+    const auto simbody = Plant::build(spec, parse_load_options("dynamics=simbody"));
+    EXPECT_EQ(own->has_direct_dynamics(), !c.constrained);
+    EXPECT_EQ(own->has_own_kinematics(), c.own_kinematics);
+    EXPECT_EQ(simbody_kinematics->has_direct_dynamics(), !c.constrained);
+    EXPECT_FALSE(simbody_kinematics->has_own_kinematics());
+    EXPECT_FALSE(simbody->has_direct_dynamics());
+    std::printf("default (%s kinematics): ", c.own_kinematics ? "own" : "Simbody's");
+    const double worst = largest_difference(c, own, simbody);
     if (c.constrained) {
         EXPECT_EQ(worst, 0.0);
+    }
+    if (c.own_kinematics) {
+        std::printf("kinematics=simbody:   ");
+        largest_difference(c, simbody_kinematics, simbody);
     }
 }
 

@@ -229,6 +229,10 @@ TEST(UrdfExport, ChildOffsetFramesAreReexpressed) {
         ASSERT_EQ(ib.derivatives(0, x.data(), u.data(), xb.data()), Status::Ok) << ib.message();
         for (std::size_t i = 0; i < x.size(); ++i)
             worst_xdot = std::max(worst_xdot, std::fabs(xa[i] - xb[i]) / (1 + std::fabs(xa[i])));
+        // Moment arms need the Position stage (the derivatives' own kinematics leave the state
+        // unrealized); the same arguments set nothing.
+        ASSERT_EQ(ia.load(0, x.data(), u.data(), SimTK::Stage::Position), Status::Ok);
+        ASSERT_EQ(ib.load(0, x.data(), u.data(), SimTK::Stage::Position), Status::Ok);
         for (int m = 0; m < a->num_muscles(); ++m) {
             a->moment_arms(ia.state(), m, ra.data());
             b->moment_arms(ib.state(), m, rb.data());

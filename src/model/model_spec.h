@@ -241,6 +241,9 @@ struct LoadOptions {
     // Unconstrained trees: derivatives by Sinew's own articulated-body pass (tree_dynamics.h)
     // rather than Simbody's realize(Acceleration); the two agree to rounding.
     bool direct_dynamics = true;
+    // With direct dynamics, on trees of pins, sliders and welds: Sinew's own poses, velocities
+    // and articulated inertias rather than Simbody's Position and Velocity stages.
+    bool own_kinematics = true;
 };
 
 }  // namespace sinew

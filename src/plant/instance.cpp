@@ -68,12 +68,16 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
             return std::memcmp(x + from, loaded_x_.data() + from, (to - from) * sizeof(double)) ==
                    0;
         };
+        int &kinematics = direct_.tree.current;  // Sinew's own kinematics, as the stages
         if (loaded_ && t == loaded_t_ && same(0, nc)) {
-            plant_->x_tail_to_state(x, same(nc, 2 * nc) ? 2 * nc : nc, state_);
+            const bool same_speeds = same(nc, 2 * nc);
+            plant_->x_tail_to_state(x, same_speeds ? 2 * nc : nc, state_);
+            if (!same_speeds) kinematics = std::min(kinematics, 1);
         } else {
             state_.setTime(t);
             plant_->x_to_state(x, state_);
             loaded_t_ = t;
+            kinematics = 0;
         }
         std::copy(x, x + nx, loaded_x_.begin());
     }
@@ -149,7 +153,7 @@ Status Instance::derivatives(double t, const double *x, const double *u, double 
     try {
         Status status = Status::Ok;
         if (plant_->has_direct_dynamics()) {
-            status = load(t, x, u, SimTK::Stage::Velocity);
+            status = load(t, x, u, plant_->direct_stage());
             evaluate_direct();
             status = note_path_warning(status);
         } else {
@@ -195,7 +199,7 @@ Status Instance::outputs(double t, const double *x, const double *u, double *y) 
         // reuse the evaluation instead of repeating the muscles.
         const bool direct =
             plant_->has_direct_dynamics() && (accelerations || needed >= SimTK::Stage::Dynamics);
-        if (direct) needed = SimTK::Stage::Velocity;
+        if (direct) needed = std::max(needed, plant_->direct_stage());
         if (accelerations && !direct) needed = SimTK::Stage::Acceleration;
         Status status = load(t, x, u, needed);
         if (direct) evaluate_direct();

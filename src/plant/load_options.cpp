@@ -108,13 +108,18 @@ LoadOptions parse_load_options(const std::string &text) {
             if (value != "sinew" && value != "simbody")
                 throw Error("load options: dynamics must be sinew or simbody, got '" + value + "'");
             o.direct_dynamics = value == "sinew";
+        } else if (key == "kinematics") {
+            if (value != "sinew" && value != "simbody")
+                throw Error("load options: kinematics must be sinew or simbody, got '" + value +
+                            "'");
+            o.own_kinematics = value == "sinew";
         } else if (key == "outputs") {
             o.outputs = value;
         } else {
             throw Error(
                 "load options: unknown key '" + key +
                 "' (known: muscles, thelen, gravity, outputs, external_force, cylinder_wrap, "
-                "ellipsoid_wrap, dynamics)");
+                "ellipsoid_wrap, dynamics, kinematics)");
         }
     }
     return o;

@@ -58,10 +58,7 @@ void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
                                                 new SimTK::Value<MuscleWorkspace>(ws));
 }
 
-void MuscleForceImpl::calcForce(const SimTK::State &s,
-                                SimTK::Vector_<SimTK::SpatialVec> &body_forces,
-                                SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const {
-    MuscleWorkspace &ws = workspace(s);
+void MuscleForceImpl::begin_evaluation(const SimTK::State &s, MuscleWorkspace &ws) const {
     ws.failure.clear();
     ws.notice.clear();
     const PlantInputs &in = inputs(s);
@@ -70,7 +67,40 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
     } else {
         for (int i = 0; i < plant_.num_inputs(); ++i) ws.excitation[i] = in.excitation[i];
     }
+}
+
+void MuscleForceImpl::calcForce(const SimTK::State &s,
+                                SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const {
+    MuscleWorkspace &ws = workspace(s);
+    begin_evaluation(s, ws);
     update_kinematics(s, ws);
+    apply_forces(s, ws, body_forces, mobility_forces);
+}
+
+void MuscleForceImpl::calc_force_given(const SimTK::State &s, const Transform *X_GB,
+                                       const SimTK::SpatialVec *V_GB,
+                                       SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                       SimTK::Vector &mobility_forces) const {
+    MuscleWorkspace &ws = workspace(s);
+    begin_evaluation(s, ws);
+    for (size_t b = 0; b < ws.X_GB.size(); ++b) {
+        const int mobod = plant_.body_mobod(static_cast<int>(b));
+        ws.X_GB[b] = X_GB[mobod];
+        ws.V_GB[b] = V_GB[mobod];
+    }
+    const SimTK::Vector &q = s.getQ(), &u = s.getU();
+    for (size_t c = 0; c < ws.q.size(); ++c) {
+        ws.q[c] = q[plant_.coordinate_q_index(static_cast<int>(c))];
+        ws.qdot[c] = u[plant_.coordinate_u_index(static_cast<int>(c))];
+    }
+    update_paths(ws);
+    apply_forces(s, ws, body_forces, mobility_forces);
+}
+
+void MuscleForceImpl::apply_forces(const SimTK::State &s, MuscleWorkspace &ws,
+                                   SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                   SimTK::Vector &mobility_forces) const {
     const SimTK::Vector &z = s.getZ(subsystem_);
     SimTK::Vector &zdot = s.updZDot(subsystem_);
     // Element pointers fetched once: each Vector element access is an out-of-line call.
@@ -102,15 +132,15 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
     }
     for (const auto &a : plant_.actuators())
         a.model->apply(s, ws.excitation[a.input], body_forces, mobility_forces);
-    apply_external_loads(s, ws, body_forces);
+    apply_external_loads(ws, body_forces);
 }
 
-void MuscleForceImpl::apply_external_loads(const SimTK::State &s, const MuscleWorkspace &ws,
+void MuscleForceImpl::apply_external_loads(const MuscleWorkspace &ws,
                                            SimTK::Vector_<SimTK::SpatialVec> &body_forces) const {
     for (const auto &load : plant_.external_loads()) {
         const double *v = &ws.excitation[load.first_input];
-        const auto &mobod = plant_.matter().getMobilizedBody(plant_.body_mobod(load.body));
-        const Transform &X_GB = mobod.getBodyTransform(s);
+        const Transform &X_GB = ws.X_GB[load.body];
+        SimTK::SpatialVec &applied = body_forces[plant_.body_mobod(load.body)];
         Vec3 force(v[0], v[1], v[2]);
         if (!load.spec.force_in_ground) force = X_GB.R() * force;
         int k = 3;
@@ -120,11 +150,12 @@ void MuscleForceImpl::apply_external_loads(const SimTK::State &s, const MuscleWo
             k += 3;
         }
         if (load.spec.point_in_ground) point = ~X_GB * point;
-        mobod.applyForceToBodyPoint(s, point, force, body_forces);
+        // As MobilizedBody::applyForceToBodyPoint and applyBodyTorque, with the pose at hand.
+        applied += SimTK::SpatialVec((X_GB.R() * point) % force, force);
         if (load.spec.has_torque) {
             Vec3 torque(v[k], v[k + 1], v[k + 2]);
             if (!load.spec.torque_in_ground) torque = X_GB.R() * torque;
-            mobod.applyBodyTorque(s, torque, body_forces);
+            applied[0] += torque;
         }
     }
 }
@@ -157,6 +188,10 @@ void MuscleForceImpl::update_kinematics(const SimTK::State &s, MuscleWorkspace &
         for (size_t c = 0; c < ws.q.size(); ++c)
             ws.qdot[c] = qdot[plant_.coordinate_q_index(static_cast<int>(c))];
     }
+    update_paths(ws);
+}
+
+void MuscleForceImpl::update_paths(MuscleWorkspace &ws) const {
     // Bitwise equality: the same q gives the same paths, bit for bit. Most columns of a
     // host's difference-quotient Jacobian (speeds, muscle states) then skip the wrapping.
     const size_t q_bytes = ws.q.size() * sizeof(double);

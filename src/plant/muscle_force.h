@@ -56,11 +56,19 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
 
     void realizeTopology(SimTK::State &s) const override;
 
+    // With the bodies' poses and velocities of s's realized Position and Velocity stages.
     void calcForce(const SimTK::State &s, SimTK::Vector_<SimTK::SpatialVec> &body_forces,
                    SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const override;
+    // With given poses X_GB and velocities V_GB (by MobilizedBodyIndex, Ground first) instead:
+    // s need hold only its state variables and inputs (Instance stage). Coordinate rates are
+    // taken to be the speeds, as for pins and sliders (Sinew's own kinematics, tree_dynamics.h).
+    void calc_force_given(const SimTK::State &s, const Transform *X_GB,
+                          const SimTK::SpatialVec *V_GB,
+                          SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                          SimTK::Vector &mobility_forces) const;
 
     // External loads: force (and torque) inputs on a body, at a fixed or input point.
-    void apply_external_loads(const SimTK::State &s, const MuscleWorkspace &ws,
+    void apply_external_loads(const MuscleWorkspace &ws,
                               SimTK::Vector_<SimTK::SpatialVec> &body_forces) const;
 
     Real calcPotentialEnergy(const SimTK::State &) const override { return 0; }
@@ -86,6 +94,8 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     void note_geodesic_miss(const SimTK::State &s, MuscleWorkspace &ws, int m) const;
     // Body poses, coordinate values and rates of s into the workspace; paths computed.
     void update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const;
+    // The paths at the workspace's poses and coordinates, unless computed there already.
+    void update_paths(MuscleWorkspace &ws) const;
 
     // Stations of muscle m's current path's nodes into the workspace (computed once per
     // evaluation rather than by each user).
@@ -105,6 +115,13 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
                        SimTK::Vector &mobility_forces) const;
 
   private:
+    // The excitations of s's inputs into ws, before anything else of an evaluation.
+    void begin_evaluation(const SimTK::State &s, MuscleWorkspace &ws) const;
+    // The muscles, actuators and external loads at the workspace's kinematics.
+    void apply_forces(const SimTK::State &s, MuscleWorkspace &ws,
+                      SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                      SimTK::Vector &mobility_forces) const;
+
     const Plant &plant_;
     SimTK::SubsystemIndex subsystem_;
     mutable SimTK::ZIndex first_z_;

@@ -394,6 +394,14 @@ void Plant::build_layout() {
             body_weight_[b] = mp.getMass() * to_vec3(spec_.gravity);
             body_mass_center_[b] = mp.getMassCenter();
         }
+        // Own kinematics need every force to be one that takes poses and velocities from them:
+        // gravity, and the muscle force (external loads, coordinate actuators).
+        int own_forces = (gravity_index_ >= 0 ? 1 : 0) + (muscle_force_index_ >= 0 ? 1 : 0);
+        bool actuators_ok = true;
+        for (const auto &a : actuators_)
+            if (a.model->type() != "CoordinateActuator") actuators_ok = false;
+        own_kinematics_ = options_.own_kinematics && tree_->own_kinematics() &&
+                          forces_.getNumForces() == own_forces && actuators_ok;
     }
     const int nq = default_state_.getNQ();
     const int nu = default_state_.getNU();
@@ -599,7 +607,13 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
     double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
     for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
     for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
-    tree_->load_poses(s, w.tree);
+    const SimTK::Vector &q_v = s.getQ(), &u_v = s.getU();
+    const double *q = q_v.size() > 0 ? &q_v[0] : nullptr;
+    const double *u = u_v.size() > 0 ? &u_v[0] : nullptr;
+    if (own_kinematics_)
+        tree_->kinematics(q, u, w.tree);
+    else
+        tree_->load_poses(s, w.tree);
     // Every force element, as Simbody's Dynamics stage would sum them. The muscle force adds
     // to what is there; the others write their own arrays.
     const int nf = forces_.getNumForces();
@@ -607,7 +621,11 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
         const SimTK::Force &force = forces_.getForce(SimTK::ForceIndex(f));
         if (force.isDisabled(s)) continue;
         if (f == muscle_force_index_) {
-            muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
+            if (own_kinematics_)
+                muscle_force_->calc_force_given(s, w.tree.pose.data(), w.tree.velocity.data(),
+                                                w.body_forces, w.mobility_forces);
+            else
+                muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
             continue;
         }
         if (f == gravity_index_) {  // m g at each body's mass centre, as Force::UniformGravity
@@ -617,13 +635,17 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
             }
             continue;
         }
+        // Not reached with own kinematics (build_layout allows them only without such forces).
         force.calcForceContribution(s, w.body_one, w.particles, w.mobility_one);
         const SimTK::SpatialVec *body_one = nb > 0 ? &w.body_one[0] : nullptr;
         const double *mobility_one = nu > 0 ? &w.mobility_one[0] : nullptr;
         for (int b = 0; b < nb; ++b) body[b] += body_one[b];
         for (int i = 0; i < nu; ++i) mobility[i] += mobility_one[i];
     }
-    if (const int singular = tree_->accelerations(s, body, mobility, w.tree, w.udot.data())) {
+    const int singular = own_kinematics_
+                             ? tree_->accelerations(body, mobility, w.tree, w.udot.data())
+                             : tree_->accelerations(s, body, mobility, w.tree, w.udot.data());
+    if (singular) {
         std::string name = "#" + std::to_string(singular);
         for (size_t b = 0; b < body_mobod_.size(); ++b)
             if (body_mobod_[b] == singular) name = "'" + spec_.bodies[b].name + "'";
@@ -633,7 +655,8 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
                            "cannot be evaluated here");
     }
     const int nq = s.getNQ();
-    const SimTK::Vector &qdot_v = s.getQDot();
+    // Pins and sliders (own kinematics): qdot = u.
+    const SimTK::Vector &qdot_v = own_kinematics_ ? u_v : s.getQDot();
     const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
     const double *qdot = qdot_v.size() > 0 ? &qdot_v[0] : nullptr;
     const double *zdot = zdot_v.size() > 0 ? &zdot_v[0] : nullptr;

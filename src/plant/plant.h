@@ -139,6 +139,14 @@ class Plant {
     // Derivatives without Simbody's Dynamics and Acceleration stages (unconstrained trees,
     // unless the load option dynamics=simbody): the forces summed here and TreeDynamics.
     bool has_direct_dynamics() const { return tree_ != nullptr; }
+    // Direct dynamics on Sinew's own kinematics too (a tree of pins, sliders and welds whose
+    // forces are gravity, muscles, coordinate actuators and external loads; unless the load
+    // option kinematics=simbody): the derivatives need the State loaded only, not realized.
+    bool has_own_kinematics() const { return own_kinematics_; }
+    // The stage direct_derivatives needs the State realized to.
+    SimTK::Stage direct_stage() const {
+        return own_kinematics_ ? SimTK::Stage::Instance : SimTK::Stage::Velocity;
+    }
     struct DirectScratch {
         SimTK::Vector_<SimTK::SpatialVec> body_forces, body_one;
         SimTK::Vector_<SimTK::Vec3> particles;
@@ -147,8 +155,9 @@ class Plant {
         TreeDynamics::Scratch tree;
     };
     void make_direct_scratch(DirectScratch &w) const;
-    // xdot at s realized to Velocity (has_direct_dynamics()); throws DiscardError where the
-    // mass matrix is singular.
+    // xdot at s realized to direct_stage() (has_direct_dynamics()); throws DiscardError where
+    // the mass matrix is singular. With own kinematics, w.tree.current must say what of them is
+    // still valid for s's q and u (the caller lowers it when it sets them).
     void direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const;
 
     // Inputs held in the state (a Dynamics-stage discrete variable).
@@ -196,6 +205,7 @@ class Plant {
     MuscleForceImpl *muscle_force_ = nullptr;  // owned by the Force::Custom in forces_
     int muscle_force_index_ = -1;              // its index in forces_
     std::unique_ptr<TreeDynamics> tree_;       // null: Simbody's realize(Acceleration)
+    bool own_kinematics_ = false;              // tree_ on its own kinematics
     int gravity_index_ = -1;                   // the UniformGravity's index in forces_
     std::vector<SimTK::Vec3> body_weight_;     // m g, by MobilizedBodyIndex (with tree_)
     std::vector<SimTK::Vec3> body_mass_center_;

@@ -1,17 +1,23 @@
-// Forward dynamics of an unconstrained tree from a State realized to Velocity, without
-// Simbody's Dynamics and Acceleration stages. Internal to src/plant.
+// Forward dynamics of an unconstrained tree without Simbody's Dynamics and Acceleration stages,
+// and, for trees of pins, sliders and welds, without its Position and Velocity stages too.
+// Internal to src/plant.
 //
-// Simbody's realize(Acceleration) spends most of its time in its stage machinery (cache
-// lookups, per-stage bookkeeping), and its operators (multiplyByMInv and the like) allocate
-// temporaries, which the hot path must not. This class runs the articulated-body recursion
-// itself (Featherstone's algorithm, in Simbody's spatial conventions) on quantities Simbody
-// exposes after realize(Velocity): each body's articulated body inertia P, hinge matrix H (in
-// Ground), mobilizer Coriolis acceleration a and gyroscopic force b. With the applied body
-// forces F and mobility forces f:
+// Simbody's realize() spends most of its time in its stage machinery (cache lookups, per-stage
+// bookkeeping), and its operators (multiplyByMInv and the like) allocate temporaries, which the
+// hot path must not. This class runs the articulated-body recursion itself (Featherstone's
+// algorithm, in Simbody's spatial conventions) on each body's articulated body inertia P, hinge
+// matrix H (in Ground), mobilizer Coriolis acceleration a and gyroscopic force b. With the
+// applied body forces F and mobility forces f:
 //   inward, tips to base:  z = P a + b - F + sum over children of shift(z_c + G_c eps_c),
 //                          eps = f - H^T z,  D = H^T P H,  G = P H D^-1;
 //   outward, base to tip:  A_P = parent's acceleration shifted to this body's origin,
 //                          udot = D^-1 (eps - (P H)^T A_P),  A = A_P + H udot + a.
+// Those quantities come from one of two sources:
+//  - Simbody's, after realize(Velocity) (load_poses, accelerations(State...)): any mobilizer;
+//  - its own kinematics (kinematics(), accelerations(Scratch...)), when every mobilizer is a
+//    Pin, Slider or Weld (own_kinematics()): poses, velocities and articulated inertias from q
+//    and u directly, with Simbody's conventions (velocities of the body origins; Pin rotates
+//    about the inboard frame's z, Slider moves along its x), and qdot = u.
 // The results equal Simbody's to rounding (tests compare them on every bundled model).
 #pragma once
 #include <Simbody.h>
@@ -22,22 +28,35 @@ namespace sinew {
 
 class TreeDynamics {
   public:
-    // Records the tree's shape (parents, mobilities) from a State realized to Model stage.
+    // Records the tree's shape (parents, mobilities, joint frames, mass properties) from a
+    // State realized to Model stage.
     TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter, const SimTK::State &model_state);
+
+    // True when every mobilizer is a Pin, Slider or Weld, so kinematics() can stand in for
+    // Simbody's Position and Velocity stages.
+    bool own_kinematics() const { return own_kinematics_; }
 
     // Per-evaluation scratch, sized by make_scratch (one per instance: evaluations allocate
     // nothing).
     struct Scratch {
-        std::vector<SimTK::SpatialVec> z, coriolis, acceleration;  // per body
-        std::vector<SimTK::Transform> pose;                        // per body: X_GB
-        std::vector<SimTK::SpatialVec> H, PH;                      // per mobility
-        std::vector<double> eps, rhs;                              // per mobility
-        std::vector<double> D;                                     // per body, dof x dof
+        std::vector<SimTK::SpatialVec> z, coriolis, gyroscopic, acceleration;  // per body
+        std::vector<SimTK::Transform> pose;                                    // per body: X_GB
+        std::vector<SimTK::SpatialVec> velocity;  // per body: V_GB (own kinematics)
+        std::vector<SimTK::SpatialMat> inertia;   // per body: articulated, at its origin, in G
+        std::vector<SimTK::Mat33> body_inertia;   // per body: its own, about its origin, in G
+        std::vector<SimTK::Vec3> mass_center;     // per body: from its origin, in G
+        std::vector<SimTK::SpatialVec> H, PH;     // per mobility
+        std::vector<double> eps, rhs;             // per mobility
+        std::vector<double> D;                    // per body, dof x dof
+        // What kinematics() holds for the loaded q and u: 0 nothing, 1 the poses, hinges and
+        // articulated inertias (they depend on q alone), 2 the velocities too. The owner lowers
+        // it when it changes q (to 0) or u (to at most 1).
+        int current = 0;
     };
     void make_scratch(Scratch &w) const;
 
-    // Each body's pose X_GB at s (realized to Position) into w.pose, for the caller's forces
-    // and for accelerations().
+    // Simbody's source: each body's pose X_GB at s (realized to Position) into w.pose, for the
+    // caller's forces and for accelerations(s, ...).
     void load_poses(const SimTK::State &s, Scratch &w) const;
 
     // udot (one per mobility) from applied body forces (one per body, Ground first, at the body
@@ -47,16 +66,38 @@ class TreeDynamics {
     int accelerations(const SimTK::State &s, const SimTK::SpatialVec *body_forces,
                       const double *mobility_forces, Scratch &w, double *udot) const;
 
+    // Own source (own_kinematics()): poses, hinges and articulated inertias from q, then
+    // velocities, Coriolis accelerations and gyroscopic forces from u (Simbody's Q and U
+    // vectors), as far as w.current says they are not yet computed.
+    void kinematics(const double *q, const double *u, Scratch &w) const;
+    // As accelerations(s, ...), after kinematics().
+    int accelerations(const SimTK::SpatialVec *body_forces, const double *mobility_forces,
+                      Scratch &w, double *udot) const;
+
   private:
+    enum class Joint { Other, Weld, Pin, Slider };
     struct Node {
         SimTK::MobilizedBodyIndex index;
         int parent = 0;  // node number of the parent (0: Ground)
-        int first_u = 0, num_u = 0;
+        int first_q = 0, first_u = 0, num_u = 0;
         int first_d = 0;  // offset of its D in Scratch::D
+        // Own kinematics: the joint, its frames and the body's mass properties.
+        Joint joint = Joint::Other;
+        SimTK::Transform X_PF, X_MB;  // inboard frame on the parent; body frame on the outboard
+        double mass = 0;
+        SimTK::Vec3 mass_center;      // in B
+        SimTK::Mat33 origin_inertia;  // about B's origin, in B
     };
+    void positions(const double *q, Scratch &w) const;
+    void velocities(const double *u, Scratch &w) const;
+    // The recursion on w's inertia, hinges, Coriolis accelerations and gyroscopic forces.
+    int recursion(const SimTK::SpatialVec *body_forces, const double *mobility_forces, Scratch &w,
+                  double *udot) const;
+
     const SimTK::SimbodyMatterSubsystem &matter_;
     std::vector<Node> nodes_;  // by MobilizedBodyIndex; parents come before their children
     int num_u_ = 0, num_d_ = 0;
+    bool own_kinematics_ = false;
 };
 
 }  // namespace sinew
