@@ -644,6 +644,21 @@ static void mdlTerminate(SimStruct *S) {
     }
 }
 
+/* For hosts other than Simulink (the stub host reads the block's input and output names with
+   it, rather than loading the model a second time): the model the block has loaded, from a
+   successful mdlInitializeSizes until mdlTerminate, or NULL. Simulink never calls it. */
+#if defined(__GNUC__)
+#define SFUN_HOST_EXPORT __attribute__((visibility("default")))
+#else
+#define SFUN_HOST_EXPORT
+#endif
+SFUN_HOST_EXPORT const sinew_model *sinew_sfun_model(SimStruct *S);
+SFUN_HOST_EXPORT const sinew_model *sinew_sfun_model(SimStruct *S) {
+    const sfun_block *b = ssGetPWork(S) != NULL ? (const sfun_block *)ssGetPWork(S)[0] : NULL;
+    if (b != NULL && b->model != NULL) return b->model;
+    return sfun_sized_model(S);
+}
+
 #ifdef MATLAB_MEX_FILE
 #include "simulink.c"
 #else

@@ -74,14 +74,15 @@ int ref_width(const SignalRef &s, int port_width) {
 }  // namespace
 
 void Diagram::initialize(double t0, double tf) {
-    for (auto &b : blocks_) b->resolve(*this);
-
     // Sizes: declared widths first (mdlInitializeSizes), then propagate through the wiring
     // until every port has a width (Simulink's dimension propagation).
     std::map<Block *, std::vector<int>> widths;
     std::set<Block *> sized;
     terminated_ = false;
     for (auto &b : blocks_) widths[b.get()] = b->declare();
+    // References between blocks after the declarations (a ControlSet source orders its curves
+    // by the inputs of the S-function it feeds, which has its model once it is sized).
+    for (auto &b : blocks_) b->resolve(*this);
     bool progress = true;
     while (sized.size() < blocks_.size() && progress) {
         progress = false;

@@ -291,6 +291,24 @@ void SfunctionBlock::read_model_names() const {
     auto input_name = reinterpret_cast<NameFn>(dlsym(handle_, "sinew_input_name"));
     auto output_name = reinterpret_cast<NameFn>(dlsym(handle_, "sinew_output_name"));
     if (!load || !free_model || !num_inputs || !num_outputs || !input_name || !output_name) return;
+    auto read = [&](const void *model, CountFn count, NameFn name,
+                    std::vector<std::string> &names) {
+        const int n = count(model);
+        for (int i = 0; i < n; ++i) {
+            const char *text = name(model, i);
+            names.push_back(text ? text : "");
+        }
+    };
+    // Once sized, the block's own model (no second load).
+    using ModelOfFn = const void *(*)(SimStruct *);
+    auto model_of = reinterpret_cast<ModelOfFn>(dlsym(handle_, "sinew_sfun_model"));
+    if (sized_ && model_of) {
+        if (const void *model = model_of(const_cast<SimStruct *>(&S_))) {
+            read(model, num_inputs, input_name, input_names_);
+            read(model, num_outputs, output_name, output_names_);
+            return;
+        }
+    }
     // The options the S-function builds from parameters 6 (model_options) and 5 (outputs).
     std::string options = param_text_.size() > 5 ? param_text_[5] : "";
     if (param_text_.size() > 4 && !param_text_[4].empty())
@@ -300,15 +318,8 @@ void SfunctionBlock::read_model_names() const {
     int status = load(param_text_[0].c_str(), options.empty() ? nullptr : options.c_str(), &model,
                       err, sizeof err);
     if (status >= 3 || model == nullptr) return;
-    auto read = [&](CountFn count, NameFn name, std::vector<std::string> &names) {
-        const int n = count(model);
-        for (int i = 0; i < n; ++i) {
-            const char *text = name(model, i);
-            names.push_back(text ? text : "");
-        }
-    };
-    read(num_inputs, input_name, input_names_);
-    read(num_outputs, output_name, output_names_);
+    read(model, num_inputs, input_name, input_names_);
+    read(model, num_outputs, output_name, output_names_);
     free_model(model);
 }
 
