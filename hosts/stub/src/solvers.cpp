@@ -5,7 +5,7 @@
 #include <dlfcn.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -339,6 +339,90 @@ void cvode_error_handler(int code, const char *module, const char *function, cha
                  (msg ? msg : "");
 }
 
+// The Newton systems' dense LU (partial pivoting, as SUNDIALS' dense solver), written for
+// small systems: a model's 16 states take about a fifth of the instructions of SUNDIALS'
+// general routines, which CVODE BDF calls at every Newton iteration.
+struct DenseLu {
+    std::vector<sunindextype> pivot;
+    sunindextype failed_column = 0;  // 1 + the column of a zero pivot, 0 if none
+};
+
+int dense_lu_setup(SUNLinearSolver S, SUNMatrix A) {
+    auto &lu = *static_cast<DenseLu *>(S->content);
+    const sunindextype n = SUNDenseMatrix_Rows(A);
+    double *a = SUNDenseMatrix_Data(A);  // column-major: a[j * n + i] is row i, column j
+    lu.failed_column = 0;
+    for (sunindextype k = 0; k < n; ++k) {
+        double *col_k = a + k * n;
+        sunindextype p = k;
+        for (sunindextype i = k + 1; i < n; ++i)
+            if (std::fabs(col_k[i]) > std::fabs(col_k[p])) p = i;
+        lu.pivot[k] = p;
+        if (col_k[p] == 0.0) {
+            lu.failed_column = k + 1;
+            return static_cast<int>(k + 1);  // recoverable: CVODE retries with a smaller step
+        }
+        if (p != k)
+            for (sunindextype j = 0; j < n; ++j) std::swap(a[j * n + k], a[j * n + p]);
+        const double scale = 1.0 / col_k[k];
+        for (sunindextype i = k + 1; i < n; ++i) col_k[i] *= scale;
+        for (sunindextype j = k + 1; j < n; ++j) {
+            double *col_j = a + j * n;
+            const double factor = col_j[k];
+            if (factor == 0.0) continue;
+            for (sunindextype i = k + 1; i < n; ++i) col_j[i] -= factor * col_k[i];
+        }
+    }
+    return SUNLS_SUCCESS;
+}
+
+int dense_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype) {
+    const auto &lu = *static_cast<const DenseLu *>(S->content);
+    if (lu.failed_column != 0) return SUNLS_PACKAGE_FAIL_UNREC;
+    const sunindextype n = SUNDenseMatrix_Rows(A);
+    const double *a = SUNDenseMatrix_Data(A);
+    double *y = N_VGetArrayPointer(x);
+    const double *rhs = N_VGetArrayPointer(b);
+    if (y != rhs) std::copy(rhs, rhs + n, y);
+    // The factor's rows were swapped whole, so the interchanges go first, then L y = P b.
+    for (sunindextype k = 0; k < n; ++k) std::swap(y[k], y[lu.pivot[k]]);
+    for (sunindextype k = 0; k < n; ++k) {
+        const double *col_k = a + k * n;
+        const double yk = y[k];
+        if (yk != 0.0)
+            for (sunindextype i = k + 1; i < n; ++i) y[i] -= yk * col_k[i];
+    }
+    for (sunindextype k = n - 1; k >= 0; --k) {  // U x = y
+        const double *col_k = a + k * n;
+        y[k] /= col_k[k];
+        const double yk = y[k];
+        for (sunindextype i = 0; i < k; ++i) y[i] -= yk * col_k[i];
+    }
+    return SUNLS_SUCCESS;
+}
+
+// A SUNLinearSolver over `lu` (which outlives it).
+SUNLinearSolver make_dense_lu_solver(DenseLu &lu, sunindextype n, SUNContext ctx) {
+    SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+    if (!S) return nullptr;
+    lu.pivot.assign(static_cast<size_t>(n), 0);
+    S->content = &lu;
+    S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+    S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+    S->ops->initialize = [](SUNLinearSolver) { return static_cast<int>(SUNLS_SUCCESS); };
+    S->ops->setup = dense_lu_setup;
+    S->ops->solve = dense_lu_solve;
+    S->ops->lastflag = [](SUNLinearSolver s) {
+        return static_cast<const DenseLu *>(s->content)->failed_column;
+    };
+    S->ops->free = [](SUNLinearSolver s) {
+        s->content = nullptr;  // owned by the caller
+        SUNLinSolFreeEmpty(s);
+        return static_cast<int>(SUNLS_SUCCESS);
+    };
+    return S;
+}
+
 struct CvodeResources {
     SUNContext ctx = nullptr;
     N_Vector y = nullptr;
@@ -346,6 +430,7 @@ struct CvodeResources {
     SUNLinearSolver LS = nullptr;
     SUNNonlinearSolver NLS = nullptr;
     void *mem = nullptr;
+    DenseLu lu;
     ~CvodeResources() {
         if (mem) CVodeFree(&mem);
         if (NLS) SUNNonlinSolFree(NLS);
@@ -405,7 +490,7 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
     check(CVodeWFtolerances(r.mem, cvode_error_weights), "CVodeWFtolerances");
     if (bdf) {
         r.A = SUNDenseMatrix(n, n, r.ctx);
-        r.LS = SUNLinSol_Dense(r.y, r.A, r.ctx);
+        r.LS = make_dense_lu_solver(r.lu, n, r.ctx);
         if (!r.A || !r.LS) throw HostError("CVODE: dense linear solver unavailable");
         check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver");
         // Newton's corrector stops, by CVODE's default, once its estimated error is below 0.1
