@@ -24,22 +24,27 @@ struct Case {
     std::string file;
     bool constrained;     // evaluated by Simbody either way
     bool own_kinematics;  // pins, sliders and welds only, no other forces
+    std::string options;  // load options of every build
 };
 
 std::vector<Case> cases() {
     using test::reference_path;
     using test::source_path;
     return {
-        {"arm26", source_path("models/arm26.osim"), false, true},
-        {"arm26_urdf", source_path("models/arm26.urdf"), false, true},
-        {"pendulum", source_path("models/pendulum.osim"), false, true},
-        {"double_pendulum", source_path("models/double_pendulum.osim"), false, true},
-        {"arm26_pole", source_path("models/arm26_pole.osim"), true, false},
-        {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false, true},
-        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false, false},
-        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false,
-         false},
-        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true, false},
+        {"arm26", source_path("models/arm26.osim"), false, true, ""},
+        {"arm26_urdf", source_path("models/arm26.urdf"), false, true, ""},
+        // OpenSim's Forward test model: its CustomJoints turn about their third rotation axis,
+        // built as pins all the same.
+        {"arm26_forward_test", reference_path("opensim-core/HEAD/Forward/arm26.osim"), false, true,
+         "thelen=deprecated"},
+        {"pendulum", source_path("models/pendulum.osim"), false, true, ""},
+        {"double_pendulum", source_path("models/double_pendulum.osim"), false, true, ""},
+        {"arm26_pole", source_path("models/arm26_pole.osim"), true, false, ""},
+        {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false, true, ""},
+        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false, false, ""},
+        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false, false,
+         ""},
+        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true, false, ""},
     };
 }
 
@@ -90,9 +95,11 @@ double largest_difference(const Case &c, const std::shared_ptr<const Plant> &our
 TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
     const Case &c = GetParam();
     const ModelSpec spec = read_model_file(c.file);
-    const auto own = Plant::build(spec, parse_load_options(""));
-    const auto simbody_kinematics = Plant::build(spec, parse_load_options("kinematics=simbody"));
-    const auto simbody = Plant::build(spec, parse_load_options("dynamics=simbody"));
+    const std::string options = c.options.empty() ? "" : c.options + ";";
+    const auto own = Plant::build(spec, parse_load_options(c.options));
+    const auto simbody_kinematics =
+        Plant::build(spec, parse_load_options(options + "kinematics=simbody"));
+    const auto simbody = Plant::build(spec, parse_load_options(options + "dynamics=simbody"));
     EXPECT_EQ(own->has_direct_dynamics(), !c.constrained);
     EXPECT_EQ(own->has_own_kinematics(), c.own_kinematics);
     EXPECT_EQ(simbody_kinematics->has_direct_dynamics(), !c.constrained);

@@ -62,19 +62,28 @@ bool is_constant_zero(const TransformAxisSpec &axis) {
     return axis.function->value(0.0) == 0.0;
 }
 
-// A CustomJoint that is a plain rotation about one axis by its one coordinate (f(q) = q) and
-// constant translations is built as a Pin, which Simbody evaluates much faster than the
-// general function-based mobilizer. Returns the unit axis, or false if not that simple case.
+// A CustomJoint that is a plain rotation about one axis by its one coordinate (f(q) = q), its
+// other two rotations constant zero, and constant translations is built as a Pin, which
+// Simbody evaluates much faster than the general function-based mobilizer (and which Sinew's
+// own kinematics cover). The coordinate may drive any of the three rotations (arm26 as
+// OpenSim 4 writes it: the first; OpenSim's Forward test model: the third); with the other two
+// zero, the joint is that one rotation either way. Returns the unit axis, or false if not
+// that simple case.
 bool custom_joint_is_pin(const JointSpec &j, Vec3 &axis, Vec3 &translation) {
     if (j.coordinates.size() != 1) return false;
-    const auto &r1 = j.spatial_transform[0];
+    int turning = -1;
+    for (int r = 0; r < 3; ++r)
+        if (!is_constant_zero(j.spatial_transform[r])) {
+            if (turning >= 0) return false;  // two rotations that are not zero
+            turning = r;
+        }
+    if (turning < 0) return false;
+    const auto &r1 = j.spatial_transform[turning];
     if (r1.coordinates.size() != 1 || r1.coordinates[0] != j.coordinates[0] || !r1.function)
         return false;
     // f(q) must be exactly q: check value and slope at two points.
     if (r1.function->value(0.0) != 0.0 || r1.function->value(1.0) != 1.0 ||
         r1.function->derivative(0.3, 1) != 1.0 || r1.function->derivative(0.7, 2) != 0.0)
-        return false;
-    if (!is_constant_zero(j.spatial_transform[1]) || !is_constant_zero(j.spatial_transform[2]))
         return false;
     for (int i = 3; i < 6; ++i) {
         const auto &t = j.spatial_transform[i];
