@@ -19,27 +19,59 @@ inline double spatial_dot(const SpatialVec &a, const SpatialVec &b) {
     return SimTK::dot(a[0], b[0]) + SimTK::dot(a[1], b[1]);
 }
 
-// m times the identity, element by element (Mat33's scalar constructor sets a strided diagonal
-// view, on which GCC 12's -Warray-bounds misfires).
-inline Mat33 diagonal(double m) {
-    return Mat33(m, 0, 0, 0, m, 0, 0, 0, m);
-}
+using Block = double[3][3];
 
-inline SpatialVec times(const SpatialMat &P, const SpatialVec &v) {
-    return SpatialVec(P(0, 0) * v[0] + P(0, 1) * v[1], P(1, 0) * v[0] + P(1, 1) * v[1]);
-}
-
-// X P X^T with X = [1 [p]x; 0 1]: an articulated inertia about a body's origin moved to a point
-// at -p from it (its parent's origin), for forces there as the recursion shifts them.
-SpatialMat shifted(const SpatialMat &P, const Vec3 &p) {
-    const Mat33 S = SimTK::crossMat(p);
-    const Mat33 top_right = P(0, 1) + S * P(1, 1);
-    SpatialMat out;
-    out(0, 0) = P(0, 0) + S * P(1, 0) - top_right * S;
-    out(0, 1) = top_right;
-    out(1, 0) = P(1, 0) - P(1, 1) * S;
-    out(1, 1) = P(1, 1);
+// P v for a spatial vector v (angular; linear).
+inline SpatialVec times(const SpatialInertia66 &P, const SpatialVec &v) {
+    SpatialVec out;
+    for (int i = 0; i < 2; ++i)
+        for (int r = 0; r < 3; ++r) {
+            double sum = 0.0;
+            for (int j = 0; j < 2; ++j) {
+                const double *row = P.b[i][j][r];
+                sum += row[0] * v[j][0] + row[1] * v[j][1] + row[2] * v[j][2];
+            }
+            out[i][r] = sum;
+        }
     return out;
+}
+
+// out = [p]x M (each column of M crossed with p).
+inline void cross_times(const Vec3 &p, const Block &M, Block &out) {
+    for (int c = 0; c < 3; ++c) {
+        out[0][c] = p[1] * M[2][c] - p[2] * M[1][c];
+        out[1][c] = p[2] * M[0][c] - p[0] * M[2][c];
+        out[2][c] = p[0] * M[1][c] - p[1] * M[0][c];
+    }
+}
+
+// out = M [p]x (each row r of M becomes r x p).
+inline void times_cross(const Block &M, const Vec3 &p, Block &out) {
+    for (int r = 0; r < 3; ++r) {
+        out[r][0] = M[r][1] * p[2] - M[r][2] * p[1];
+        out[r][1] = M[r][2] * p[0] - M[r][0] * p[2];
+        out[r][2] = M[r][0] * p[1] - M[r][1] * p[0];
+    }
+}
+
+// to += X P X^T with X = [1 [p]x; 0 1]: an articulated inertia about a body's origin moved to a
+// point at -p from it (its parent's origin), as the recursion shifts forces, and added there.
+void add_shifted(const SpatialInertia66 &P, const Vec3 &p, SpatialInertia66 &to) {
+    Block top_right, a, b;
+    cross_times(p, P.b[1][1], a);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) top_right[r][c] = P.b[0][1][r][c] + a[r][c];
+    cross_times(p, P.b[1][0], a);
+    times_cross(top_right, p, b);
+    Block lower_left;
+    times_cross(P.b[1][1], p, lower_left);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            to.b[0][0][r][c] += P.b[0][0][r][c] + a[r][c] - b[r][c];
+            to.b[0][1][r][c] += top_right[r][c];
+            to.b[1][0][r][c] += P.b[1][0][r][c] - lower_left[r][c];
+            to.b[1][1][r][c] += P.b[1][1][r][c];
+        }
 }
 
 // In-place Cholesky factor (lower triangle, row-major n x n) of a symmetric positive definite
@@ -98,12 +130,21 @@ TreeDynamics::TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter,
             node.joint = Joint::Weld;
         else
             own_kinematics_ = false;
-        node.X_PF = mobod.getDefaultInboardFrame();
-        node.X_MB = ~mobod.getDefaultOutboardFrame();
+        const SimTK::Transform X_PF = mobod.getDefaultInboardFrame();
+        const SimTK::Transform X_MB = ~mobod.getDefaultOutboardFrame();
         const SimTK::MassProperties &mp = mobod.getDefaultMassProperties();
+        const Mat33 inertia = mp.getInertia().toMat33();
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) {
+                node.R_PF[r][c] = X_PF.R().asMat33()(r, c);
+                node.R_MB[r][c] = X_MB.R().asMat33()(r, c);
+                node.origin_inertia[r][c] = inertia(r, c);
+            }
+            node.p_PF[r] = X_PF.p()[r];
+            node.p_MB[r] = X_MB.p()[r];
+            node.mass_center[r] = mp.getMassCenter()[r];
+        }
         node.mass = mp.getMass();
-        node.mass_center = mp.getMassCenter();
-        node.origin_inertia = mp.getInertia().toMat33();
     }
     num_u_ = model_state.getNU();
     if (model_state.getNQ() != num_u_) own_kinematics_ = false;
@@ -118,8 +159,8 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.acceleration.assign(nb, zero);
     w.pose.assign(nb, SimTK::Transform());
     w.velocity.assign(nb, zero);
-    w.inertia.assign(nb, SpatialMat(diagonal(0), diagonal(0), diagonal(0), diagonal(0)));
-    w.body_inertia.assign(nb, diagonal(0));
+    w.inertia.assign(nb, SpatialInertia66{});
+    w.body_inertia.assign(nb, Mat33(0, 0, 0, 0, 0, 0, 0, 0, 0));
     w.mass_center.assign(nb, Vec3(0));
     w.H.assign(num_u_, zero);
     w.PH.assign(num_u_, zero);
@@ -140,7 +181,11 @@ int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_fo
     for (size_t b = 1; b < nodes_.size(); ++b) {
         const Node &node = nodes_[b];
         const SimTK::MobilizedBody &mobod = matter_.getMobilizedBody(node.index);
-        w.inertia[b] = matter_.getArticulatedBodyInertia(s, node.index).toSpatialMat();
+        const SpatialMat P = matter_.getArticulatedBodyInertia(s, node.index).toSpatialMat();
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int r = 0; r < 3; ++r)
+                    for (int c = 0; c < 3; ++c) w.inertia[b].b[i][j][r][c] = P(i, j)(r, c);
         w.coriolis[b] = matter_.getMobilizerCoriolisAcceleration(s, node.index);
         w.gyroscopic[b] = matter_.getGyroscopicForce(s, node.index);
         for (int k = 0; k < node.num_u; ++k)
@@ -166,43 +211,101 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
     for (int b = 1; b < nb; ++b) {
         const Node &node = nodes_[b];
         const SimTK::Transform &X_GP = w.pose[node.parent];
-        const SimTK::Rotation R_GF = X_GP.R() * node.X_PF.R();
-        const Vec3 p_GF = X_GP.p() + X_GP.R() * node.X_PF.p();
-        SimTK::Rotation R_GM = R_GF;
-        Vec3 p_GM = p_GF;
-        if (node.joint == Joint::Pin) R_GM = R_GF * SimTK::Rotation(q[node.first_q], SimTK::ZAxis);
-        if (node.joint == Joint::Slider) p_GM += R_GF.x() * q[node.first_q];
-        SimTK::Transform &X_GB = w.pose[b];
-        X_GB = SimTK::Transform(R_GM * node.X_MB.R(), p_GM + R_GM * node.X_MB.p());
-        if (node.joint == Joint::Pin) {
-            const Vec3 axis = R_GF.z();
-            w.H[node.first_u] = SpatialVec(axis, axis % (X_GB.p() - p_GM));
-        } else if (node.joint == Joint::Slider) {
-            w.H[node.first_u] = SpatialVec(Vec3(0), Vec3(R_GF.x()));
+        const SimTK::Mat33 &R_GP = X_GP.R().asMat33();
+        const Vec3 &p_GP = X_GP.p();
+        double R_GF[3][3], p_GF[3];
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c)
+                R_GF[r][c] = R_GP(r, 0) * node.R_PF[0][c] + R_GP(r, 1) * node.R_PF[1][c] +
+                             R_GP(r, 2) * node.R_PF[2][c];
+            p_GF[r] = p_GP[r] + R_GP(r, 0) * node.p_PF[0] + R_GP(r, 1) * node.p_PF[1] +
+                      R_GP(r, 2) * node.p_PF[2];
         }
-        const Vec3 c = X_GB.R() * node.mass_center;
-        const Mat33 I = X_GB.R() * node.origin_inertia * ~X_GB.R();
-        w.mass_center[b] = c;
-        w.body_inertia[b] = I;
-        const Mat33 mc = SimTK::crossMat(node.mass * c);
-        w.inertia[b] = SpatialMat(I, mc, -mc, diagonal(node.mass));
+        // The mobilizer: Pin turns about F's z by q, Slider moves along F's x by q.
+        double R_GM[3][3], p_GM[3];
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) R_GM[r][c] = R_GF[r][c];
+            p_GM[r] = p_GF[r];
+        }
+        if (node.joint == Joint::Pin) {
+            const double cq = std::cos(q[node.first_q]), sq = std::sin(q[node.first_q]);
+            for (int r = 0; r < 3; ++r) {
+                R_GM[r][0] = R_GF[r][0] * cq + R_GF[r][1] * sq;
+                R_GM[r][1] = R_GF[r][1] * cq - R_GF[r][0] * sq;
+            }
+        } else if (node.joint == Joint::Slider) {
+            for (int r = 0; r < 3; ++r) p_GM[r] += R_GF[r][0] * q[node.first_q];
+        }
+        double R_GB[3][3], p_GB[3];
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c)
+                R_GB[r][c] = R_GM[r][0] * node.R_MB[0][c] + R_GM[r][1] * node.R_MB[1][c] +
+                             R_GM[r][2] * node.R_MB[2][c];
+            p_GB[r] = p_GM[r] + R_GM[r][0] * node.p_MB[0] + R_GM[r][1] * node.p_MB[1] +
+                      R_GM[r][2] * node.p_MB[2];
+        }
+        w.pose[b] = SimTK::Transform(
+            SimTK::Rotation(Mat33(R_GB[0][0], R_GB[0][1], R_GB[0][2], R_GB[1][0], R_GB[1][1],
+                                  R_GB[1][2], R_GB[2][0], R_GB[2][1], R_GB[2][2]),
+                            true),
+            Vec3(p_GB[0], p_GB[1], p_GB[2]));
+        if (node.joint == Joint::Pin) {
+            const Vec3 axis(R_GF[0][2], R_GF[1][2], R_GF[2][2]);
+            const Vec3 arm(p_GB[0] - p_GM[0], p_GB[1] - p_GM[1], p_GB[2] - p_GM[2]);
+            w.H[node.first_u] = SpatialVec(axis, axis % arm);
+        } else if (node.joint == Joint::Slider) {
+            w.H[node.first_u] = SpatialVec(Vec3(0), Vec3(R_GF[0][0], R_GF[1][0], R_GF[2][0]));
+        }
+        // The body's mass centre offset and inertia about its origin, in G: c = R com,
+        // I = R I_B R^T.
+        Vec3 &c = w.mass_center[b];
+        for (int r = 0; r < 3; ++r)
+            c[r] = R_GB[r][0] * node.mass_center[0] + R_GB[r][1] * node.mass_center[1] +
+                   R_GB[r][2] * node.mass_center[2];
+        double T[3][3];
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k)
+                T[r][k] = R_GB[r][0] * node.origin_inertia[0][k] +
+                          R_GB[r][1] * node.origin_inertia[1][k] +
+                          R_GB[r][2] * node.origin_inertia[2][k];
+        SpatialInertia66 &M = w.inertia[b];
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) {
+                M.b[0][0][r][k] =
+                    T[r][0] * R_GB[k][0] + T[r][1] * R_GB[k][1] + T[r][2] * R_GB[k][2];
+                M.b[1][1][r][k] = r == k ? node.mass : 0.0;
+            }
+        Mat33 &I = w.body_inertia[b];
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) I(r, k) = M.b[0][0][r][k];
+        // m [c]x and its negative.
+        const double mc[3] = {node.mass * c[0], node.mass * c[1], node.mass * c[2]};
+        const double cross[3][3] = {{0, -mc[2], mc[1]}, {mc[2], 0, -mc[0]}, {-mc[1], mc[0], 0}};
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) {
+                M.b[0][1][r][k] = cross[r][k];
+                M.b[1][0][r][k] = -cross[r][k];
+            }
     }
     // Inward: each body's articulated inertia, less what its free mobility passes on, added to
     // its parent's (Pin and Slider have one mobility, Weld none).
     for (int b = nb - 1; b >= 1; --b) {
         const Node &node = nodes_[b];
         if (node.parent == 0) continue;
-        SpatialMat passed = w.inertia[b];
+        SpatialInertia66 passed = w.inertia[b];
         if (node.num_u == 1) {
             const SpatialVec PH = times(passed, w.H[node.first_u]);
             const double D = spatial_dot(w.H[node.first_u], PH);
             // A singular D is reported by the recursion; nothing is passed on across it.
             if (D > 0.0) {
                 for (int i = 0; i < 2; ++i)
-                    for (int j = 0; j < 2; ++j) passed(i, j) -= (PH[i] * ~PH[j]) / D;
+                    for (int j = 0; j < 2; ++j)
+                        for (int r = 0; r < 3; ++r)
+                            for (int k = 0; k < 3; ++k)
+                                passed.b[i][j][r][k] -= PH[i][r] * PH[j][k] / D;
             }
         }
-        w.inertia[node.parent] += shifted(passed, w.pose[b].p() - w.pose[node.parent].p());
+        add_shifted(passed, w.pose[b].p() - w.pose[node.parent].p(), w.inertia[node.parent]);
     }
 }
 
@@ -237,7 +340,7 @@ int TreeDynamics::recursion(const SpatialVec *body_forces, const double *mobilit
     // Inward: each body's residual force z, reduced to its parent across its free mobilities.
     for (int b = nb - 1; b >= 1; --b) {
         const Node &node = nodes_[b];
-        const SpatialMat &P = w.inertia[b];
+        const SpatialInertia66 &P = w.inertia[b];
         SpatialVec &z = w.z[b];
         z += times(P, w.coriolis[b]) + w.gyroscopic[b] - body_forces[b];
         const int u0 = node.first_u, n = node.num_u;

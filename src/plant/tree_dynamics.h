@@ -26,6 +26,13 @@
 
 namespace sinew {
 
+// A 6x6 spatial matrix (articulated inertia) as four 3x3 blocks of plain doubles, row-major,
+// angular before linear: the recursion's arithmetic written out, which costs a fraction of
+// SimTK's composite matrix types' temporaries here.
+struct SpatialInertia66 {
+    double b[2][2][3][3];
+};
+
 class TreeDynamics {
   public:
     // Records the tree's shape (parents, mobilities, joint frames, mass properties) from a
@@ -42,7 +49,7 @@ class TreeDynamics {
         std::vector<SimTK::SpatialVec> z, coriolis, gyroscopic, acceleration;  // per body
         std::vector<SimTK::Transform> pose;                                    // per body: X_GB
         std::vector<SimTK::SpatialVec> velocity;  // per body: V_GB (own kinematics)
-        std::vector<SimTK::SpatialMat> inertia;   // per body: articulated, at its origin, in G
+        std::vector<SpatialInertia66> inertia;    // per body: articulated, at its origin, in G
         std::vector<SimTK::Mat33> body_inertia;   // per body: its own, about its origin, in G
         std::vector<SimTK::Vec3> mass_center;     // per body: from its origin, in G
         std::vector<SimTK::SpatialVec> H, PH;     // per mobility
@@ -83,10 +90,11 @@ class TreeDynamics {
         int first_d = 0;  // offset of its D in Scratch::D
         // Own kinematics: the joint, its frames and the body's mass properties.
         Joint joint = Joint::Other;
-        SimTK::Transform X_PF, X_MB;  // inboard frame on the parent; body frame on the outboard
+        // The inboard frame F on the parent (X_PF) and the body frame on the outboard M (X_MB).
+        double R_PF[3][3] = {}, p_PF[3] = {}, R_MB[3][3] = {}, p_MB[3] = {};
         double mass = 0;
-        SimTK::Vec3 mass_center;      // in B
-        SimTK::Mat33 origin_inertia;  // about B's origin, in B
+        double mass_center[3] = {};        // in B
+        double origin_inertia[3][3] = {};  // about B's origin, in B
     };
     void positions(const double *q, Scratch &w) const;
     void velocities(const double *u, Scratch &w) const;
