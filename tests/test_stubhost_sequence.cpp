@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <limits>
+#include <random>
 #include <sstream>
 
 #include "stubhost_support.h"
@@ -336,4 +341,63 @@ TEST(StubhostSequence, RealLibraryPendulum) {
             "pendulum %s: %zu calls, %ld steps, %ld derivative calls, %d states, %d inputs\n",
             solver, r.calls.size(), r.result.stats.steps, r.result.stats.derivative_evals, nx, nu);
     }
+}
+
+// The logger writes numbers as printf's "%.15g" does, through a faster exact path for the usual
+// magnitudes: the two agree on every value tried, across magnitudes, at the powers of ten and
+// their neighbours, at rounding ties and on random bit patterns.
+TEST(StubhostLogger, NumbersAreWrittenAsPrintfG15) {
+    std::mt19937_64 random(11);
+    std::vector<double> values = {0.0,
+                                  -0.0,
+                                  1.0,
+                                  -1.0,
+                                  0.5,
+                                  2.5,
+                                  1e-8,
+                                  1e15,
+                                  123456789012345.5,
+                                  123456789012346.5,
+                                  999999999999999.5,
+                                  99999999999999.95,
+                                  9.999999999999995e-5,
+                                  0.1,
+                                  1.0 / 3.0,
+                                  2.0 / 3.0,
+                                  std::numeric_limits<double>::infinity(),
+                                  std::numeric_limits<double>::quiet_NaN(),
+                                  std::numeric_limits<double>::denorm_min(),
+                                  std::numeric_limits<double>::max()};
+    for (int k = -12; k <= 17; ++k) {
+        double p = std::pow(10.0, k);
+        for (double v = p, step = 0; step < 4; ++step, v = std::nextafter(v, 0.0))
+            values.push_back(v);
+        for (double v = p, step = 0; step < 4; ++step, v = std::nextafter(v, 1e300))
+            values.push_back(v);
+    }
+    std::uniform_real_distribution<double> exponent(-12.0, 18.0), unit(0.0, 1.0);
+    for (int i = 0; i < 1000000; ++i) {
+        const double v = std::pow(10.0, exponent(random));
+        values.push_back(unit(random) < 0.5 ? v : -v);
+    }
+    for (int i = 0; i < 200000; ++i) {  // whole numbers and halves near 15 digits
+        const double whole = std::floor(unit(random) * 9e14) + 1e14;
+        values.push_back(whole + 0.5);
+        values.push_back((whole + 0.5) / 1e6);
+    }
+    for (int i = 0; i < 200000; ++i) {  // any bit pattern
+        const std::uint64_t bits = random();
+        double v;
+        std::memcpy(&v, &bits, sizeof v);
+        values.push_back(v);
+    }
+    int mismatches = 0;
+    for (double v : values) {
+        char ours[40], theirs[40];
+        *sinew::stub::format_g15(v, ours) = '\0';
+        std::snprintf(theirs, sizeof theirs, "%.15g", v);
+        if (std::strcmp(ours, theirs) != 0 && ++mismatches <= 5)
+            ADD_FAILURE() << std::hexfloat << v << ": " << ours << " instead of " << theirs;
+    }
+    EXPECT_EQ(mismatches, 0) << "of " << values.size();
 }

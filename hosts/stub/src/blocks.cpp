@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 
@@ -401,6 +403,106 @@ void LoggerBlock::finish() {
     if (!path_.empty()) write_sto(path_, name(), labels_, times_, rows_);
 }
 
+namespace {
+
+// 10^k, k = 0..22: exact in a double.
+constexpr double kPowerOfTen[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                    1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                    1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+char *format_g15_slow(double v, char *buf) {
+    return std::to_chars(buf, buf + 32, v, std::chars_format::general, 15).ptr;
+}
+
+}  // namespace
+
+char *format_g15(double v, char *buf) {
+    const double a = std::fabs(v);
+    if (!(a >= 1e-8 && a < 1e15)) return format_g15_slow(v, buf);  // also 0, NaN and inf
+    // The decimal exponent e (10^e <= a < 10^(e+1)), from a first guess corrected against
+    // exact powers of ten (a * 10^(14 - e) is then below 10^15 < 2^53).
+    std::uint64_t bits;
+    std::memcpy(&bits, &a, sizeof bits);
+    const int binary = static_cast<int>((bits >> 52) & 0x7ff) - 1023;    // a in [2^b, 2^(b+1))
+    int e = static_cast<int>(std::floor(binary * 0.30102999566398120));  // e or e - 1
+    auto scaled = [&](int exponent, double &hi, double &lo) {
+        // a * 10^(14 - exponent) exactly, as hi + lo (for 14 - exponent in 0..22, 10^k is
+        // exact and the product's rounding error is exactly lo).
+        const double p = kPowerOfTen[14 - exponent];
+        hi = a * p;
+        lo = std::fma(a, p, -hi);
+    };
+    if (e < -8) e = -8;
+    if (e > 14) e = 14;
+    double hi, lo;
+    scaled(e, hi, lo);
+    if (hi >= 1e15 && e < 14) scaled(++e, hi, lo);
+    if (hi < 1e14 && e > -8) scaled(--e, hi, lo);
+    if (hi < 1e14 || hi >= 1e15) return format_g15_slow(v, buf);
+    // Round the exact value hi + lo to the nearest integer N (15 digits); within 1e-9 of a
+    // half the exact decision is left to std::to_chars.
+    double whole = std::floor(hi);
+    double frac = (hi - whole) + lo;  // hi - whole is exact
+    if (frac < 0.0) {
+        whole -= 1.0;
+        frac += 1.0;
+    }
+    if (std::fabs(frac - 0.5) < 1e-9) return format_g15_slow(v, buf);
+    std::uint64_t n = static_cast<std::uint64_t>(whole) + (frac > 0.5 ? 1 : 0);
+    if (n >= 1000000000000000ULL) {  // rounded up to 10^15: one more digit of exponent
+        n /= 10;
+        ++e;
+    }
+    // The 15 digits, two at a time: 7 from n / 10^8, then 8 from n % 10^8.
+    static constexpr char kPairs[] =
+        "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+        "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+        "8081828384858687888990919293949596979899";
+    char digits[16];
+    std::uint32_t high = static_cast<std::uint32_t>(n / 100000000ULL);
+    std::uint32_t low = static_cast<std::uint32_t>(n % 100000000ULL);
+    for (int i = 14; i > 7; i -= 2) {
+        std::memcpy(digits + i - 1, kPairs + 2 * (low % 100), 2);
+        low /= 100;
+    }
+    for (int i = 6; i > 0; i -= 2) {
+        std::memcpy(digits + i - 1, kPairs + 2 * (high % 100), 2);
+        high /= 100;
+    }
+    digits[0] = static_cast<char>('0' + high);
+    int last = 14;  // the last digit kept: %g drops trailing zeros
+    while (last > 0 && digits[last] == '0') --last;
+    char *out = buf;
+    if (v < 0) *out++ = '-';
+    if (e >= -4 && e < 15) {  // fixed notation
+        if (e >= 0) {
+            for (int i = 0; i <= e; ++i) *out++ = digits[i];
+            if (last > e) {
+                *out++ = '.';
+                for (int i = e + 1; i <= last; ++i) *out++ = digits[i];
+            }
+        } else {
+            *out++ = '0';
+            *out++ = '.';
+            for (int i = 0; i < -e - 1; ++i) *out++ = '0';
+            for (int i = 0; i <= last; ++i) *out++ = digits[i];
+        }
+        return out;
+    }
+    *out++ = digits[0];  // scientific notation, d.ddde-XX
+    if (last > 0) {
+        *out++ = '.';
+        for (int i = 1; i <= last; ++i) *out++ = digits[i];
+    }
+    *out++ = 'e';
+    *out++ = e < 0 ? '-' : '+';
+    const int x = e < 0 ? -e : e;
+    if (x >= 100) *out++ = static_cast<char>('0' + x / 100);
+    *out++ = static_cast<char>('0' + (x / 10) % 10);
+    *out++ = static_cast<char>('0' + x % 10);
+    return out;
+}
+
 void write_sto(const std::string &path, const std::string &name,
                const std::vector<std::string> &labels, const std::vector<double> &times,
                const std::vector<std::vector<double>> &rows) {
@@ -410,15 +512,10 @@ void write_sto(const std::string &path, const std::string &name,
       << "\ninDegrees=no\nendheader\ntime";
     for (const auto &l : labels) f << '\t' << l;
     f << '\n';
-    // std::to_chars writes what printf's %.15g would (the standard says so), several times
-    // faster: a 1 s arm26 run logs ~10^4 numbers.
+    // As printf's %.15g (a 1 s arm26 run logs ~10^4 numbers).
     std::string line;
     char buf[40];
-    auto put = [&](double v) {
-        const std::to_chars_result r =
-            std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 15);
-        line.append(buf, r.ptr);
-    };
+    auto put = [&](double v) { line.append(buf, format_g15(v, buf)); };
     for (size_t r = 0; r < times.size(); ++r) {
         line.clear();
         put(times[r]);

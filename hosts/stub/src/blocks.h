@@ -203,6 +203,11 @@ class LoggerBlock : public Block {
     std::vector<std::vector<double>> rows_;
 };
 
+// Writes v as printf's "%.15g" does into buf (at least 32 characters); returns the end. Values
+// from 1e-8 to 1e15 take an exact integer path, several times cheaper than std::to_chars;
+// others, and the rare value within 1e-9 of a rounding tie, go through std::to_chars.
+char *format_g15(double v, char *buf);
+
 // Writes an OpenSim storage file (.sto, version 1, inDegrees=no); throws HostError.
 void write_sto(const std::string &path, const std::string &name,
                const std::vector<std::string> &labels, const std::vector<double> &times,
