@@ -1,5 +1,6 @@
 // The flat C ABI over the core. Every entry point checks its arguments and the instance's
 // lifecycle, catches every exception, and reports through a status and a message.
+#include <atomic>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -33,11 +34,20 @@ sinew_status to_c(sinew::Status s) {
 struct sinew_model {
     unsigned magic = kModelMagic;
     std::shared_ptr<const sinew::Plant> plant;
+    // Whether an instance is using `plant` (the model itself only reads it: names and sizes).
+    // Shared with that instance, so either may be freed first.
+    std::shared_ptr<std::atomic<bool>> plant_in_use = std::make_shared<std::atomic<bool>>(false);
 };
 
 struct sinew_instance {
     unsigned magic = kInstanceMagic;
     std::unique_ptr<sinew::Instance> instance;
+    // Set when the instance runs on its model's own plant: handed back when it is freed.
+    std::shared_ptr<std::atomic<bool>> borrowed_plant;
+    ~sinew_instance() {
+        instance.reset();
+        if (borrowed_plant) borrowed_plant->store(false, std::memory_order_release);
+    }
     std::string message;  // used for lifecycle errors before/without an Instance
     bool initialized = false;
 };
@@ -214,13 +224,21 @@ sinew_status sinew_instance_new(const sinew_model *m, sinew_instance **out) {
     if (!valid(m)) return SINEW_ERROR;
     try {
         auto s = std::make_unique<sinew_instance>();  // freed if building throws
-        // Each instance gets its own Simbody System, built from the model's spec and options:
-        // Simbody 3.7's System is not safe to realize from several threads even with one State
-        // each: under ThreadSanitizer, tests/test_threads.cpp caught one thread's realize
-        // calling our force element with another thread's State (Simbody keeps a pointer to
-        // the State being realized in the shared System). Building is ~10 ms for arm26.
-        s->instance = std::make_unique<sinew::Instance>(
-            sinew::Plant::build(m->plant->spec(), m->plant->options()));
+        // Each instance runs on a Simbody System of its own: Simbody 3.7's System is not safe
+        // to realize from several threads even with one State each (under ThreadSanitizer,
+        // tests/test_threads.cpp caught one thread's realize calling our force element with
+        // another thread's State: Simbody keeps a pointer to the State being realized in the
+        // shared System). The first instance at a time takes the model's own plant, which the
+        // model never realizes; the others build theirs from the model's spec and options
+        // (about 0.2 ms for arm26).
+        bool in_use = false;
+        if (m->plant_in_use->compare_exchange_strong(in_use, true, std::memory_order_acq_rel)) {
+            s->borrowed_plant = m->plant_in_use;
+            s->instance = std::make_unique<sinew::Instance>(m->plant);
+        } else {
+            s->instance = std::make_unique<sinew::Instance>(
+                sinew::Plant::build(m->plant->spec(), m->plant->options()));
+        }
         *out = s.release();
         return SINEW_OK;
     } catch (...) {
