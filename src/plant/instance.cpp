@@ -53,6 +53,10 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
         message_ = std::to_string(clamped) +
                    " excitation(s) outside [0, 1] clamped at t = " + std::to_string(t);
     }
+    // Sinew's own kinematics evaluate straight from the loaded values: a load to Instance stage
+    // (all they need) leaves the State's variables behind until a later load needs the State.
+    const bool defer = stage <= SimTK::Stage::Instance && plant_->has_own_kinematics();
+    if (!defer) sync_state();
     // A host evaluates the outputs and then the derivatives at the same t and x (Simulink's
     // minor steps), often with the same u too: what is bitwise unchanged since the last load is
     // not set again, so the stages already realized for it stay valid (Simbody invalidates them
@@ -71,21 +75,34 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
         int &kinematics = direct_.tree.current;  // Sinew's own kinematics, as the stages
         if (loaded_ && t == loaded_t_ && same(0, nc)) {
             const bool same_speeds = same(nc, 2 * nc);
-            plant_->x_tail_to_state(x, same_speeds ? 2 * nc : nc, state_);
+            if (!defer) plant_->x_tail_to_state(x, same_speeds ? 2 * nc : nc, state_);
             if (!same_speeds) kinematics = std::min(kinematics, 1);
         } else {
-            state_.setTime(t);
-            plant_->x_to_state(x, state_);
+            if (!defer) {
+                state_.setTime(t);
+                plant_->x_to_state(x, state_);
+            }
             loaded_t_ = t;
             kinematics = 0;
         }
         std::copy(x, x + nx, loaded_x_.begin());
+        if (defer) state_synced_ = false;
     }
     if (nu > 0 && !(same_state &&
                     std::memcmp(u_clamped_.data(), loaded_u_.data(), nu * sizeof(double)) == 0)) {
         direct_current_ = false;
-        plant_->set_excitations(state_, u_clamped_.data());
+        if (defer)
+            state_synced_ = false;
+        else
+            plant_->set_excitations(state_, u_clamped_.data());
         std::copy(u_clamped_.begin(), u_clamped_.end(), loaded_u_.begin());
+    }
+    if (defer) {
+        // The evaluation reads the State's force switches and muscle workspace (Instance stage).
+        if (state_.getSystemStage() < SimTK::Stage::Instance)
+            plant_->system().realize(state_, SimTK::Stage::Instance);
+        loaded_ = true;
+        return status;
     }
     loaded_ = false;  // until the state is realized: a throw leaves it unknown
     plant_->system().realize(state_, stage);
@@ -93,9 +110,19 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
     return status;
 }
 
+void Instance::sync_state() const {
+    if (state_synced_) return;
+    state_synced_ = true;
+    if (!loaded_) return;
+    state_.setTime(loaded_t_);
+    plant_->x_to_state(loaded_x_.data(), state_);
+    if (plant_->num_inputs() > 0) plant_->set_excitations(state_, loaded_u_.data());
+}
+
 Status Instance::initial_states(double t0, double *x0) {
     try {
         loaded_ = false;
+        state_synced_ = true;
         state_ = plant_->default_state();
         state_.setTime(t0);
         plant_->system().realize(state_, SimTK::Stage::Instance);
@@ -144,7 +171,11 @@ Status Instance::note_path_warning(Status status) {
 
 void Instance::evaluate_direct() {
     if (loaded_ && direct_current_) return;
-    plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
+    if (plant_->has_own_kinematics())
+        plant_->own_derivatives(state_, loaded_t_, loaded_x_.data(), loaded_u_.data(), direct_,
+                                xdot_scratch_.data());
+    else
+        plant_->direct_derivatives(state_, direct_, xdot_scratch_.data());
     direct_current_ = true;
 }
 
@@ -289,7 +320,7 @@ Status Instance::project(double t, double *x, double position_tolerance,
             }
         if (plant_->num_constraints() == 0) return Status::Ok;
         load(t, x, u_clamped_.data(), SimTK::Stage::Time);
-        loaded_ = false;  // the projection moves the state away from x
+        loaded_ = false;  // the projection moves the state away from x (which it holds)
         plant_->system().projectQ(state_, position_tolerance);
         plant_->system().realize(state_, SimTK::Stage::Position);
         plant_->system().projectU(state_, velocity_tolerance);

@@ -29,10 +29,15 @@ class Instance {
     }
     long num_derivative_calls() const { return derivative_calls_; }
 
-    // The State after the last evaluation (realized as far as that call went).
-    const SimTK::State &state() const { return state_; }
+    // The State after the last evaluation, holding its t, x and u (realized as far as a load
+    // asked; evaluations on Sinew's own kinematics realize nothing past Instance).
+    const SimTK::State &state() const {
+        sync_state();
+        return state_;
+    }
     // Mutable access: the caller may change the state, so the next load sets everything again.
     SimTK::State &upd_state() {
+        sync_state();
         loaded_ = false;
         return state_;
     }
@@ -47,8 +52,14 @@ class Instance {
     // muscle paths and `status` was Ok; otherwise `status`.
     Status note_path_warning(Status status);
 
+    // Sets the loaded t, x and u into the State if a deferred load left them out of it.
+    void sync_state() const;
+
     std::shared_ptr<const Plant> plant_;
-    SimTK::State state_;
+    mutable SimTK::State state_;
+    // False while the State lags behind the loaded t, x and u (loads to Instance stage on
+    // Sinew's own kinematics do not set them).
+    mutable bool state_synced_ = true;
     std::vector<double> u_clamped_;
     // Results are computed here and copied to the caller's buffer only when the call succeeds,
     // so a failed (DISCARD/ERROR) call leaves the host's buffers untouched.

@@ -75,42 +75,43 @@ void MuscleForceImpl::calcForce(const SimTK::State &s,
     MuscleWorkspace &ws = workspace(s);
     begin_evaluation(s, ws);
     update_kinematics(s, ws);
-    apply_forces(s, ws, body_forces, mobility_forces);
-}
-
-void MuscleForceImpl::calc_force_given(const SimTK::State &s, const Transform *X_GB,
-                                       const SimTK::SpatialVec *V_GB,
-                                       SimTK::Vector_<SimTK::SpatialVec> &body_forces,
-                                       SimTK::Vector &mobility_forces) const {
-    MuscleWorkspace &ws = workspace(s);
-    begin_evaluation(s, ws);
-    for (size_t b = 0; b < ws.X_GB.size(); ++b) {
-        const int mobod = plant_.body_mobod(static_cast<int>(b));
-        ws.X_GB[b] = X_GB[mobod];
-        ws.V_GB[b] = V_GB[mobod];
-    }
-    const SimTK::Vector &q = s.getQ(), &u = s.getU();
-    for (size_t c = 0; c < ws.q.size(); ++c) {
-        ws.q[c] = q[plant_.coordinate_q_index(static_cast<int>(c))];
-        ws.qdot[c] = u[plant_.coordinate_u_index(static_cast<int>(c))];
-    }
-    update_paths(ws);
-    apply_forces(s, ws, body_forces, mobility_forces);
-}
-
-void MuscleForceImpl::apply_forces(const SimTK::State &s, MuscleWorkspace &ws,
-                                   SimTK::Vector_<SimTK::SpatialVec> &body_forces,
-                                   SimTK::Vector &mobility_forces) const {
     const SimTK::Vector &z = s.getZ(subsystem_);
     SimTK::Vector &zdot = s.updZDot(subsystem_);
     // Element pointers fetched once: each Vector element access is an out-of-line call.
     const double *zp = z.size() > 0 ? &z[0] : nullptr;
     double *zdotp = zdot.size() > 0 ? &zdot[0] : nullptr;
-    int k = first_z_;
+    apply_forces(s, s.getTime(), zp ? zp + first_z_ : nullptr, zdotp ? zdotp + first_z_ : nullptr,
+                 ws, body_forces, mobility_forces);
+}
+
+void MuscleForceImpl::calc_force_given(const SimTK::State &s, const Arguments &args,
+                                       const Transform *X_GB, const SimTK::SpatialVec *V_GB,
+                                       SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                       SimTK::Vector &mobility_forces) const {
+    MuscleWorkspace &ws = workspace(s);
+    ws.failure.clear();
+    ws.notice.clear();
+    std::copy(args.input, args.input + plant_.num_inputs(), ws.excitation.begin());
+    for (size_t b = 0; b < ws.X_GB.size(); ++b) {
+        const int mobod = plant_.body_mobod(static_cast<int>(b));
+        ws.X_GB[b] = X_GB[mobod];
+        ws.V_GB[b] = V_GB[mobod];
+    }
+    std::copy(args.q, args.q + ws.q.size(), ws.q.begin());
+    std::copy(args.qdot, args.qdot + ws.qdot.size(), ws.qdot.begin());
+    update_paths(ws);
+    apply_forces(s, args.time, args.z, args.zdot, ws, body_forces, mobility_forces);
+}
+
+void MuscleForceImpl::apply_forces(const SimTK::State &s, double t, const double *zp, double *zdotp,
+                                   MuscleWorkspace &ws,
+                                   SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                                   SimTK::Vector &mobility_forces) const {
+    int k = 0;
     for (int m = 0; m < plant_.num_muscles(); ++m) {
         const auto &entry = plant_.muscles()[m];
         path::PathResult &path = ws.paths[m];
-        if (path.geodesic_missed_wrap >= 0 && ws.notice.empty()) note_geodesic_miss(s, ws, m);
+        if (path.geodesic_missed_wrap >= 0 && ws.notice.empty()) note_geodesic_miss(t, ws, m);
         path_geometry(ws, m);
         double speed = path_speed(s, ws, m);
         ws.length[m] = path.length;
@@ -160,14 +161,14 @@ void MuscleForceImpl::apply_external_loads(const MuscleWorkspace &ws,
     }
 }
 
-void MuscleForceImpl::note_geodesic_miss(const SimTK::State &s, MuscleWorkspace &ws, int m) const {
+void MuscleForceImpl::note_geodesic_miss(double t, MuscleWorkspace &ws, int m) const {
     const auto &entry = plant_.muscles()[m];
     const ForceSpec &force = plant_.spec().forces[entry.force_index];
     const int object = force.path.wraps[ws.paths[m].geodesic_missed_wrap].wrap_object;
     ws.notice = force.type + " '" + force.name +
                 "': ellipsoid_wrap=geodesic found no geodesic over '" +
-                plant_.spec().wrap_objects[object].name +
-                "' at t = " + std::to_string(s.getTime()) + "; OpenSim's path stands in there";
+                plant_.spec().wrap_objects[object].name + "' at t = " + std::to_string(t) +
+                "; OpenSim's path stands in there";
 }
 
 void MuscleForceImpl::update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const {

@@ -59,10 +59,17 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     // With the bodies' poses and velocities of s's realized Position and Velocity stages.
     void calcForce(const SimTK::State &s, SimTK::Vector_<SimTK::SpatialVec> &body_forces,
                    SimTK::Vector_<Vec3> &, SimTK::Vector &mobility_forces) const override;
-    // With given poses X_GB and velocities V_GB (by MobilizedBodyIndex, Ground first) instead:
-    // s need hold only its state variables and inputs (Instance stage). Coordinate rates are
-    // taken to be the speeds, as for pins and sliders (Sinew's own kinematics, tree_dynamics.h).
-    void calc_force_given(const SimTK::State &s, const Transform *X_GB,
+    // With given poses X_GB and velocities V_GB (by MobilizedBodyIndex, Ground first) instead
+    // (Sinew's own kinematics, tree_dynamics.h), and the evaluation's variables from arrays
+    // rather than from a State: coordinates and their rates in model order, the muscle states
+    // and their derivatives in the State's z order, the inputs (clamped). s only holds the
+    // workspace; it need not hold these values.
+    struct Arguments {
+        double time = 0;
+        const double *q = nullptr, *qdot = nullptr, *z = nullptr, *input = nullptr;
+        double *zdot = nullptr;
+    };
+    void calc_force_given(const SimTK::State &s, const Arguments &args, const Transform *X_GB,
                           const SimTK::SpatialVec *V_GB,
                           SimTK::Vector_<SimTK::SpatialVec> &body_forces,
                           SimTK::Vector &mobility_forces) const;
@@ -90,8 +97,8 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
     SimTK::SubsystemIndex subsystem() const { return subsystem_; }
     int first_z() const { return first_z_; }
 
-    // Writes ws.notice for muscle m, whose path's geodesic search failed.
-    void note_geodesic_miss(const SimTK::State &s, MuscleWorkspace &ws, int m) const;
+    // Writes ws.notice for muscle m, whose path's geodesic search failed at time t.
+    void note_geodesic_miss(double t, MuscleWorkspace &ws, int m) const;
     // Body poses, coordinate values and rates of s into the workspace; paths computed.
     void update_kinematics(const SimTK::State &s, MuscleWorkspace &ws) const;
     // The paths at the workspace's poses and coordinates, unless computed there already.
@@ -117,9 +124,10 @@ class MuscleForceImpl : public SimTK::Force::Custom::Implementation {
   private:
     // The excitations of s's inputs into ws, before anything else of an evaluation.
     void begin_evaluation(const SimTK::State &s, MuscleWorkspace &ws) const;
-    // The muscles, actuators and external loads at the workspace's kinematics.
-    void apply_forces(const SimTK::State &s, MuscleWorkspace &ws,
-                      SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+    // The muscles (states z, derivatives into zdot), actuators and external loads at the
+    // workspace's kinematics and excitations, at time t.
+    void apply_forces(const SimTK::State &s, double t, const double *z, double *zdot,
+                      MuscleWorkspace &ws, SimTK::Vector_<SimTK::SpatialVec> &body_forces,
                       SimTK::Vector &mobility_forces) const;
 
     const Plant &plant_;

@@ -606,23 +606,41 @@ void Plant::make_direct_scratch(DirectScratch &w) const {
     w.mobility_forces.resize(nu);
     w.mobility_one.resize(nu);
     w.udot.assign(nu, 0.0);
+    w.q.assign(default_state_.getNQ(), 0.0);
+    w.u.assign(nu, 0.0);
+    w.x.assign(num_states(), 0.0);
+    w.input.assign(num_inputs(), 0.0);
     tree_->make_scratch(w.tree);
 }
 
+void Plant::throw_singular(int mobilized_body, double t) const {
+    std::string name = "#" + std::to_string(mobilized_body);
+    for (size_t b = 0; b < body_mobod_.size(); ++b)
+        if (body_mobod_[b] == mobilized_body) name = "'" + spec_.bodies[b].name + "'";
+    throw DiscardError("body " + name +
+                       " makes the mass matrix singular at t = " + std::to_string(t) +
+                       " (it has no mass or inertia for its joint to move): the model cannot "
+                       "be evaluated here");
+}
+
 void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const {
+    if (own_kinematics_) {  // the same, with t, x and the inputs taken from s
+        state_to_x(s, w.x.data());
+        const PlantInputs &in = muscle_force_->inputs(s);
+        if (in.provider)
+            in.provider->excitations(s.getTime(), w.input.data());
+        else
+            for (int i = 0; i < num_inputs(); ++i) w.input[i] = in.excitation[i];
+        own_derivatives(s, s.getTime(), w.x.data(), w.input.data(), w, xdot);
+        return;
+    }
     const int nb = w.body_forces.size(), nu = w.mobility_forces.size();
     // Contiguous data through pointers: each Vector element access is an out-of-line call.
     SimTK::SpatialVec *body = nb > 0 ? &w.body_forces[0] : nullptr;
     double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
     for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
     for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
-    const SimTK::Vector &q_v = s.getQ(), &u_v = s.getU();
-    const double *q = q_v.size() > 0 ? &q_v[0] : nullptr;
-    const double *u = u_v.size() > 0 ? &u_v[0] : nullptr;
-    if (own_kinematics_)
-        tree_->kinematics(q, u, w.tree);
-    else
-        tree_->load_poses(s, w.tree);
+    tree_->load_poses(s, w.tree);
     // Every force element, as Simbody's Dynamics stage would sum them. The muscle force adds
     // to what is there; the others write their own arrays.
     const int nf = forces_.getNumForces();
@@ -630,11 +648,7 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
         const SimTK::Force &force = forces_.getForce(SimTK::ForceIndex(f));
         if (force.isDisabled(s)) continue;
         if (f == muscle_force_index_) {
-            if (own_kinematics_)
-                muscle_force_->calc_force_given(s, w.tree.pose.data(), w.tree.velocity.data(),
-                                                w.body_forces, w.mobility_forces);
-            else
-                muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
+            muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
             continue;
         }
         if (f == gravity_index_) {  // m g at each body's mass centre, as Force::UniformGravity
@@ -644,34 +658,65 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
             }
             continue;
         }
-        // Not reached with own kinematics (build_layout allows them only without such forces).
         force.calcForceContribution(s, w.body_one, w.particles, w.mobility_one);
         const SimTK::SpatialVec *body_one = nb > 0 ? &w.body_one[0] : nullptr;
         const double *mobility_one = nu > 0 ? &w.mobility_one[0] : nullptr;
         for (int b = 0; b < nb; ++b) body[b] += body_one[b];
         for (int i = 0; i < nu; ++i) mobility[i] += mobility_one[i];
     }
-    const int singular = own_kinematics_
-                             ? tree_->accelerations(body, mobility, w.tree, w.udot.data())
-                             : tree_->accelerations(s, body, mobility, w.tree, w.udot.data());
-    if (singular) {
-        std::string name = "#" + std::to_string(singular);
-        for (size_t b = 0; b < body_mobod_.size(); ++b)
-            if (body_mobod_[b] == singular) name = "'" + spec_.bodies[b].name + "'";
-        throw DiscardError("body " + name +
-                           " makes the mass matrix singular at t = " + std::to_string(s.getTime()) +
-                           " (it has no mass or inertia for its joint to move): the model "
-                           "cannot be evaluated here");
-    }
+    const int singular = tree_->accelerations(s, body, mobility, w.tree, w.udot.data());
+    if (singular) throw_singular(singular, s.getTime());
     const int nq = s.getNQ();
-    // Pins and sliders (own kinematics): qdot = u.
-    const SimTK::Vector &qdot_v = own_kinematics_ ? u_v : s.getQDot();
+    const SimTK::Vector &qdot_v = s.getQDot();
     const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
     const double *qdot = qdot_v.size() > 0 ? &qdot_v[0] : nullptr;
     const double *zdot = zdot_v.size() > 0 ? &zdot_v[0] : nullptr;
     for (size_t i = 0; i < x_to_y_.size(); ++i) {
         const int y = x_to_y_[i];
         xdot[i] = y < nq ? qdot[y] : y < nq + nu ? w.udot[y - nq] : zdot[y - nq - nu];
+    }
+}
+
+void Plant::own_derivatives(const SimTK::State &s, double t, const double *x, const double *u,
+                            DirectScratch &w, double *xdot) const {
+    const int nb = w.body_forces.size(), nu = w.mobility_forces.size(), nc = num_coordinates();
+    SimTK::SpatialVec *body = nb > 0 ? &w.body_forces[0] : nullptr;
+    double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
+    for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
+    for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
+    if (w.tree.current < 2) {  // what the kinematics will read
+        for (int c = 0; c < nc; ++c) {
+            w.q[coordinate_q_[c]] = x[c];
+            w.u[coordinate_u_[c]] = x[nc + c];
+        }
+    }
+    tree_->kinematics(w.q.data(), w.u.data(), w.tree);
+    // Every force element (build_layout allows own kinematics only with these two kinds).
+    const int nf = forces_.getNumForces();
+    for (int f = 0; f < nf; ++f) {
+        if (forces_.getForce(SimTK::ForceIndex(f)).isDisabled(s)) continue;
+        if (f == muscle_force_index_) {
+            MuscleForceImpl::Arguments args;
+            args.time = t;
+            args.q = x;
+            args.qdot = x + nc;  // pins and sliders
+            args.z = x + 2 * nc;
+            args.zdot = xdot + 2 * nc;
+            args.input = u;
+            muscle_force_->calc_force_given(s, args, w.tree.pose.data(), w.tree.velocity.data(),
+                                            w.body_forces, w.mobility_forces);
+        } else if (f == gravity_index_) {
+            for (int b = 1; b < nb; ++b) {
+                const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
+                body[b] += SimTK::SpatialVec(r % body_weight_[b], body_weight_[b]);
+            }
+        }
+    }
+    if (const int singular = tree_->accelerations(body, mobility, w.tree, w.udot.data()))
+        throw_singular(singular, t);
+    for (int c = 0; c < nc; ++c) {
+        xdot[c] = x[nc + c];
+        xdot[nc + c] = w.udot[coordinate_u_[c]];
     }
 }
 

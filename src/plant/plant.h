@@ -152,6 +152,8 @@ class Plant {
         SimTK::Vector_<SimTK::Vec3> particles;
         SimTK::Vector mobility_forces, mobility_one;
         std::vector<double> udot;
+        std::vector<double> q, u;      // Simbody's Q and U order (own kinematics from x)
+        std::vector<double> x, input;  // direct_derivatives on own kinematics: s's x and inputs
         TreeDynamics::Scratch tree;
     };
     void make_direct_scratch(DirectScratch &w) const;
@@ -159,6 +161,11 @@ class Plant {
     // the mass matrix is singular. With own kinematics, w.tree.current must say what of them is
     // still valid for s's q and u (the caller lowers it when it sets them).
     void direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const;
+    // The same on own kinematics (has_own_kinematics()) straight from t, x and the clamped
+    // inputs u, which need not be in s: s (realized to Instance) only holds the muscle
+    // workspace. w.tree.current as above, for x's coordinates and speeds.
+    void own_derivatives(const SimTK::State &s, double t, const double *x, const double *u,
+                         DirectScratch &w, double *xdot) const;
 
     // Inputs held in the state (a Dynamics-stage discrete variable).
     void set_excitations(SimTK::State &s, const double *u) const;
@@ -190,6 +197,8 @@ class Plant {
 
   private:
     Plant(const ModelSpec &spec, const LoadOptions &options);
+    // Throws DiscardError naming the body whose joint makes the mass matrix singular.
+    [[noreturn]] void throw_singular(int mobilized_body, double t) const;
     void build_bodies_and_joints();
     void build_constraints(
         const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
