@@ -416,7 +416,7 @@ static int end_with(const char *s, const char *suffix) {
 }
 
 int sinew_read_controls(const char *path, sinew_curve_set *out, char *err, size_t n) {
-    char *text, *p, *end;
+    char *text, *p, *end, *linear, *constant;
     out->n = 0;
     out->curves = NULL;
     out->in_degrees = 0;
@@ -434,11 +434,15 @@ int sinew_read_controls(const char *path, sinew_curve_set *out, char *err, size_
         return -1;
     }
     p = text;
+    /* The next element of each kind, searched for again only once p has passed it: a file of
+       one kind would otherwise be scanned to its end for the other kind at every element. */
+    linear = find_tag(p, end, "ControlLinear");
+    constant = find_tag(p, end, "ControlConstant");
     for (;;) {
-        char *linear = find_tag(p, end, "ControlLinear");
-        char *constant = find_tag(p, end, "ControlConstant");
         int is_linear;
         char *tag, *tag_end, *close, *name;
+        if (linear != NULL && linear < p) linear = find_tag(p, end, "ControlLinear");
+        if (constant != NULL && constant < p) constant = find_tag(p, end, "ControlConstant");
         if (linear == NULL && constant == NULL) break;
         is_linear = linear != NULL && (constant == NULL || linear < constant);
         tag = is_linear ? linear : constant;
