@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "sinew_sfun_io.h"
 #include "stubhost_support.h"
 
 using namespace sinew;
@@ -400,4 +401,41 @@ TEST(StubhostLogger, NumbersAreWrittenAsPrintfG15) {
             ADD_FAILURE() << std::hexfloat << v << ": " << ours << " instead of " << theirs;
     }
     EXPECT_EQ(mismatches, 0) << "of " << values.size();
+}
+
+// The S-function's ControlSet reader keeps the file's order across both kinds of control.
+TEST(StubhostControls, MixedControlLinearAndControlConstantInFileOrder) {
+    const std::string path = test::scratch_dir("stub_controls") + "/mixed.xml";
+    {
+        std::ofstream f(path);
+        auto linear = [&](const char *name, double v0, double v1) {
+            f << "<ControlLinear name=\"" << name << "\"><x_nodes>"
+              << "<ControlLinearNode><t>0</t><value>" << v0 << "</value></ControlLinearNode>"
+              << "<ControlLinearNode><t>1</t><value>" << v1 << "</value></ControlLinearNode>"
+              << "</x_nodes></ControlLinear>\n";
+        };
+        auto constant = [&](const char *name, double v) {
+            f << "<ControlConstant name=\"" << name << "\"><value>" << v
+              << "</value></ControlConstant>\n";
+        };
+        f << "<ControlSet name=\"c\"><objects>\n";
+        linear("a", 0.0, 1.0);
+        constant("b", 0.25);
+        constant("c", 0.5);
+        linear("d", 1.0, 0.0);
+        linear("e", 0.2, 0.4);
+        constant("f", 0.75);
+        f << "</objects></ControlSet>\n";
+    }
+    sinew_curve_set set;
+    char err[256] = "";
+    ASSERT_EQ(sinew_read_controls(path.c_str(), &set, err, sizeof err), 0) << err;
+    const char *names[] = {"a", "b", "c", "d", "e", "f"};
+    const double at_half[] = {0.5, 0.25, 0.5, 0.5, 0.3, 0.75};
+    ASSERT_EQ(set.n, 6);
+    for (int i = 0; i < 6; ++i) {
+        EXPECT_STREQ(set.curves[i].name, names[i]);
+        EXPECT_NEAR(sinew_curve_value(&set.curves[i], 0.5), at_half[i], 1e-15) << names[i];
+    }
+    sinew_curve_set_free(&set);
 }
