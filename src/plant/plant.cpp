@@ -608,8 +608,6 @@ void Plant::make_direct_scratch(DirectScratch &w) const {
     w.udot.assign(nu, 0.0);
     w.q.assign(default_state_.getNQ(), 0.0);
     w.u.assign(nu, 0.0);
-    w.x.assign(num_states(), 0.0);
-    w.input.assign(num_inputs(), 0.0);
     tree_->make_scratch(w.tree);
 }
 
@@ -624,16 +622,6 @@ void Plant::throw_singular(int mobilized_body, double t) const {
 }
 
 void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const {
-    if (own_kinematics_) {  // the same, with t, x and the inputs taken from s
-        state_to_x(s, w.x.data());
-        const PlantInputs &in = muscle_force_->inputs(s);
-        if (in.provider)
-            in.provider->excitations(s.getTime(), w.input.data());
-        else
-            for (int i = 0; i < num_inputs(); ++i) w.input[i] = in.excitation[i];
-        own_derivatives(s, s.getTime(), w.x.data(), w.input.data(), w, xdot);
-        return;
-    }
     const int nb = w.body_forces.size(), nu = w.mobility_forces.size();
     // Contiguous data through pointers: each Vector element access is an out-of-line call.
     SimTK::SpatialVec *body = nb > 0 ? &w.body_forces[0] : nullptr;

@@ -143,7 +143,8 @@ class Plant {
     // forces are gravity, muscles, coordinate actuators and external loads; unless the load
     // option kinematics=simbody): the derivatives need the State loaded only, not realized.
     bool has_own_kinematics() const { return own_kinematics_; }
-    // The stage direct_derivatives needs the State realized to.
+    // The stage the direct evaluation needs the State realized to (own_derivatives: Instance;
+    // direct_derivatives: Velocity).
     SimTK::Stage direct_stage() const {
         return own_kinematics_ ? SimTK::Stage::Instance : SimTK::Stage::Velocity;
     }
@@ -152,14 +153,12 @@ class Plant {
         SimTK::Vector_<SimTK::Vec3> particles;
         SimTK::Vector mobility_forces, mobility_one;
         std::vector<double> udot;
-        std::vector<double> q, u;      // Simbody's Q and U order (own kinematics from x)
-        std::vector<double> x, input;  // direct_derivatives on own kinematics: s's x and inputs
+        std::vector<double> q, u;  // Simbody's Q and U order (own kinematics from x)
         TreeDynamics::Scratch tree;
     };
     void make_direct_scratch(DirectScratch &w) const;
-    // xdot at s realized to direct_stage() (has_direct_dynamics()); throws DiscardError where
-    // the mass matrix is singular. With own kinematics, w.tree.current must say what of them is
-    // still valid for s's q and u (the caller lowers it when it sets them).
+    // xdot at s realized to Velocity (has_direct_dynamics()), on Simbody's kinematics; throws
+    // DiscardError where the mass matrix is singular.
     void direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const;
     // The same on own kinematics (has_own_kinematics()) straight from t, x and the clamped
     // inputs u, which need not be in s: s (realized to Instance) only holds the muscle
