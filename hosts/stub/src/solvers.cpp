@@ -339,6 +339,91 @@ void cvode_error_handler(int code, const char *module, const char *function, cha
                  (msg ? msg : "");
 }
 
+// CVODE's two most frequent vector operations for a system of a few states, where SUNDIALS'
+// serial ones cost several times their arithmetic. The same cases and operations as
+// SUNDIALS' N_VLinearSum and N_VWrmsNorm (the results are bit-identical).
+void linear_sum(sunrealtype a, N_Vector xv, sunrealtype b, N_Vector yv, N_Vector zv) {
+    const sunindextype n = N_VGetLength_Serial(xv);
+    const double *x = N_VGetArrayPointer(xv), *y = N_VGetArrayPointer(yv);
+    double *z = N_VGetArrayPointer(zv);
+    auto add_to = [n](double c, const double *from, double *to) {  // to += c from
+        if (c == 1.0)
+            for (sunindextype i = 0; i < n; ++i) to[i] += from[i];
+        else if (c == -1.0)
+            for (sunindextype i = 0; i < n; ++i) to[i] -= from[i];
+        else
+            for (sunindextype i = 0; i < n; ++i) to[i] += c * from[i];
+    };
+    if (b == 1.0 && zv == yv) return add_to(a, x, z);
+    if (a == 1.0 && zv == xv) return add_to(b, y, z);
+    if (a == 1.0 && b == 1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = x[i] + y[i];
+    } else if (a == 1.0 && b == -1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = x[i] - y[i];
+    } else if (a == -1.0 && b == 1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = y[i] - x[i];
+    } else if (a == 1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = b * y[i] + x[i];
+    } else if (b == 1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = a * x[i] + y[i];
+    } else if (a == -1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = b * y[i] - x[i];
+    } else if (b == -1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = a * x[i] - y[i];
+    } else if (a == b) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = a * (x[i] + y[i]);
+    } else if (a == -b) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = a * (x[i] - y[i]);
+    } else {
+        for (sunindextype i = 0; i < n; ++i) z[i] = a * x[i] + b * y[i];
+    }
+}
+
+sunrealtype weighted_rms_norm(N_Vector xv, N_Vector wv) {
+    const sunindextype n = N_VGetLength_Serial(xv);
+    const double *x = N_VGetArrayPointer(xv), *w = N_VGetArrayPointer(wv);
+    double sum = 0.0;
+    for (sunindextype i = 0; i < n; ++i) {
+        const double p = x[i] * w[i];
+        sum += p * p;
+    }
+    return std::sqrt(sum / static_cast<double>(n));
+}
+
+// The Newton matrix M = I - gamma J is formed at every setup from the saved Jacobian: a copy
+// and a scale-and-add-identity, as SUNDIALS' dense matrix does them (bit-identical), written
+// for a few states.
+int dense_copy(SUNMatrix from, SUNMatrix to) {
+    const sunindextype size = SUNDenseMatrix_Rows(from) * SUNDenseMatrix_Columns(from);
+    if (SUNDenseMatrix_Rows(to) * SUNDenseMatrix_Columns(to) != size) return SUNMAT_ILL_INPUT;
+    std::copy(SUNDenseMatrix_Data(from), SUNDenseMatrix_Data(from) + size, SUNDenseMatrix_Data(to));
+    return SUNMAT_SUCCESS;
+}
+
+int dense_scale_add_identity(sunrealtype c, SUNMatrix A) {
+    const sunindextype rows = SUNDenseMatrix_Rows(A), columns = SUNDenseMatrix_Columns(A);
+    double *a = SUNDenseMatrix_Data(A);  // column-major
+    for (sunindextype j = 0; j < columns; ++j) {
+        double *col = a + j * rows;
+        for (sunindextype i = 0; i < rows; ++i) col[i] *= c;
+        if (j < rows) col[j] += 1.0;
+    }
+    return SUNMAT_SUCCESS;
+}
+
+// A dense matrix with the operations above (CVODE keeps its saved Jacobian in a clone).
+void use_small_matrix_ops(SUNMatrix A);
+SUNMatrix dense_clone(SUNMatrix A) {
+    SUNMatrix B = SUNDenseMatrix(SUNDenseMatrix_Rows(A), SUNDenseMatrix_Columns(A), A->sunctx);
+    if (B) use_small_matrix_ops(B);
+    return B;
+}
+void use_small_matrix_ops(SUNMatrix A) {
+    A->ops->clone = dense_clone;
+    A->ops->copy = dense_copy;
+    A->ops->scaleaddi = dense_scale_add_identity;
+}
+
 // The Newton systems' dense LU (partial pivoting, as SUNDIALS' dense solver), written for
 // small systems: a model's 16 states take about a fifth of the instructions of SUNDIALS'
 // general routines, which CVODE BDF calls at every Newton iteration.
@@ -476,6 +561,8 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
     if (SUNContext_Create(nullptr, &r.ctx) != 0) throw HostError("CVODE: no SUNContext");
     r.y = N_VNew_Serial(n, r.ctx);
     if (!r.y) throw HostError("CVODE: out of memory");
+    r.y->ops->nvlinearsum = linear_sum;  // CVODE's vectors are clones of y: they inherit these
+    r.y->ops->nvwrmsnorm = weighted_rms_norm;
 
     double t = t0;
     if (sys.major_step(t, x.data())) tol.observe(x.data());
@@ -490,6 +577,7 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
     check(CVodeWFtolerances(r.mem, cvode_error_weights), "CVodeWFtolerances");
     if (bdf) {
         r.A = SUNDenseMatrix(n, n, r.ctx);
+        if (r.A) use_small_matrix_ops(r.A);
         r.LS = make_dense_lu_solver(r.lu, n, r.ctx);
         if (!r.A || !r.LS) throw HostError("CVODE: dense linear solver unavailable");
         check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver");
