@@ -88,6 +88,11 @@ static int add_curve(sinew_curve_set *set, char *name, int n, double *t, double 
 }
 
 double sinew_curve_value(const sinew_curve *c, double t) {
+    int segment = 0;
+    return sinew_curve_value_near(c, t, &segment);
+}
+
+double sinew_curve_value_near(const sinew_curve *c, double t, int *segment) {
     int lo, hi;
     if (c->n == 1) return c->v[0];
     if (t <= c->t[0]) {
@@ -101,16 +106,25 @@ double sinew_curve_value(const sinew_curve *c, double t) {
             return c->v[k] + (c->v[k] - c->v[k - 1]) * (t - c->t[k]) / (c->t[k] - c->t[k - 1]);
         return c->v[k];
     }
-    /* Binary search for t[lo] <= t < t[hi] = t[lo + 1]. */
-    lo = 0;
-    hi = c->n - 1;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (c->t[mid] <= t)
-            lo = mid;
-        else
-            hi = mid;
+    /* The node interval with t[lo] <= t < t[hi] = t[lo + 1] (one for increasing times): the
+       guess or the one after it, as a host's steps move on, else by bisection. */
+    lo = *segment;
+    if (lo >= 0 && lo + 1 < c->n && c->t[lo] <= t && t < c->t[lo + 1]) {
+        hi = lo + 1;
+    } else if (lo >= 0 && lo + 2 < c->n && c->t[lo + 1] <= t && t < c->t[lo + 2]) {
+        hi = ++lo + 1;
+    } else {
+        lo = 0;
+        hi = c->n - 1;
+        while (hi - lo > 1) {
+            int mid = (lo + hi) / 2;
+            if (c->t[mid] <= t)
+                lo = mid;
+            else
+                hi = mid;
+        }
     }
+    *segment = lo;
     if (c->use_steps) return t == c->t[lo] ? c->v[lo] : c->v[hi];
     if (c->t[hi] == c->t[lo]) return c->v[hi];
     return c->v[lo] + (c->v[hi] - c->v[lo]) * (t - c->t[lo]) / (c->t[hi] - c->t[lo]);

@@ -45,6 +45,10 @@ void sinew_curve_set_free(sinew_curve_set *set);
 /* The curve's value at time t. */
 double sinew_curve_value(const sinew_curve *curve, double t);
 
+/* The same, starting the search for t's node interval at *segment (a previous call's, or 0),
+ * which is updated: calls at nearby times (a solver's stages) skip the bisection. */
+double sinew_curve_value_near(const sinew_curve *curve, double t, int *segment);
+
 /* The actuator name a control refers to: drops a trailing ".excitation" and any leading path
  * ("/forceset/BIClong" -> "BIClong"). Writes into buf (always terminated). */
 void sinew_control_target_name(const char *control_name, char *buf, size_t buf_size);

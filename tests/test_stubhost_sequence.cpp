@@ -439,3 +439,31 @@ TEST(StubhostControls, MixedControlLinearAndControlConstantInFileOrder) {
     }
     sinew_curve_set_free(&set);
 }
+
+// A search hint (any start, stale or out of range) changes no curve value.
+TEST(StubhostControls, SearchHintsGiveTheSameValues) {
+    std::vector<double> t = {-0.5, 0.0, 0.1, 0.1, 0.25, 0.7, 1.0}, v = {1, 2, 3, 4, 5, 6, 7};
+    for (int steps = 0; steps < 2; ++steps) {
+        sinew_curve c{};
+        c.n = static_cast<int>(t.size());
+        c.t = t.data();
+        c.v = v.data();
+        c.use_steps = steps;
+        c.extrapolate = 1;
+        int compared = 0;
+        for (double time = -1.0; time <= 1.5; time += 0.0125) {
+            for (int hint : {-3, 0, 1, 2, 3, 4, 5, 6, 7, 40}) {
+                int segment = hint;
+                EXPECT_EQ(sinew_curve_value_near(&c, time, &segment), sinew_curve_value(&c, time))
+                    << "t = " << time << ", hint " << hint;
+                ++compared;
+            }
+            for (double exact : t) {  // at the nodes themselves
+                int segment = 2;
+                EXPECT_EQ(sinew_curve_value_near(&c, exact, &segment),
+                          sinew_curve_value(&c, exact));
+            }
+        }
+        EXPECT_GT(compared, 1000);
+    }
+}

@@ -679,10 +679,10 @@ void Plant::own_derivatives(const SimTK::State &s, double t, const double *x, co
         }
     }
     tree_->kinematics(w.q.data(), w.u.data(), w.tree);
-    // Every force element (build_layout allows own kinematics only with these two kinds).
+    // Every force element (build_layout allows own kinematics only with these two kinds; Sinew
+    // never disables a force, so the State's switches are not consulted).
     const int nf = forces_.getNumForces();
     for (int f = 0; f < nf; ++f) {
-        if (forces_.getForce(SimTK::ForceIndex(f)).isDisabled(s)) continue;
         if (f == muscle_force_index_) {
             MuscleForceImpl::Arguments args;
             args.time = t;

@@ -97,7 +97,7 @@ double CurveSourceBlock::Curve::value(double time) const {
     c.v = const_cast<double *>(v.data());
     c.use_steps = steps ? 1 : 0;
     c.extrapolate = extrapolate ? 1 : 0;
-    return c.n > 0 ? sinew_curve_value(&c, time) : 0.0;
+    return c.n > 0 ? sinew_curve_value_near(&c, time, &segment) : 0.0;
 }
 
 CurveSourceBlock::CurveSourceBlock(std::string name, const char *type, std::vector<Curve> curves)
@@ -423,8 +423,8 @@ char *format_g15(double v, char *buf) {
     // exact powers of ten (a * 10^(14 - e) is then below 10^15 < 2^53).
     std::uint64_t bits;
     std::memcpy(&bits, &a, sizeof bits);
-    const int binary = static_cast<int>((bits >> 52) & 0x7ff) - 1023;    // a in [2^b, 2^(b+1))
-    int e = static_cast<int>(std::floor(binary * 0.30102999566398120));  // e or e - 1
+    const int binary = static_cast<int>((bits >> 52) & 0x7ff) - 1023;  // a in [2^b, 2^(b+1))
+    int e = (binary * 78913) >> 18;  // floor(binary log10(2)): e or e - 1
     auto scaled = [&](int exponent, double &hi, double &lo) {
         // a * 10^(14 - exponent) exactly, as hi + lo (for 14 - exponent in 0..22, 10^k is
         // exact and the product's rounding error is exactly lo).
@@ -441,8 +441,8 @@ char *format_g15(double v, char *buf) {
     if (hi < 1e14 || hi >= 1e15) return format_g15_slow(v, buf);
     // Round the exact value hi + lo to the nearest integer N (15 digits); within 1e-9 of a
     // half the exact decision is left to std::to_chars.
-    double whole = std::floor(hi);
-    double frac = (hi - whole) + lo;  // hi - whole is exact
+    double whole = static_cast<double>(static_cast<std::uint64_t>(hi));  // floor: 0 < hi < 2^53
+    double frac = (hi - whole) + lo;                                     // hi - whole is exact
     if (frac < 0.0) {
         whole -= 1.0;
         frac += 1.0;

@@ -46,6 +46,7 @@ class CurveSourceBlock : public Block {
         std::string name;
         std::vector<double> t, v;
         bool steps = false, extrapolate = false;
+        mutable int segment = 0;  // the node interval of the last value (a search hint)
         double value(double time) const;
     };
     CurveSourceBlock(std::string name, const char *type, std::vector<Curve> curves);
