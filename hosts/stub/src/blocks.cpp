@@ -512,19 +512,18 @@ void write_sto(const std::string &path, const std::string &name,
       << "\ninDegrees=no\nendheader\ntime";
     for (const auto &l : labels) f << '\t' << l;
     f << '\n';
-    // As printf's %.15g (a 1 s arm26 run logs ~10^4 numbers).
-    std::string line;
-    char buf[40];
-    auto put = [&](double v) { line.append(buf, format_g15(v, buf)); };
+    // As printf's %.15g (a 1 s arm26 run logs ~10^4 numbers), each row formatted in place: a
+    // number takes at most 24 characters, and its tab or newline one more.
+    std::vector<char> line;
     for (size_t r = 0; r < times.size(); ++r) {
-        line.clear();
-        put(times[r]);
+        line.resize(32 * (rows[r].size() + 1));
+        char *end = format_g15(times[r], line.data());
         for (double v : rows[r]) {
-            line += '\t';
-            put(v);
+            *end++ = '\t';
+            end = format_g15(v, end);
         }
-        line += '\n';
-        f.write(line.data(), static_cast<std::streamsize>(line.size()));
+        *end++ = '\n';
+        f.write(line.data(), static_cast<std::streamsize>(end - line.data()));
     }
     if (!f) throw HostError("log: error writing '" + path + "'");
 }
