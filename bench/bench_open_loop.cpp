@@ -294,6 +294,29 @@ int main(int argc, char **argv) {
                         "forward tool %.1f ms / best host %.1f ms = %.2fx\n",
                         1e3 * fwd.integration, 1e3 * best_integration,
                         fwd.integration / best_integration);
+                if (!best_name.empty() && fwd.ok) {
+                    // The two again in alternation, one run each per round, so that a slow
+                    // spell of the machine falls on both: the median of the rounds' ratios.
+                    std::vector<double> host_wall, fwd_wall, ratio, integration_ratio;
+                    for (int i = 0; i < runs; ++i) {
+                        Timing f = time_forward(form, tol, 1, dir);
+                        Timing h = time_host(form, best_name, tol, 1, start, dir);
+                        if (!f.ok || !h.ok) break;
+                        fwd_wall.push_back(f.seconds);
+                        host_wall.push_back(h.seconds);
+                        ratio.push_back(f.seconds / h.seconds);
+                        integration_ratio.push_back(f.integration / h.integration);
+                    }
+                    if (!ratio.empty())
+                        std::printf(
+                            "  paired, %zu alternating rounds: forward tool %.1f ms, best host "
+                            "%.1f ms (medians); forward tool / best host %.2fx (median of the "
+                            "rounds' ratios, %.2f-%.2fx), integration alone %.2fx\n",
+                            ratio.size(), 1e3 * median(fwd_wall), 1e3 * median(host_wall),
+                            median(ratio), *std::min_element(ratio.begin(), ratio.end()),
+                            *std::max_element(ratio.begin(), ratio.end()),
+                            median(integration_ratio));
+                }
             }
         }
     } catch (const std::exception &e) {

@@ -294,7 +294,7 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     auto *d = static_cast<CvodeData *>(user);
     try {
         ++d->evals;
-        int status = d->sys->derivatives(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), false);
+        int status = d->sys->derivatives(t, NV_DATA_S(y), NV_DATA_S(ydot), false);
         return status > 0 ? 1 : 0;  // positive: recoverable, CVODE retries with a smaller step
     } catch (...) {
         d->error = std::current_exception();
@@ -318,8 +318,8 @@ constexpr double kCorrectorRelativeError = 1e-6;
 // (docs/open_loop.md).
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
     auto *d = static_cast<CvodeData *>(user);
-    const double *yv = N_VGetArrayPointer(y);
-    double *w = N_VGetArrayPointer(ewt);
+    const double *yv = NV_DATA_S(y);
+    double *w = NV_DATA_S(ewt);
     const auto &atol = d->tol->atol();
     const double rtol = d->tol->reltol();
     const double scale = std::sqrt(static_cast<double>(atol.size()));
@@ -339,13 +339,15 @@ void cvode_error_handler(int code, const char *module, const char *function, cha
                  (msg ? msg : "");
 }
 
+// (The callbacks below reach the serial vectors' data through NV_DATA_S and NV_LENGTH_S, the
+// header's macros: the accessor functions are calls into the library at every use.)
 // CVODE's two most frequent vector operations for a system of a few states, where SUNDIALS'
 // serial ones cost several times their arithmetic. The same cases and operations as
 // SUNDIALS' N_VLinearSum and N_VWrmsNorm (the results are bit-identical).
 void linear_sum(sunrealtype a, N_Vector xv, sunrealtype b, N_Vector yv, N_Vector zv) {
-    const sunindextype n = N_VGetLength_Serial(xv);
-    const double *x = N_VGetArrayPointer(xv), *y = N_VGetArrayPointer(yv);
-    double *z = N_VGetArrayPointer(zv);
+    const sunindextype n = NV_LENGTH_S(xv);
+    const double *x = NV_DATA_S(xv), *y = NV_DATA_S(yv);
+    double *z = NV_DATA_S(zv);
     auto add_to = [n](double c, const double *from, double *to) {  // to += c from
         if (c == 1.0)
             for (sunindextype i = 0; i < n; ++i) to[i] += from[i];
@@ -380,8 +382,8 @@ void linear_sum(sunrealtype a, N_Vector xv, sunrealtype b, N_Vector yv, N_Vector
 }
 
 sunrealtype weighted_rms_norm(N_Vector xv, N_Vector wv) {
-    const sunindextype n = N_VGetLength_Serial(xv);
-    const double *x = N_VGetArrayPointer(xv), *w = N_VGetArrayPointer(wv);
+    const sunindextype n = NV_LENGTH_S(xv);
+    const double *x = NV_DATA_S(xv), *w = NV_DATA_S(wv);
     double sum = 0.0;
     for (sunindextype i = 0; i < n; ++i) {
         const double p = x[i] * w[i];
@@ -466,8 +468,8 @@ int dense_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunre
     if (lu.failed_column != 0) return SUNLS_PACKAGE_FAIL_UNREC;
     const sunindextype n = SUNDenseMatrix_Rows(A);
     const double *a = SUNDenseMatrix_Data(A);
-    double *y = N_VGetArrayPointer(x);
-    const double *rhs = N_VGetArrayPointer(b);
+    double *y = NV_DATA_S(x);
+    const double *rhs = NV_DATA_S(b);
     if (y != rhs) std::copy(rhs, rhs + n, y);
     // The factor's rows were swapped whole, so the interchanges go first, then L y = P b.
     for (sunindextype k = 0; k < n; ++k) std::swap(y[k], y[lu.pivot[k]]);
