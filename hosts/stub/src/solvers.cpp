@@ -341,9 +341,10 @@ void cvode_error_handler(int code, const char *module, const char *function, cha
 
 // (The callbacks below reach the serial vectors' data through NV_DATA_S and NV_LENGTH_S, the
 // header's macros: the accessor functions are calls into the library at every use.)
-// CVODE's two most frequent vector operations for a system of a few states, where SUNDIALS'
+// CVODE's most frequent vector operations for a system of a few states, where SUNDIALS'
 // serial ones cost several times their arithmetic. The same cases and operations as
-// SUNDIALS' N_VLinearSum and N_VWrmsNorm (the results are bit-identical).
+// SUNDIALS' N_VLinearSum, N_VScale, N_VConst and N_VWrmsNorm (the results are
+// bit-identical).
 void linear_sum(sunrealtype a, N_Vector xv, sunrealtype b, N_Vector yv, N_Vector zv) {
     const sunindextype n = NV_LENGTH_S(xv);
     const double *x = NV_DATA_S(xv), *y = NV_DATA_S(yv);
@@ -379,6 +380,25 @@ void linear_sum(sunrealtype a, N_Vector xv, sunrealtype b, N_Vector yv, N_Vector
     } else {
         for (sunindextype i = 0; i < n; ++i) z[i] = a * x[i] + b * y[i];
     }
+}
+
+void scale(sunrealtype c, N_Vector xv, N_Vector zv) {
+    const sunindextype n = NV_LENGTH_S(xv);
+    const double *x = NV_DATA_S(xv);
+    double *z = NV_DATA_S(zv);
+    if (zv == xv) {
+        for (sunindextype i = 0; i < n; ++i) z[i] *= c;
+    } else if (c == 1.0) {
+        std::copy(x, x + n, z);
+    } else if (c == -1.0) {
+        for (sunindextype i = 0; i < n; ++i) z[i] = -x[i];
+    } else {
+        for (sunindextype i = 0; i < n; ++i) z[i] = c * x[i];
+    }
+}
+
+void constant(sunrealtype c, N_Vector zv) {
+    std::fill(NV_DATA_S(zv), NV_DATA_S(zv) + NV_LENGTH_S(zv), c);
 }
 
 sunrealtype weighted_rms_norm(N_Vector xv, N_Vector wv) {
@@ -565,6 +585,8 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
     if (!r.y) throw HostError("CVODE: out of memory");
     r.y->ops->nvlinearsum = linear_sum;  // CVODE's vectors are clones of y: they inherit these
     r.y->ops->nvwrmsnorm = weighted_rms_norm;
+    r.y->ops->nvscale = scale;
+    r.y->ops->nvconst = constant;
 
     double t = t0;
     if (sys.major_step(t, x.data())) tol.observe(x.data());
