@@ -130,6 +130,7 @@ TreeDynamics::TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter,
             node.joint = Joint::Weld;
         else
             own_kinematics_ = false;
+        node.fixed = node.joint == Joint::Weld && (node.parent == 0 || nodes_[node.parent].fixed);
         const SimTK::Transform X_PF = mobod.getDefaultInboardFrame();
         const SimTK::Transform X_MB = ~mobod.getDefaultOutboardFrame();
         const SimTK::MassProperties &mp = mobod.getDefaultMassProperties();
@@ -160,6 +161,8 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.pose.assign(nb, SimTK::Transform());
     w.velocity.assign(nb, zero);
     w.inertia.assign(nb, SpatialInertia66{});
+    w.rigid_inertia.assign(nb, SpatialInertia66{});
+    w.fixed_ready = false;
     w.body_inertia.assign(nb, Mat33(0, 0, 0, 0, 0, 0, 0, 0, 0));
     w.mass_center.assign(nb, Vec3(0));
     w.H.assign(num_u_, zero);
@@ -210,6 +213,10 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
     // Outward: poses, hinges, and each body's own spatial inertia about its origin, in Ground.
     for (int b = 1; b < nb; ++b) {
         const Node &node = nodes_[b];
+        if (node.fixed && w.fixed_ready) {  // pose and the rest as computed the first time
+            w.inertia[b] = w.rigid_inertia[b];
+            continue;
+        }
         const SimTK::Transform &X_GP = w.pose[node.parent];
         const SimTK::Mat33 &R_GP = X_GP.R().asMat33();
         const Vec3 &p_GP = X_GP.p();
@@ -286,7 +293,9 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
                 M.b[0][1][r][k] = cross[r][k];
                 M.b[1][0][r][k] = -cross[r][k];
             }
+        if (node.fixed) w.rigid_inertia[b] = M;
     }
+    w.fixed_ready = true;
     // Inward: each body's articulated inertia, less what its free mobility passes on, added to
     // its parent's (Pin and Slider have one mobility, Weld none).
     for (int b = nb - 1; b >= 1; --b) {
@@ -313,6 +322,7 @@ void TreeDynamics::velocities(const double *u, Scratch &w) const {
     const int nb = static_cast<int>(nodes_.size());
     for (int b = 1; b < nb; ++b) {
         const Node &node = nodes_[b];
+        if (node.fixed) continue;  // at rest: velocity, Coriolis and gyroscopic terms stay 0
         const SpatialVec &V_GP = w.velocity[node.parent];
         const Vec3 &w_P = V_GP[0];
         const Vec3 r = w.pose[b].p() - w.pose[node.parent].p();

@@ -55,6 +55,10 @@ class TreeDynamics {
         std::vector<SimTK::SpatialVec> H, PH;     // per mobility
         std::vector<double> eps, rhs;             // per mobility
         std::vector<double> D;                    // per body, dof x dof
+        // Bodies welded to Ground (directly or through welds) have a constant pose, velocity 0
+        // and a constant own inertia: kept from the first positions() (fixed_ready).
+        std::vector<SpatialInertia66> rigid_inertia;  // per body (welded ones)
+        bool fixed_ready = false;
         // What kinematics() holds for the loaded q and u: 0 nothing, 1 the poses, hinges and
         // articulated inertias (they depend on q alone), 2 the velocities too. The owner lowers
         // it when it changes q (to 0) or u (to at most 1).
@@ -90,6 +94,7 @@ class TreeDynamics {
         int first_d = 0;  // offset of its D in Scratch::D
         // Own kinematics: the joint, its frames and the body's mass properties.
         Joint joint = Joint::Other;
+        bool fixed = false;  // welded to Ground, directly or through welds
         // The inboard frame F on the parent (X_PF) and the body frame on the outboard M (X_MB).
         double R_PF[3][3] = {}, p_PF[3] = {}, R_MB[3][3] = {}, p_MB[3] = {};
         double mass = 0;
