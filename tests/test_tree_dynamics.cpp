@@ -33,6 +33,10 @@ std::vector<Case> cases() {
     return {
         {"arm26", source_path("models/arm26.osim"), false, true, ""},
         {"arm26_urdf", source_path("models/arm26.urdf"), false, true, ""},
+        // A force input on the hand, at a point given in ground (its inputs follow the
+        // excitations).
+        {"arm26_external_force", source_path("models/arm26.osim"), false, true,
+         "external_force=r_ulna_radius_hand@0.05,-0.3,0.1@ground"},
         // OpenSim's Forward test model: its CustomJoints turn about their third rotation axis,
         // built as pins all the same.
         {"arm26_forward_test", reference_path("opensim-core/HEAD/Forward/arm26.osim"), false, true,

@@ -98,7 +98,7 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
         std::copy(u_clamped_.begin(), u_clamped_.end(), loaded_u_.begin());
     }
     if (defer) {
-        // The evaluation reads the State's force switches and muscle workspace (Instance stage).
+        // The evaluation keeps its muscle results in the State's workspace (Instance stage).
         if (state_.getSystemStage() < SimTK::Stage::Instance)
             plant_->system().realize(state_, SimTK::Stage::Instance);
         loaded_ = true;
