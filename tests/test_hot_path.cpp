@@ -32,6 +32,41 @@ struct Case {
 
 class HotPath : public ::testing::TestWithParam<Case> {};
 
+// A model and one instance of it through the C ABI at the muscles' equilibrium, two input
+// vectors, and buffers for the instance's results and a fresh instance's. Frees both.
+struct AbiRun {
+    sinew_model *m = nullptr;
+    sinew_instance *s = nullptr;
+    int nx = 0, nu = 0, ny = 0;
+    std::vector<double> x, u1, u2, xdot, fresh_xdot, y, fresh_y;
+    AbiRun() = default;
+    AbiRun(const AbiRun &) = delete;
+    AbiRun &operator=(const AbiRun &) = delete;
+    ~AbiRun() {
+        sinew_instance_free(s);
+        sinew_model_free(m);
+    }
+};
+
+void open_run(const std::string &file, const char *options, AbiRun &r) {
+    char err[1024];
+    ASSERT_EQ(sinew_model_load_ex(file.c_str(), options, &r.m, err, sizeof err), SINEW_OK) << err;
+    r.nx = sinew_num_states(r.m);
+    r.nu = sinew_num_inputs(r.m);
+    r.ny = sinew_num_outputs(r.m);
+    ASSERT_EQ(sinew_instance_new(r.m, &r.s), SINEW_OK);
+    r.x.assign(r.nx, 0.0);
+    r.u1.assign(r.nu, 0.2);
+    r.u2.assign(r.nu, 0.3);
+    r.xdot.assign(r.nx, 0.0);
+    r.fresh_xdot.assign(r.nx, 0.0);
+    r.y.assign(r.ny, 0.0);
+    r.fresh_y.assign(r.ny, 0.0);
+    ASSERT_LT(sinew_initial_states(r.s, 0.0, r.x.data()), SINEW_ERROR);
+    ASSERT_LT(sinew_equilibrate(r.s, 0.0, r.x.data(), r.u1.data()), SINEW_ERROR);
+    for (int k = 0; k < r.nu; ++k) r.u2[k] = 0.1 + 0.05 * k;
+}
+
 TEST_P(HotPath, DerivativesAndOutputsDoNotAllocate) {
     const Case &c = GetParam();
     char err[1024];
@@ -115,17 +150,13 @@ TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
     const std::string file = sinew::test::source_path("models/arm26_pole.osim");
     const char *options =
         "external_force=pole@0,0.15,0@ground;outputs=states,muscle_forces,fiber_lengths";
-    char err[1024];
-    sinew_model *m = nullptr;
-    ASSERT_EQ(sinew_model_load_ex(file.c_str(), options, &m, err, sizeof err), SINEW_OK) << err;
-    const int nx = sinew_num_states(m), nu = sinew_num_inputs(m), ny = sinew_num_outputs(m);
-    sinew_instance *s = nullptr;
-    ASSERT_EQ(sinew_instance_new(m, &s), SINEW_OK);
-    std::vector<double> x(nx), u1(nu, 0.2), u2(nu, 0.3), xdot(nx), fresh_xdot(nx), y(ny),
-        fresh_y(ny);
-    ASSERT_LT(sinew_initial_states(s, 0.0, x.data()), SINEW_ERROR);
-    ASSERT_LT(sinew_equilibrate(s, 0.0, x.data(), u1.data()), SINEW_ERROR);
-    for (int k = 0; k < nu; ++k) u2[k] = 0.1 + 0.05 * k;
+    AbiRun run;
+    ASSERT_NO_FATAL_FAILURE(open_run(file, options, run));
+    sinew_model *m = run.m;
+    sinew_instance *s = run.s;
+    const int nx = run.nx;
+    auto &x = run.x, &u1 = run.u1, &u2 = run.u2, &xdot = run.xdot, &y = run.y;
+    auto &fresh_xdot = run.fresh_xdot, &fresh_y = run.fresh_y;
     auto fresh = [&](double t, const std::vector<double> &xs, const std::vector<double> &us) {
         sinew_instance *f = nullptr;
         EXPECT_EQ(sinew_instance_new(m, &f), SINEW_OK);
@@ -192,8 +223,6 @@ TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
     EXPECT_TRUE(same(xdot, fresh_xdot)) << "after a failed call";
     ++compared;
     EXPECT_EQ(compared, 2 * nx + 5);
-    sinew_instance_free(s);
-    sinew_model_free(m);
 }
 
 // The same on a plant with direct dynamics (arm26: no constraint), where outputs that need the
@@ -203,17 +232,13 @@ TEST(HotPath, UnchangedArgumentsGiveTheResultsOfAFreshInstance) {
 TEST(HotPath, ReusedDirectEvaluationsGiveTheResultsOfAFreshInstance) {
     const std::string file = sinew::test::source_path("models/arm26.osim");
     const char *options = "outputs=states,muscle_forces,fiber_lengths,r_elbow_flex.acceleration";
-    char err[1024];
-    sinew_model *m = nullptr;
-    ASSERT_EQ(sinew_model_load_ex(file.c_str(), options, &m, err, sizeof err), SINEW_OK) << err;
-    const int nx = sinew_num_states(m), nu = sinew_num_inputs(m), ny = sinew_num_outputs(m);
-    sinew_instance *s = nullptr;
-    ASSERT_EQ(sinew_instance_new(m, &s), SINEW_OK);
-    std::vector<double> x(nx), u1(nu, 0.2), u2(nu, 0.3), xdot(nx), fresh_xdot(nx), y(ny),
-        fresh_y(ny);
-    ASSERT_LT(sinew_initial_states(s, 0.0, x.data()), SINEW_ERROR);
-    ASSERT_LT(sinew_equilibrate(s, 0.0, x.data(), u1.data()), SINEW_ERROR);
-    for (int k = 0; k < nu; ++k) u2[k] = 0.1 + 0.05 * k;
+    AbiRun run;
+    ASSERT_NO_FATAL_FAILURE(open_run(file, options, run));
+    sinew_model *m = run.m;
+    sinew_instance *s = run.s;
+    const int nx = run.nx;
+    auto &x = run.x, &u1 = run.u1, &u2 = run.u2, &xdot = run.xdot, &y = run.y;
+    auto &fresh_xdot = run.fresh_xdot, &fresh_y = run.fresh_y;
     auto fresh = [&](const std::vector<double> &xs, const std::vector<double> &us) {
         sinew_instance *f = nullptr;
         EXPECT_EQ(sinew_instance_new(m, &f), SINEW_OK);
@@ -263,8 +288,6 @@ TEST(HotPath, ReusedDirectEvaluationsGiveTheResultsOfAFreshInstance) {
     pair(x, u2, "after a failed call");
     ++compared;
     EXPECT_EQ(compared, nx + 5);
-    sinew_instance_free(s);
-    sinew_model_free(m);
 }
 
 }  // namespace

@@ -13,6 +13,15 @@ std::string trim(std::string s) {
     while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.pop_back();
     return s;
 }
+
+// Which of two words an option's value is (0 or 1); anything else is an error naming both.
+int choice(const std::string &key, const std::string &value, const char *first,
+           const char *second) {
+    if (value == first) return 0;
+    if (value == second) return 1;
+    throw Error("load options: " + key + " must be " + first + " or " + second + ", got '" + value +
+                "'");
+}
 }  // namespace
 
 LoadOptions parse_load_options(const std::string &text) {
@@ -27,14 +36,9 @@ LoadOptions parse_load_options(const std::string &text) {
             throw Error("load options: '" + item + "' is not of the form key=value");
         std::string key = trim(item.substr(0, eq)), value = trim(item.substr(eq + 1));
         if (key == "muscles") {
-            if (value != "on" && value != "off")
-                throw Error("load options: muscles must be on or off, got '" + value + "'");
-            o.muscles = value == "on";
+            o.muscles = choice(key, value, "on", "off") == 0;
         } else if (key == "thelen") {
-            if (value != "modern" && value != "deprecated")
-                throw Error("load options: thelen must be modern or deprecated, got '" + value +
-                            "'");
-            o.thelen_deprecated = value == "deprecated";
+            o.thelen_deprecated = choice(key, value, "modern", "deprecated") == 1;
         } else if (key == "gravity") {
             std::stringstream g(value);
             std::string part;
@@ -95,24 +99,13 @@ LoadOptions parse_load_options(const std::string &text) {
             if (same > 0) load.name += "_" + std::to_string(same + 1);
             o.external_loads.push_back(load);
         } else if (key == "cylinder_wrap") {
-            if (value != "opensim" && value != "geodesic")
-                throw Error("load options: cylinder_wrap must be opensim or geodesic, got '" +
-                            value + "'");
-            o.cylinder_geodesic = value == "geodesic";
+            o.cylinder_geodesic = choice(key, value, "opensim", "geodesic") == 1;
         } else if (key == "ellipsoid_wrap") {
-            if (value != "opensim" && value != "geodesic")
-                throw Error("load options: ellipsoid_wrap must be opensim or geodesic, got '" +
-                            value + "'");
-            o.ellipsoid_geodesic = value == "geodesic";
+            o.ellipsoid_geodesic = choice(key, value, "opensim", "geodesic") == 1;
         } else if (key == "dynamics") {
-            if (value != "sinew" && value != "simbody")
-                throw Error("load options: dynamics must be sinew or simbody, got '" + value + "'");
-            o.direct_dynamics = value == "sinew";
+            o.direct_dynamics = choice(key, value, "sinew", "simbody") == 0;
         } else if (key == "kinematics") {
-            if (value != "sinew" && value != "simbody")
-                throw Error("load options: kinematics must be sinew or simbody, got '" + value +
-                            "'");
-            o.own_kinematics = value == "sinew";
+            o.own_kinematics = choice(key, value, "sinew", "simbody") == 0;
         } else if (key == "outputs") {
             o.outputs = value;
         } else {

@@ -679,26 +679,24 @@ void Plant::own_derivatives(const SimTK::State &s, double t, const double *x, co
         }
     }
     tree_->kinematics(w.q.data(), w.u.data(), w.tree);
-    // Every force element (build_layout allows own kinematics only with these two kinds; Sinew
-    // never disables a force, so the State's switches are not consulted).
-    const int nf = forces_.getNumForces();
-    for (int f = 0; f < nf; ++f) {
-        if (f == muscle_force_index_) {
-            MuscleForceImpl::Arguments args;
-            args.time = t;
-            args.q = x;
-            args.qdot = x + nc;  // pins and sliders
-            args.z = x + 2 * nc;
-            args.zdot = xdot + 2 * nc;
-            args.input = u;
-            muscle_force_->calc_force_given(s, args, w.tree.pose.data(), w.tree.velocity.data(),
-                                            w.body_forces, w.mobility_forces);
-        } else if (f == gravity_index_) {
-            for (int b = 1; b < nb; ++b) {
-                const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
-                body[b] += SimTK::SpatialVec(r % body_weight_[b], body_weight_[b]);
-            }
+    // The plant's only forces (build_layout allows own kinematics with no others); Sinew never
+    // disables a force.
+    if (gravity_index_ >= 0) {
+        for (int b = 1; b < nb; ++b) {
+            const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
+            body[b] += SimTK::SpatialVec(r % body_weight_[b], body_weight_[b]);
         }
+    }
+    if (muscle_force_) {
+        MuscleForceImpl::Arguments args;
+        args.time = t;
+        args.q = x;
+        args.qdot = x + nc;  // pins and sliders
+        args.z = x + 2 * nc;
+        args.zdot = xdot + 2 * nc;
+        args.input = u;
+        muscle_force_->calc_force_given(s, args, w.tree.pose.data(), w.tree.velocity.data(),
+                                        w.body_forces, w.mobility_forces);
     }
     if (const int singular = tree_->accelerations(body, mobility, w.tree, w.udot.data()))
         throw_singular(singular, t);

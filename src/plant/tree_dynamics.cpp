@@ -21,6 +21,14 @@ inline double spatial_dot(const SpatialVec &a, const SpatialVec &b) {
 
 using Block = double[3][3];
 
+// The rotational block of P (an inertia about the body's origin) times w.
+inline Vec3 rotational_times(const SpatialInertia66 &P, const Vec3 &w) {
+    const Block &I = P.b[0][0];
+    return Vec3(I[0][0] * w[0] + I[0][1] * w[1] + I[0][2] * w[2],
+                I[1][0] * w[0] + I[1][1] * w[1] + I[1][2] * w[2],
+                I[2][0] * w[0] + I[2][1] * w[1] + I[2][2] * w[2]);
+}
+
 // P v for a spatial vector v (angular; linear).
 inline SpatialVec times(const SpatialInertia66 &P, const SpatialVec &v) {
     SpatialVec out;
@@ -163,7 +171,6 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.inertia.assign(nb, SpatialInertia66{});
     w.rigid_inertia.assign(nb, SpatialInertia66{});
     w.fixed_ready = false;
-    w.body_inertia.assign(nb, Mat33(0, 0, 0, 0, 0, 0, 0, 0, 0));
     w.mass_center.assign(nb, Vec3(0));
     w.H.assign(num_u_, zero);
     w.PH.assign(num_u_, zero);
@@ -275,16 +282,13 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
                 T[r][k] = R_GB[r][0] * node.origin_inertia[0][k] +
                           R_GB[r][1] * node.origin_inertia[1][k] +
                           R_GB[r][2] * node.origin_inertia[2][k];
-        SpatialInertia66 &M = w.inertia[b];
+        SpatialInertia66 &M = w.rigid_inertia[b];
         for (int r = 0; r < 3; ++r)
             for (int k = 0; k < 3; ++k) {
                 M.b[0][0][r][k] =
                     T[r][0] * R_GB[k][0] + T[r][1] * R_GB[k][1] + T[r][2] * R_GB[k][2];
                 M.b[1][1][r][k] = r == k ? node.mass : 0.0;
             }
-        Mat33 &I = w.body_inertia[b];
-        for (int r = 0; r < 3; ++r)
-            for (int k = 0; k < 3; ++k) I(r, k) = M.b[0][0][r][k];
         // m [c]x and its negative.
         const double mc[3] = {node.mass * c[0], node.mass * c[1], node.mass * c[2]};
         const double cross[3][3] = {{0, -mc[2], mc[1]}, {mc[2], 0, -mc[0]}, {-mc[1], mc[0], 0}};
@@ -293,7 +297,7 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
                 M.b[0][1][r][k] = cross[r][k];
                 M.b[1][0][r][k] = -cross[r][k];
             }
-        if (node.fixed) w.rigid_inertia[b] = M;
+        w.inertia[b] = M;  // the inward pass adds the children's to it
     }
     w.fixed_ready = true;
     // Inward: each body's articulated inertia, less what its free mobility passes on, added to
@@ -337,8 +341,8 @@ void TreeDynamics::velocities(const double *u, Scratch &w) const {
             SpatialVec(w_P % w_rel, w_P % (w_P % r) + 2.0 * (w_P % v_rel) + w_rel % v_rel);
         const Vec3 &omega = V[0];
         const Vec3 &c = w.mass_center[b];
-        w.gyroscopic[b] =
-            SpatialVec(omega % (w.body_inertia[b] * omega), node.mass * (omega % (omega % c)));
+        w.gyroscopic[b] = SpatialVec(omega % rotational_times(w.rigid_inertia[b], omega),
+                                     node.mass * (omega % (omega % c)));
     }
 }
 

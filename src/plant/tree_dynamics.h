@@ -50,14 +50,14 @@ class TreeDynamics {
         std::vector<SimTK::Transform> pose;                                    // per body: X_GB
         std::vector<SimTK::SpatialVec> velocity;  // per body: V_GB (own kinematics)
         std::vector<SpatialInertia66> inertia;    // per body: articulated, at its origin, in G
-        std::vector<SimTK::Mat33> body_inertia;   // per body: its own, about its origin, in G
         std::vector<SimTK::Vec3> mass_center;     // per body: from its origin, in G
         std::vector<SimTK::SpatialVec> H, PH;     // per mobility
         std::vector<double> eps, rhs;             // per mobility
         std::vector<double> D;                    // per body, dof x dof
+        // Per body: its own spatial inertia about its origin, in G (inertia starts from it).
+        std::vector<SpatialInertia66> rigid_inertia;
         // Bodies welded to Ground (directly or through welds) have a constant pose, velocity 0
-        // and a constant own inertia: kept from the first positions() (fixed_ready).
-        std::vector<SpatialInertia66> rigid_inertia;  // per body (welded ones)
+        // and a constant rigid inertia: kept from the first positions() (fixed_ready).
         bool fixed_ready = false;
         // What kinematics() holds for the loaded q and u: 0 nothing, 1 the poses, hinges and
         // articulated inertias (they depend on q alone), 2 the velocities too. The owner lowers

@@ -14,8 +14,6 @@ namespace sinew::stub {
 namespace {
 
 // The slice of the C ABI the host uses for labels, resolved in the module's own dependencies.
-using LoadFn = int (*)(const char *, const char *, void **, char *, size_t);
-using FreeFn = void (*)(void *);
 using CountFn = int (*)(const void *);
 using NameFn = const char *(*)(const void *, int);
 
@@ -281,46 +279,29 @@ void SfunctionBlock::terminate() {
 }
 
 void SfunctionBlock::read_model_names() const {
-    if (names_read_) return;
+    // From the model the block loaded in mdlInitializeSizes (the engine resolves names only
+    // after sizing), through the S-function's export for hosts.
+    if (names_read_ || !sized_) return;
     names_read_ = true;
-    if (sfunction_name_ != "sinew_sfun" || param_text_.empty()) return;
-    auto load = reinterpret_cast<LoadFn>(dlsym(handle_, "sinew_model_load_ex"));
-    auto free_model = reinterpret_cast<FreeFn>(dlsym(handle_, "sinew_model_free"));
+    if (sfunction_name_ != "sinew_sfun") return;
+    using ModelOfFn = const void *(*)(SimStruct *);
+    auto model_of = reinterpret_cast<ModelOfFn>(dlsym(handle_, "sinew_sfun_model"));
     auto num_inputs = reinterpret_cast<CountFn>(dlsym(handle_, "sinew_num_inputs"));
     auto num_outputs = reinterpret_cast<CountFn>(dlsym(handle_, "sinew_num_outputs"));
     auto input_name = reinterpret_cast<NameFn>(dlsym(handle_, "sinew_input_name"));
     auto output_name = reinterpret_cast<NameFn>(dlsym(handle_, "sinew_output_name"));
-    if (!load || !free_model || !num_inputs || !num_outputs || !input_name || !output_name) return;
-    auto read = [&](const void *model, CountFn count, NameFn name,
-                    std::vector<std::string> &names) {
+    if (!model_of || !num_inputs || !num_outputs || !input_name || !output_name) return;
+    const void *model = model_of(const_cast<SimStruct *>(&S_));
+    if (model == nullptr) return;
+    auto read = [&](CountFn count, NameFn name, std::vector<std::string> &names) {
         const int n = count(model);
         for (int i = 0; i < n; ++i) {
             const char *text = name(model, i);
             names.push_back(text ? text : "");
         }
     };
-    // Once sized, the block's own model (no second load).
-    using ModelOfFn = const void *(*)(SimStruct *);
-    auto model_of = reinterpret_cast<ModelOfFn>(dlsym(handle_, "sinew_sfun_model"));
-    if (sized_ && model_of) {
-        if (const void *model = model_of(const_cast<SimStruct *>(&S_))) {
-            read(model, num_inputs, input_name, input_names_);
-            read(model, num_outputs, output_name, output_names_);
-            return;
-        }
-    }
-    // The options the S-function builds from parameters 6 (model_options) and 5 (outputs).
-    std::string options = param_text_.size() > 5 ? param_text_[5] : "";
-    if (param_text_.size() > 4 && !param_text_[4].empty())
-        options += (options.empty() ? "" : ";") + std::string("outputs=") + param_text_[4];
-    void *model = nullptr;
-    char err[1024] = {0};
-    int status = load(param_text_[0].c_str(), options.empty() ? nullptr : options.c_str(), &model,
-                      err, sizeof err);
-    if (status >= 3 || model == nullptr) return;
-    read(model, num_inputs, input_name, input_names_);
-    read(model, num_outputs, output_name, output_names_);
-    free_model(model);
+    read(num_inputs, input_name, input_names_);
+    read(num_outputs, output_name, output_names_);
 }
 
 std::vector<std::string> SfunctionBlock::model_input_names() const {

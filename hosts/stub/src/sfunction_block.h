@@ -56,7 +56,7 @@ class SfunctionBlock : public Block {
     void call(const char *method, void (*fn)(SimStruct *));
     void check(const char *method);
     void record(const char *method);
-    // Loads the model once and keeps both name lists (a load costs milliseconds).
+    // Both name lists, once the block is sized: from the model the S-function keeps.
     void read_model_names() const;
     static void on_warning(void *host, const char *path, const char *msg);
 
