@@ -146,3 +146,6 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/SinewConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/SinewConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/SinewConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Sinew)
+
+# The Python package, with a copy of the library beside it (python/install.cmake).
+include(python/install.cmake)

@@ -7,13 +7,16 @@ A thin ctypes layer over the C ABI (include/sinew/sinew.h) in libsinew.so; numpy
         x0 = inst.initial_states(0.0)
         xdot = inst.derivatives(0.0, x0, [0.05] * model.num_inputs)
 
-The library is found through $SINEW_LIBRARY, else build/libsinew.so of this checkout, else
-the dynamic loader's search path. Failed calls raise SinewError carrying the ABI's message;
-SINEW_DISCARD raises SinewDiscard (a SinewError: "retry with a smaller step"); SINEW_WARNING
-(e.g. excitations clamped to [0, 1]) issues a SinewWarning and returns the result.
+The library is found through $SINEW_LIBRARY, else beside this package, else build/libsinew.so
+of the checkout the package sits in, else the dynamic loader's search path. Failed calls
+raise SinewError carrying the ABI's message; SINEW_DISCARD raises SinewDiscard (a SinewError:
+"retry with a smaller step"); SINEW_WARNING (e.g. excitations clamped to [0, 1]) issues one
+SinewWarning per instance, naming the inputs, and returns the result. Unknown state, input
+and output names raise KeyError listing the close matches.
 """
 
 import ctypes
+import difflib
 import warnings
 import weakref
 
@@ -21,10 +24,15 @@ import numpy as np
 
 from . import _abi
 from ._abi import DISCARD, ERROR, FATAL, OK, WARNING, find_library, library_path
-from .controls import ControlSet, read_control_set
+from ._version import __version__
+from .controls import (ControlSet, ControlsWarning, read_control_set, read_control_table,
+                       read_controls)
+from .storage import StoTable, read_sto, write_sto
 
 __all__ = ["Model", "Instance", "SinewError", "SinewDiscard", "SinewWarning", "ControlSet",
-           "read_control_set", "version", "find_library", "library_path",
+           "ControlsWarning", "read_control_set", "read_control_table", "read_controls",
+           "StoTable", "read_sto", "write_sto", "simulate", "Result", "version",
+           "find_library", "library_path", "__version__",
            "OK", "WARNING", "DISCARD", "ERROR", "FATAL"]
 
 _ERR_SIZE = 4096
@@ -52,8 +60,24 @@ class SinewWarning(UserWarning):
 
 
 def version():
-    """Version of the loaded library, e.g. '0.1.0'."""
+    """Version of the loaded library, e.g. '0.1.0' (the package's __version__ matches it)."""
     return _abi.library().sinew_version().decode()
+
+
+class UnknownName(KeyError):
+    """A state, input or output name the model does not have (a KeyError)."""
+
+    def __str__(self):
+        return str(self.args[0]) if self.args else ""
+
+
+def unknown_name(kind, name, known, where=""):
+    """An UnknownName naming `name` and its close matches among `known`."""
+    close = difflib.get_close_matches(str(name), list(known), n=3)
+    text = "no %s '%s'%s" % (kind, name, where)
+    text += "; close matches: " + ", ".join(close) if close else "; %d %ss exist" % (
+        len(known), kind)
+    return UnknownName(text)
 
 
 def _text(b):
@@ -108,16 +132,28 @@ class Model:
         self.available_output_names = tuple(
             _text(lib.sinew_available_output_name(h, i))
             for i in range(lib.sinew_num_available_outputs(h)))
+        # Muscles' excitations (clamped to [0, 1]); other actuators' controls are unbounded.
+        available = set(self.available_output_names)
+        self.excitation_names = tuple(n for n in self.input_names
+                                      if n + ".excitation" in available)
 
     def state_index(self, name):
-        """Index of a state (3.x names or 4.x paths); -1 if absent."""
-        return self._lib.sinew_state_index(self._checked(), name.encode())
+        """Index of a state (3.x names or 4.x paths); KeyError (with close matches) if absent."""
+        return self._index(self._lib.sinew_state_index, "state", name, self.state_names)
 
     def input_index(self, name):
-        return self._lib.sinew_input_index(self._checked(), name.encode())
+        """Index of an input; KeyError (with close matches) if absent."""
+        return self._index(self._lib.sinew_input_index, "input", name, self.input_names)
 
     def output_index(self, name):
-        return self._lib.sinew_output_index(self._checked(), name.encode())
+        """Index of a selected output; KeyError (with close matches) if absent."""
+        return self._index(self._lib.sinew_output_index, "output", name, self.output_names)
+
+    def _index(self, lookup, kind, name, known):
+        index = lookup(self._checked(), str(name).encode())
+        if index < 0:
+            raise unknown_name(kind, name, known, " in " + self.path)
+        return index
 
     def _checked(self):
         if self._handle is None:
@@ -167,16 +203,20 @@ class Instance:
                 status, status), status)
         self._handle = handle
         self._u = np.zeros(1)  # never a null pointer, even for a model without inputs
+        self._warned = False
         model._instances.add(self)
 
     # -- helpers --------------------------------------------------------------------------
 
-    def _check(self, status, call):
+    def _check(self, status, call, u=None):
         if status == OK:
             return
         message = _text(self._lib.sinew_last_error(self._handle)) or call + " failed"
         if status == WARNING:
-            warnings.warn(message, SinewWarning, stacklevel=3)
+            if not self._warned:  # once per instance, not at every solver stage
+                self._warned = True
+                warnings.warn(self._clamp_text(message, u) + " (reported once per instance)",
+                              SinewWarning, stacklevel=3)
         elif status == DISCARD:
             raise SinewDiscard(message)
         else:
@@ -186,6 +226,14 @@ class Instance:
         if self._handle is None:
             raise SinewError("instance is closed")
         return self._handle
+
+    def _clamp_text(self, message, u):
+        """The library's warning with the names of the excitations outside [0, 1] in u."""
+        if u is None or not self.model.num_inputs:
+            return message
+        names = [n for n, v in zip(self.model.input_names, u)
+                 if n in self.model.excitation_names and not 0.0 <= v <= 1.0]
+        return message + (": " + ", ".join(names) if names else "")
 
     def _inputs(self, u):
         m = self.model.num_inputs
@@ -217,9 +265,10 @@ class Instance:
         """Fiber lengths solved for tendon equilibrium; returns the new state (x untouched).
         u None: excitations equal the activations in x."""
         xe = np.array(_vector(x, self.model.num_states, "x"), copy=True)
-        up = None if u is None else _ptr(_vector(u, self.model.num_inputs, "u"))
+        uv = None if u is None else _vector(u, self.model.num_inputs, "u")
+        up = None if uv is None else _ptr(uv)
         self._check(self._lib.sinew_equilibrate(self._checked(), float(t), _ptr(xe), up),
-                    "sinew_equilibrate")
+                    "sinew_equilibrate", uv)
         return xe
 
     def derivatives(self, t, x, u=None, out=None):
@@ -228,7 +277,7 @@ class Instance:
         uv = self._inputs(u)
         xdot = self._out(out, self.model.num_states, "xdot")
         self._check(self._lib.sinew_derivatives(self._checked(), float(t), _ptr(xv), _ptr(uv),
-                                                _ptr(xdot)), "sinew_derivatives")
+                                                _ptr(xdot)), "sinew_derivatives", uv)
         return xdot
 
     def outputs(self, t, x, u=None, out=None):
@@ -237,7 +286,7 @@ class Instance:
         uv = self._inputs(u)
         y = self._out(out, self.model.num_outputs, "y")
         self._check(self._lib.sinew_outputs(self._checked(), float(t), _ptr(xv), _ptr(uv),
-                                            _ptr(y)), "sinew_outputs")
+                                            _ptr(y)), "sinew_outputs", uv)
         return y
 
     def project(self, t, x, tolerance=1e-10, velocity_tolerance=None):
@@ -297,3 +346,6 @@ class Instance:
             self.close()
         except Exception:
             pass
+
+
+from .simulate import Result, simulate  # noqa: E402 (uses Model and Instance above)

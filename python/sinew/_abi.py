@@ -11,18 +11,19 @@ _c_double_p = ctypes.POINTER(ctypes.c_double)
 
 
 def _candidates():
-    """Where libsinew.so may be: $SINEW_LIBRARY, then build trees near this package."""
+    """Where libsinew.so may be, in order: $SINEW_LIBRARY; beside this package (where
+    `cmake --install` puts a copy); the build tree of the checkout the package sits in
+    (python/sinew -> build/); the dynamic loader's own search (LD_LIBRARY_PATH, ldconfig)."""
     env = os.environ.get("SINEW_LIBRARY")
     if env:
         yield env
         return
     here = os.path.dirname(os.path.abspath(__file__))
+    yield os.path.join(here, "libsinew.so")
     root = os.path.dirname(os.path.dirname(here))  # python/sinew -> repository root
     for build in ("build", "build-release"):
         yield os.path.join(root, build, "libsinew.so")
-    # An installed package next to an installed library (prefix/lib/pythonX/.../sinew).
-    yield os.path.join(here, "libsinew.so")
-    yield "libsinew.so"  # the dynamic loader's own search (LD_LIBRARY_PATH, ldconfig)
+    yield "libsinew.so"
 
 
 def find_library():

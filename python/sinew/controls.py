@@ -1,12 +1,20 @@
-"""OpenSim ControlSet XML (a Forward tool's controls file) read with the standard library.
+"""Controls files: an OpenSim ControlSet XML (a Forward tool's controls file) or a storage
+table (.sto/.mot, one column per control), read with the standard library.
 
 Evaluated as the C++ reader (src/io/control_set.h) and OpenSim's ControlLinear do: linear
 interpolation between nodes (or steps with use_steps: node i+1's value on (t_i, t_i+1]);
 outside the nodes the line through the two end nodes continued when extrapolate is on (and
-use_steps off), else the end value held. ControlConstant is one value for all t.
+use_steps off), else the end value held. ControlConstant is one value for all t. A table's
+columns interpolate linearly and hold their end values, as the hosts' reader does.
+
+Inputs without a control follow the policy of every host (docs/controls.md): 0, with one
+warning naming them, or a KeyError with strict=True.
 """
 
 import bisect
+import difflib
+import os
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -21,7 +29,7 @@ def _bool(text):
 class ControlCurve:
     def __init__(self, name, times, values, extrapolate=True, use_steps=False):
         self.name = name
-        self.actuator = name[:-len(_SUFFIX)] if name.endswith(_SUFFIX) else name
+        self.actuator = target_name(name)
         self.times = np.asarray(times, dtype=float)
         self.values = np.asarray(values, dtype=float)
         self.extrapolate = extrapolate
@@ -49,39 +57,96 @@ class ControlCurve:
         return vs[lo] if t == ts[lo] else vs[hi]
 
 
+def target_name(control_name):
+    """The actuator a control drives: without a leading path and a trailing '.excitation'
+    ('/forceset/BIClong.excitation' -> 'BIClong'), as the hosts' reader matches them."""
+    base = control_name.rsplit("/", 1)[-1]
+    return base[:-len(_SUFFIX)] if base.endswith(_SUFFIX) and len(base) > len(_SUFFIX) else base
+
+
 class ControlSet:
     def __init__(self, curves, path=None):
         self.curves = list(curves)
         self.path = path
 
+    @property
+    def names(self):
+        return [c.name for c in self.curves]
+
     def find(self, actuator):
-        """The curve for an actuator: named exactly so, else actuator + '.excitation'."""
+        """The curve for an actuator: named exactly so, else the first whose target name
+        (target_name) is the actuator's; None if there is none."""
         for c in self.curves:
             if c.name == actuator:
                 return c
         for c in self.curves:
-            if c.name == actuator + _SUFFIX:
+            if target_name(c.name) == actuator:
                 return c
         return None
 
-    def for_inputs(self, input_names, missing=0.0):
-        """A function t -> u (numpy array) in the order of input_names; inputs without a
-        curve get `missing` (None: raise KeyError)."""
-        curves = []
-        for name in input_names:
-            c = self.find(name)
-            if c is None and missing is None:
-                raise KeyError("%s: no control for input '%s'" % (self.path, name))
-            curves.append(c)
+    def for_inputs(self, input_names, missing=0.0, strict=False):
+        """A function t -> u (numpy array) in the order of input_names.
+
+        Inputs without a curve get `missing` (None means 0), with one ControlsWarning naming
+        them; strict=True raises KeyError naming them (and close control names) instead."""
+        curves = [self.find(name) for name in input_names]
+        absent = [name for name, c in zip(input_names, curves) if c is None]
+        if absent:
+            _report_missing(self, absent, strict)
+        fill = 0.0 if missing is None else float(missing)
+        values = np.zeros(len(curves))
 
         def u(t):
-            return np.array([c(t) if c is not None else missing for c in curves])
+            for i, c in enumerate(curves):
+                values[i] = c(t) if c is not None else fill
+            return values.copy()
         return u
 
     def node_times(self):
         """Every node time of every curve, sorted (where the controls have kinks)."""
         return np.unique(np.concatenate([c.times for c in self.curves])) if self.curves else \
             np.zeros(0)
+
+
+class ControlsWarning(UserWarning):
+    """A controls file leaves inputs without a control (they get 0)."""
+
+
+def _report_missing(control_set, absent, strict):
+    where = control_set.path or "controls"
+    targets = sorted({target_name(n) for n in control_set.names})
+    hints = []
+    for name in absent:
+        close = difflib.get_close_matches(name, targets, n=3)
+        if close:
+            hints.append("%s (close: %s)" % (name, ", ".join(close)))
+    text = "%s: no control for input%s %s" % (
+        where, "s" if len(absent) > 1 else "", ", ".join(absent))
+    if hints:
+        text += "; " + "; ".join(hints)
+    if strict:
+        raise KeyError(text)
+    warnings.warn(text + " (they get 0; strict=True makes this an error)", ControlsWarning,
+                  stacklevel=3)
+
+
+def read_controls(path):
+    """A ControlSet from a controls file: ControlSet XML, or a .sto/.mot table by its name."""
+    if os.fspath(path).lower().endswith((".sto", ".mot")):
+        return read_control_table(path)
+    return read_control_set(path)
+
+
+def read_control_table(path):
+    """Each non-time column of a storage table as a control (linear, end values held)."""
+    from .storage import read_sto
+    table = read_sto(path)
+    t = table["time"]
+    curves = [ControlCurve(label, t, v, extrapolate=False) for label, v in table.items()
+              if label != "time"]
+    if not curves:
+        raise ValueError("%s: the table has no control columns" % path)
+    return ControlSet(curves, os.fspath(path))
 
 
 def read_control_set(path):
