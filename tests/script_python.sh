@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The Python host (python/sinew over libsinew.so) end to end, with the system interpreter:
 # Debian's python3-numpy and python3-scipy install into /usr/bin/python3, and a python3 earlier
-# on PATH (pyenv, a venv) may not see them.
+# on PATH (pyenv, a venv) may not see them. Without the reference collection the comparison
+# with its static-optimisation controls is skipped, and a run that passed otherwise exits 77.
 set -euo pipefail
 py=/usr/bin/python3
 "$py" -c 'import numpy, scipy' || { echo "need python3-numpy and python3-scipy for $py"; exit 1; }
@@ -14,4 +15,9 @@ if [ "${SINEW_SANITIZED:-0}" = 1 ]; then
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
 fi
 cd "$SINEW_SOURCE_DIR/tests/python"
-exec "$py" -m unittest -v test_python_host
+"$py" -m unittest -v test_python_host
+controls=$SINEW_REFERENCE_DIR/opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml
+if [ ! -f "$controls" ]; then
+  echo "SKIPPED in part: the comparison with the forward tool needs $controls"
+  exit 77
+fi

@@ -1,10 +1,10 @@
-"""arm26, open loop, 1 s: OpenSim's static-optimisation excitations, integrated by SciPy.
+"""arm26, open loop, 1 s: a controls file's excitations, integrated by SciPy.
 
-    SINEW_LIBRARY=build/libsinew.so /usr/bin/python3 python/examples/arm26_solve_ivp.py \
-        [CONTROLS.xml] [RK45|BDF|LSODA|...]
+    /usr/bin/python3 python/examples/arm26_solve_ivp.py [CONTROLS] [RK45|BDF|LSODA|...]
 
-Prints the joint angles every 0.1 s. The controls default to the OpenSim Forward test's
-arm26_StaticOptimization_controls.xml in ../shared/reference.
+Prints the joint angles every 0.1 s. CONTROLS is a ControlSet .xml or a .sto/.mot table; it
+defaults to the bundled models/arm26_flexion_controls.xml. The package is taken from this
+checkout unless another is installed.
 """
 import os
 import sys
@@ -14,18 +14,17 @@ from scipy.integrate import solve_ivp
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.dirname(os.path.dirname(here))
-sys.path.insert(0, os.path.join(root, "python"))
+sys.path.append(os.path.join(root, "python"))
 import sinew  # noqa: E402
 
 controls_file = sys.argv[1] if len(sys.argv) > 1 and sys.argv[1] else os.path.join(
-    root, "..", "shared", "reference", "opensim-core", "HEAD", "Forward",
-    "arm26_StaticOptimization_controls.xml")
+    root, "models", "arm26_flexion_controls.xml")
 method = sys.argv[2] if len(sys.argv) > 2 else "RK45"
 
 with sinew.Model(os.path.join(root, "models", "arm26.osim")) as model, \
         sinew.Instance(model) as inst:
-    controls = sinew.read_control_set(controls_file)
-    u = controls.for_inputs(model.input_names, missing=None)  # t -> excitations
+    controls = sinew.read_controls(controls_file)
+    u = controls.for_inputs(model.input_names)  # t -> excitations
     times = np.linspace(0.0, 1.0, 11)
     sol = solve_ivp(inst.rhs(u), (0.0, 1.0), inst.initial_states(0.0), method=method,
                     rtol=1e-8, atol=1e-8, t_eval=times)

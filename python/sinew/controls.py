@@ -112,6 +112,13 @@ class ControlsWarning(UserWarning):
     """A controls file leaves inputs without a control (they get 0)."""
 
 
+class MissingControls(KeyError):
+    """Inputs without a control under strict=True (a KeyError, printed without quotes)."""
+
+    def __str__(self):
+        return str(self.args[0]) if self.args else ""
+
+
 def _report_missing(control_set, absent, strict):
     where = control_set.path or "controls"
     targets = sorted({target_name(n) for n in control_set.names})
@@ -125,7 +132,7 @@ def _report_missing(control_set, absent, strict):
     if hints:
         text += "; " + "; ".join(hints)
     if strict:
-        raise KeyError(text)
+        raise MissingControls(text)
     warnings.warn(text + " (they get 0; strict=True makes this an error)", ControlsWarning,
                   stacklevel=3)
 
