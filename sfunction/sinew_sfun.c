@@ -17,7 +17,13 @@
  *                               activations, fiber_lengths, muscle_forces, coordinates,
  *                               speeds, or any output name of the model
  *   6 model_options        '' or "key=value;..." as sinew_model_load_ex takes them
- *                          (e.g. 'thelen=deprecated', 'muscles=off')
+ *                          (e.g. 'thelen=deprecated', 'muscles=off'), and the block's own
+ *                          'controls=strict' (an input without a control in controls_file
+ *                          is an error rather than 0 with a warning)
+ *
+ * Controls follow the policy of every host (docs/controls.md, sinew_host_controls.h): inputs
+ * without a control get 0 with one warning naming them; excitations outside [0, 1] are
+ * clamped with one warning naming the inputs.
  *
  * Ports: input 1 = excitations (when controls_file is ''), output 1 = the selection. Direct
  * feedthrough only when the library says a selected output depends on the excitations.
@@ -44,6 +50,7 @@
 
 #include "simstruc.h"
 #include "sinew/sinew.h"
+#include "sinew_host_controls.h"
 #include "sinew_sfun_io.h"
 
 enum {
@@ -100,7 +107,8 @@ typedef struct sfun_block {
     sinew_curve_set controls;
     int *control_of_input; /* nu: curve index per input, -1 = none (excitation 0) */
     int warned;
-    char msg[SFUN_MSG_MAX]; /* warnings */
+    char msg[SFUN_MSG_MAX];          /* the clamp (or other library) warning */
+    char controls_msg[SFUN_MSG_MAX]; /* inputs without a control */
 } sfun_block;
 
 static void sfun_fail(SimStruct *S, const char *fmt, ...) {
@@ -165,6 +173,11 @@ static sinew_model *sfun_load_model(SimStruct *S, const sfun_params *p) {
     options[0] = '\0';
     if (p->text[P_MODEL_OPTIONS][0] != '\0')
         snprintf(options, sizeof options, "%s", p->text[P_MODEL_OPTIONS]);
+    if (sinew_host_take_controls_option(options) < 0) {
+        sfun_fail(S, "parameter 6 (model_options) '%s': controls= takes strict or lenient",
+                  p->text[P_MODEL_OPTIONS]);
+        return NULL;
+    }
     if (p->text[P_OUTPUTS][0] != '\0') {
         size_t used = strlen(options);
         snprintf(options + used, sizeof options - used, "%soutputs=%s", used ? ";" : "",
@@ -382,33 +395,43 @@ static void sfun_free_block(sfun_block *b) {
     free(b);
 }
 
-/* Matches the controls file's curves to the model's inputs. */
-static int sfun_map_controls(SimStruct *S, sfun_block *b, const char *path) {
-    int i, j, matched = 0;
-    char err[SFUN_MSG_MAX];
+/* 1 if model_options asks for controls=strict (sfun_load_model has checked its value). */
+static int sfun_controls_strict(const sfun_params *p) {
+    char options[SFUN_TEXT_MAX];
+    snprintf(options, sizeof options, "%s", p->text[P_MODEL_OPTIONS]);
+    return sinew_host_take_controls_option(options) == 1;
+}
+
+/* Matches the controls file's curves to the model's inputs (the policy of
+   sinew_host_controls.h: inputs without a control get 0 with one warning, or fail when
+   strict). */
+static int sfun_map_controls(SimStruct *S, sfun_block *b, const char *path, int strict) {
+    int missing;
+    char err[SFUN_MSG_MAX], names[1024];
     if (sinew_read_controls(path, &b->controls, err, sizeof err) != 0) {
         sfun_fail(S, "controls_file: %s", err);
         return -1;
     }
-    for (i = 0; i < b->nu; ++i) b->control_of_input[i] = -1;
-    for (j = 0; j < b->controls.n; ++j) {
-        char target[512];
-        int index = sinew_input_index(b->model, b->controls.curves[j].name);
-        if (index < 0) {
-            sinew_control_target_name(b->controls.curves[j].name, target, sizeof target);
-            index = sinew_input_index(b->model, target);
-        }
-        if (index >= 0 && b->control_of_input[index] < 0) {
-            b->control_of_input[index] = j;
-            ++matched;
-        }
-    }
-    if (matched == 0 && b->nu > 0) {
-        char names[1024];
+    missing =
+        sinew_host_match_controls(b->model, &b->controls, b->control_of_input, names, sizeof names);
+    if (missing == b->nu && b->nu > 0) {
         sfun_input_list(b->model, names, sizeof names);
         sfun_fail(S, "controls_file '%s': no control names an input of the model (%s)", path,
                   names);
         return -1;
+    }
+    if (missing > 0 && strict) {
+        sfun_fail(S,
+                  "controls_file '%s': no control for input%s %s (model_options controls=strict)",
+                  path, missing == 1 ? "" : "s", names);
+        return -1;
+    }
+    if (missing > 0) {
+        snprintf(b->controls_msg, sizeof b->controls_msg,
+                 "sinew_sfun: controls_file '%.2048s': no control for input%s %s; they get 0 "
+                 "(model_options 'controls=strict' makes this an error)",
+                 path, missing == 1 ? "" : "s", names);
+        ssWarning(S, b->controls_msg);
     }
     return 0;
 }
@@ -472,7 +495,7 @@ static void mdlStart(SimStruct *S) {
         return;
     }
     if (p->text[P_CONTROLS_FILE][0] != '\0' &&
-        sfun_map_controls(S, b, p->text[P_CONTROLS_FILE]) != 0) {
+        sfun_map_controls(S, b, p->text[P_CONTROLS_FILE], sfun_controls_strict(p)) != 0) {
         free(p);
         return;
     }
@@ -566,9 +589,14 @@ static int sfun_check(SimStruct *S, sfun_block *b, sinew_status status, const ch
     if (status == SINEW_OK || status == SINEW_DISCARD) return 0;
     if (status == SINEW_WARNING) {
         if (!b->warned) { /* once per run, not at every step */
+            char names[1024];
             b->warned = 1;
-            snprintf(b->msg, sizeof b->msg, "sinew_sfun: %s at t = %g: %s (reported once)", what,
-                     ssGetT(S), sinew_last_error(b->instance));
+            if (sinew_host_clamped_names(b->model, b->u, names, sizeof names) > 0)
+                snprintf(b->msg, sizeof b->msg, "sinew_sfun: %s at t = %g: %s: %s (reported once)",
+                         what, ssGetT(S), sinew_last_error(b->instance), names);
+            else
+                snprintf(b->msg, sizeof b->msg, "sinew_sfun: %s at t = %g: %s (reported once)",
+                         what, ssGetT(S), sinew_last_error(b->instance));
             ssWarning(S, b->msg);
         }
         return 0;

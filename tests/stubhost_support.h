@@ -80,6 +80,7 @@ struct RunOutcome {
     std::string error;
     stub::RunResult result;
     std::vector<stub::SfunctionCall> calls;  // of the block named "plant"
+    std::vector<std::string> warnings;       // ssWarning texts of the block named "plant"
     std::vector<std::vector<double>> log_rows;
     std::vector<double> log_times;
     std::vector<std::string> log_labels;
@@ -104,7 +105,10 @@ inline RunOutcome run_text(const std::string &text, const std::string &dir,
     } catch (const stub::HostError &e) {
         r.error = e.what();
     }
-    if (auto *s = dynamic_cast<stub::SfunctionBlock *>(diagram.find(plant))) r.calls = s->calls();
+    if (auto *s = dynamic_cast<stub::SfunctionBlock *>(diagram.find(plant))) {
+        r.calls = s->calls();
+        r.warnings = s->warnings();
+    }
     if (auto *l = dynamic_cast<stub::LoggerBlock *>(diagram.find(log))) {
         r.log_rows = l->rows();
         r.log_times = l->times();

@@ -174,3 +174,95 @@ TEST(StubhostErrors, WrongInputWidthReal) {
     }
     EXPECT_EQ(checked, 1) << "no model under models/ loads with actuators";
 }
+
+// The controls policy (docs/controls.md) in the S-function over the real library: a partial
+// control set runs, its missing input at 0 with one warning naming it; excitations outside
+// [0, 1] give one warning naming the inputs, not one per call; a .sto table drives the block
+// as the ControlSet does; model_options controls=strict makes the missing input an error.
+namespace {
+
+// arm26's muscles but BRA; BIClong above 1 and TRIlong below 0 for the whole run.
+const char *const kPartialMuscles[] = {"TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort"};
+double partial_value(const std::string &muscle, double t) {
+    if (muscle == "BIClong") return 1.5;
+    if (muscle == "TRIlong") return -0.2;
+    return 0.1 + 0.2 * t;
+}
+
+std::string write_partial_xml(const std::string &dir) {
+    std::string xml = "<OpenSimDocument Version=\"30000\"><ControlSet name=\"partial\"><objects>\n";
+    for (const char *m : kPartialMuscles) {
+        xml += std::string("<ControlLinear name=\"") + m + ".excitation\"><x_nodes>";
+        for (double t : {0.0, 1.0})
+            xml += "<ControlLinearNode><t>" + std::to_string(t) + "</t><value>" +
+                   std::to_string(partial_value(m, t)) + "</value></ControlLinearNode>";
+        xml += "</x_nodes></ControlLinear>\n";
+    }
+    xml += "</objects></ControlSet></OpenSimDocument>\n";
+    return test::write_scratch_file(dir, "partial_controls.xml", xml);
+}
+
+std::string write_partial_sto(const std::string &dir) {
+    std::string sto = "partial\nversion=1\nnRows=2\nnColumns=6\ninDegrees=no\nendheader\ntime";
+    for (const char *m : kPartialMuscles) sto += std::string("\t") + m;
+    sto += "\n";
+    for (double t : {0.0, 1.0}) {
+        sto += std::to_string(t);
+        for (const char *m : kPartialMuscles) sto += "\t" + std::to_string(partial_value(m, t));
+        sto += "\n";
+    }
+    return test::write_scratch_file(dir, "partial_controls.sto", sto);
+}
+
+int count_containing(const std::vector<std::string> &texts, const std::string &part) {
+    int n = 0;
+    for (const auto &t : texts) n += t.find(part) != std::string::npos ? 1 : 0;
+    return n;
+}
+
+stubtest::RunOutcome run_partial(const std::string &module, const std::string &controls,
+                                 const std::string &dir, const std::string &options = "") {
+    std::string d = "time 0 0.05\nsolver ode45\n";
+    d += "block plant sfunction model_file=\"" + test::source_path("models/arm26.osim") +
+         "\" controls_file=\"" + controls + "\"";
+    if (!options.empty()) d += " model_options=\"" + options + "\"";
+    d += "\nblock log log\nconnect plant -> log\n";
+    return stubtest::run_text(d, dir, module);
+}
+
+}  // namespace
+
+TEST(StubhostControls, PartialSetRunsAndEachProblemWarnsOnce) {
+    const std::string module = stubtest::real_module();
+    if (module.empty()) GTEST_SKIP() << "this build has no libsinew target";
+    auto dir = test::scratch_dir("stubhost_controls");
+    for (const std::string &controls : {write_partial_xml(dir), write_partial_sto(dir)}) {
+        auto r = run_partial(module, controls, dir);
+        ASSERT_TRUE(r.ok) << controls << ": " << r.error;
+        EXPECT_EQ(r.warnings.size(), 2u) << controls;
+        EXPECT_EQ(count_containing(r.warnings, "no control for input BRA; they get 0"), 1);
+        EXPECT_EQ(count_containing(r.warnings, "clamped"), 1);
+        EXPECT_EQ(count_containing(r.warnings, ": TRIlong, BIClong (reported once)"), 1);
+        ASSERT_FALSE(r.log_rows.empty());
+        EXPECT_GT(r.calls.size(), 20u);  // many evaluations, still one clamp warning
+    }
+}
+
+TEST(StubhostControls, StrictMakesAMissingControlAnError) {
+    const std::string module = stubtest::real_module();
+    if (module.empty()) GTEST_SKIP() << "this build has no libsinew target";
+    auto dir = test::scratch_dir("stubhost_controls_strict");
+    const std::string controls = write_partial_xml(dir);
+    auto r = run_partial(module, controls, dir, "controls=strict");
+    ASSERT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("no control for input BRA (model_options controls=strict)"),
+              std::string::npos)
+        << r.error;
+    auto bad = run_partial(module, controls, dir, "controls=banana");
+    ASSERT_FALSE(bad.ok);
+    EXPECT_NE(bad.error.find("controls= takes strict or lenient"), std::string::npos) << bad.error;
+    // The option is the block's own: the rest of model_options still reaches the library.
+    auto lenient = run_partial(module, controls, dir, "thelen=deprecated;controls=lenient");
+    EXPECT_TRUE(lenient.ok) << lenient.error;
+    EXPECT_EQ(count_containing(lenient.warnings, "no control for input BRA"), 1);
+}

@@ -1,0 +1,114 @@
+/* The controls policy every host follows (docs/controls.md), for the C hosts: the S-function,
+ * the MEX function and the Xcos block. Header-only (static functions), so each host's build
+ * compiles it in without another source file. Uses the C ABI and sinew_sfun_io.h.
+ *
+ * - A control feeds the input named exactly as the control, else the input its target name
+ *   gives (sinew_control_target_name: "BIClong.excitation", "/forceset/BIClong").
+ * - Inputs without a control get 0, with one warning naming them; with the option
+ *   "controls=strict" among the host's model options, that is an error instead.
+ * - Excitations outside [0, 1] are clamped by the library; the host warns once, naming the
+ *   inputs that were out of range at the first clamped call. */
+#ifndef SINEW_HOST_CONTROLS_H
+#define SINEW_HOST_CONTROLS_H
+
+#include <stdio.h>
+#include <string.h>
+
+#include "sinew/sinew.h"
+#include "sinew_sfun_io.h"
+
+/* Appends ", name" (or "name" first) to the list in buf; "..." once it is full. */
+static inline void sinew_host_append_name(char *buf, size_t n, const char *name) {
+    size_t used = strlen(buf);
+    if (used + 4 >= n) return;
+    if (used + strlen(name) + 6 >= n) {
+        if (strcmp(buf + (used >= 3 ? used - 3 : 0), "...") != 0) strcat(buf, "...");
+        return;
+    }
+    if (used > 0) strcat(buf, ", ");
+    strcat(buf, name);
+}
+
+/* Fills control_of_input (nu entries: the curve index for each input, -1 for none) and
+ * writes the names of the inputs without a control into missing. Returns how many lack one. */
+static inline int sinew_host_match_controls(const sinew_model *m, const sinew_curve_set *controls,
+                                            int *control_of_input, char *missing,
+                                            size_t missing_size) {
+    int i, j, count = 0, nu = sinew_num_inputs(m);
+    char target[512];
+    if (missing_size > 0) missing[0] = '\0';
+    for (i = 0; i < nu; ++i) {
+        const char *input = sinew_input_name(m, i);
+        control_of_input[i] = -1;
+        for (j = 0; j < controls->n && control_of_input[i] < 0; ++j)
+            if (strcmp(controls->curves[j].name, input) == 0) control_of_input[i] = j;
+        for (j = 0; j < controls->n && control_of_input[i] < 0; ++j) {
+            sinew_control_target_name(controls->curves[j].name, target, sizeof target);
+            if (strcmp(target, input) == 0) control_of_input[i] = j;
+        }
+        if (control_of_input[i] < 0) {
+            ++count;
+            if (missing_size > 0) sinew_host_append_name(missing, missing_size, input);
+        }
+    }
+    return count;
+}
+
+/* 1 if input i is a muscle's excitation (the library clamps those to [0, 1]; other
+ * actuators' controls are unbounded): the model then has an output "<input>.excitation". */
+static inline int sinew_host_is_excitation(const sinew_model *m, int i) {
+    const char *input = sinew_input_name(m, i);
+    size_t len = input ? strlen(input) : 0;
+    int k, count = sinew_num_available_outputs(m);
+    for (k = 0; k < count; ++k) {
+        const char *out = sinew_available_output_name(m, k);
+        if (out != NULL && strncmp(out, input, len) == 0 && strcmp(out + len, ".excitation") == 0)
+            return 1;
+    }
+    return 0;
+}
+
+/* Writes the names of the excitations in u outside [0, 1] into buf; returns their count. */
+static inline int sinew_host_clamped_names(const sinew_model *m, const double *u, char *buf,
+                                           size_t n) {
+    int i, count = 0, nu = sinew_num_inputs(m);
+    if (n > 0) buf[0] = '\0';
+    for (i = 0; u != NULL && i < nu; ++i)
+        if ((u[i] < 0.0 || u[i] > 1.0) && sinew_host_is_excitation(m, i)) {
+            ++count;
+            if (n > 0) sinew_host_append_name(buf, n, sinew_input_name(m, i));
+        }
+    return count;
+}
+
+/* Removes the option "controls=strict" (or "controls=lenient", the default) from a model
+ * options string "key=value;...", which then goes to sinew_model_load_ex. Returns 1 for
+ * strict, 0 for lenient or absent, -1 for another value of controls= (left in place, so the
+ * caller can name it). */
+static inline int sinew_host_take_controls_option(char *options) {
+    char *p = options;
+    while (p != NULL && *p != '\0') {
+        char *end = strchr(p, ';');
+        size_t len = end ? (size_t)(end - p) : strlen(p);
+        char *q = p;
+        while (*q == ' ') ++q;
+        if (strncmp(q, "controls=", 9) == 0) {
+            int strict;
+            size_t value_len = len - (size_t)(q + 9 - p);
+            if (value_len == 6 && strncmp(q + 9, "strict", 6) == 0)
+                strict = 1;
+            else if (value_len == 7 && strncmp(q + 9, "lenient", 7) == 0)
+                strict = 0;
+            else
+                return -1;
+            memmove(p, end ? end + 1 : p + len, strlen(end ? end + 1 : p + len) + 1);
+            len = strlen(options);
+            if (len > 0 && options[len - 1] == ';') options[len - 1] = '\0';
+            return strict;
+        }
+        p = end ? end + 1 : NULL;
+    }
+    return 0;
+}
+
+#endif /* SINEW_HOST_CONTROLS_H */
