@@ -26,7 +26,10 @@
  * library's reason is then in 'last_error'. For the same reason a non-finite x or u (a
  * solver's later stage of such a step) gives all NaN and status 2, not an error.
  * A WARNING (excitations clamped to [0, 1]) is reported once per handle with the warning id
- * 'sinew:warning'; the library's text stays readable with 'last_error'.
+ * 'sinew:warning', naming the inputs out of range; the library's text stays readable with
+ * 'last_error'. Controls follow the policy of every host (docs/controls.md):
+ * sinew_mex_controls gives inputs without a control 0 with one warning, or an error with
+ * 'strict'.
  *
  * Errors are raised with mexErrMsgIdAndTxt and the ABI's message, under these ids:
  *   sinew:usage      wrong command or arguments
@@ -59,6 +62,7 @@
 
 #include "mex.h"
 #include "sinew/sinew.h"
+#include "sinew_host_controls.h"
 #include "sinew_sfun_io.h"
 
 #define MEX_SLOTS_MAX 4096 /* live handles at once */
@@ -200,16 +204,23 @@ static mxArray *mex_name_cell(const sinew_model *m, int n,
 }
 
 /* Raises for ERROR and FATAL (and DISCARD when the caller takes no status), warns once for
- * WARNING. Returns the status otherwise. */
-static int mex_check(mex_slot *slot, sinew_status status, const char *command,
-                     int tolerate_discard) {
+ * WARNING, naming the excitations of u (nullable) outside [0, 1]. Returns the status
+ * otherwise. */
+static int mex_check(mex_slot *slot, sinew_status status, const char *command, int tolerate_discard,
+                     const double *u) {
     char msg[MEX_MSG_MAX];
     if (status == SINEW_OK) return 0;
     snprintf(msg, sizeof msg, "%s", sinew_last_error(slot->instance));
     if (status == SINEW_WARNING) {
         if (!slot->warned) {
+            char names[1024];
             slot->warned = 1;
-            mexWarnMsgIdAndTxt("sinew:warning", "%s: %s (reported once per handle)", command, msg);
+            if (sinew_host_clamped_names(slot->model, u, names, sizeof names) > 0)
+                mexWarnMsgIdAndTxt("sinew:warning", "%s: %s: %s (reported once per handle)",
+                                   command, msg, names);
+            else
+                mexWarnMsgIdAndTxt("sinew:warning", "%s: %s (reported once per handle)", command,
+                                   msg);
         }
         return 1;
     }
@@ -311,8 +322,8 @@ static void cmd_initial_states(mxArray *plhs[], int nrhs, const mxArray *prhs[])
     slot = mex_get_slot(prhs[1], "initial_states");
     if (nrhs > 2) t0 = mex_get_scalar(prhs[2], "t0");
     plhs[0] = mxCreateDoubleMatrix((mwSize)slot->nx, 1, mxREAL);
-    mex_check(slot, sinew_initial_states(slot->instance, t0, mxGetPr(plhs[0])), "initial_states",
-              0);
+    mex_check(slot, sinew_initial_states(slot->instance, t0, mxGetPr(plhs[0])), "initial_states", 0,
+              NULL);
 }
 
 static int mex_all_finite(const double *v, int n) {
@@ -349,7 +360,7 @@ static void cmd_evaluate(int outputs, int nlhs, mxArray *plhs[], int nrhs, const
     } else {
         s = outputs ? sinew_outputs(slot->instance, t, x, u, out)
                     : sinew_derivatives(slot->instance, t, x, u, out);
-        status = mex_check(slot, s, command, 1);
+        status = mex_check(slot, s, command, 1, u);
     }
     if (status == 2)
         for (i = 0; i < n; ++i) out[i] = mxGetNaN();
@@ -369,7 +380,7 @@ static void cmd_equilibrate(mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
             : NULL;
     plhs[0] = mxCreateDoubleMatrix((mwSize)slot->nx, 1, mxREAL);
     if (slot->nx > 0) memcpy(mxGetPr(plhs[0]), x, sizeof(double) * (size_t)slot->nx);
-    mex_check(slot, sinew_equilibrate(slot->instance, t, mxGetPr(plhs[0]), u), "equilibrate", 0);
+    mex_check(slot, sinew_equilibrate(slot->instance, t, mxGetPr(plhs[0]), u), "equilibrate", 0, u);
 }
 
 static void cmd_project(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -385,7 +396,7 @@ static void cmd_project(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs
     plhs[0] = mxCreateDoubleMatrix((mwSize)slot->nx, 1, mxREAL);
     out = mxGetPr(plhs[0]);
     if (slot->nx > 0) memcpy(out, x, sizeof(double) * (size_t)slot->nx);
-    mex_check(slot, sinew_project(slot->instance, t, out, tolerance), "project", 0);
+    mex_check(slot, sinew_project(slot->instance, t, out, tolerance), "project", 0, NULL);
     for (i = 0; i < slot->nx; ++i) moved |= out[i] != x[i];
     if (nlhs > 1) plhs[1] = mxCreateLogicalScalar(moved ? true : false);
 }

@@ -6,22 +6,42 @@ function ufun = sinew_mex_controls(file, input_names, missing)
 % getfield(sinew_mex('names', h), 'inputs'). ufun(t) returns a column of excitations, one per
 % input, evaluated as OpenSim's ControlLinear does: linear interpolation between nodes (steps
 % with use_steps), outside the nodes the end line continued (extrapolate) or the end value held.
-% An input without a control gets `missing` (default: an error naming the input).
-  if nargin < 3
-    missing = [];
+% A control named BIClong, BIClong.excitation or /forceset/BIClong feeds input BIClong.
+% Inputs without a control get `missing` (default 0, [] too) with one warning 'sinew:controls'
+% naming them; missing = 'strict' makes that an error 'sinew:controls' (docs/controls.md).
+  if nargin < 3 || isempty(missing)
+    missing = 0;
+  end
+  strict = ischar(missing) && strcmp(missing, 'strict');
+  if ischar(missing) && ~strict
+    error('sinew:usage', 'sinew_mex_controls: missing must be a number or ''strict'', got ''%s''', missing);
   end
   c = sinew_mex('read_controls', file);
   n = numel(input_names);
   curve = zeros(n, 1);
   for i = 1:n
-    k = find(strcmp({c.target}, input_names{i}), 1);
+    k = find(strcmp({c.name}, input_names{i}), 1);
     if isempty(k)
-      if isempty(missing)
-        error('sinew:controls', '%s: no control for input ''%s''', file, input_names{i});
-      end
-    else
+      k = find(strcmp({c.target}, input_names{i}), 1);
+    end
+    if ~isempty(k)
       curve(i) = k;
     end
+  end
+  absent = input_names(curve == 0);
+  missing_value = 0;
+  if ~isempty(absent)
+    list = strjoin(absent(:)', ', ');
+    plural = '';
+    if numel(absent) > 1
+      plural = 's';
+    end
+    if strict
+      error('sinew:controls', '%s: no control for input%s %s', file, plural, list);
+    end
+    warning('sinew:controls', '%s: no control for input%s %s; they get %g (''strict'' makes this an error)', ...
+            file, plural, list, missing);
+    missing_value = missing;
   end
   % Curves sharing one time grid (the usual case) are interpolated in one call.
   used = curve(curve > 0);
@@ -29,9 +49,7 @@ function ufun = sinew_mex_controls(file, input_names, missing)
               && all(arrayfun(@(k) isequal(c(k).use_steps, c(used(1)).use_steps) && ...
                                    isequal(c(k).extrapolate, c(used(1)).extrapolate), used));
   base = zeros(n, 1);
-  if ~isempty(missing)
-    base(curve == 0) = missing;
-  end
+  base(curve == 0) = missing_value;
   if same_grid
     k1 = used(1);
     T = c(k1).t;

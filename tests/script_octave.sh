@@ -29,7 +29,7 @@ controls=$SINEW_REFERENCE_DIR/opensim-core/HEAD/Forward/arm26_StaticOptimization
 
 export SINEW_TEST_TMP=$tmp SINEW_BIN SINEW_SOURCE_DIR SINEW_REFERENCE_DIR
 failed=0
-for test in test_errors test_arm26_open_loop test_pole_closed_loop; do
+for test in test_errors test_controls_policy test_arm26_open_loop test_pole_closed_loop; do
   echo "== $test"
   # Octave 7.3 prints "ignoring const execution_exception& while preparing to exit" after any
   # caught error; it is noise (the exit status stays right), so it is filtered out.
