@@ -14,8 +14,13 @@
  * Parameters arrive in ipar as three strings, each as its length followed by its character
  * codes: model_file, controls_file ('' : excitations from input port 1, one per model input,
  * in the model's input order; else a ControlSet .xml or a .sto/.mot table and no input port),
- * load options ('key=value;...' as sinew_model_load_ex takes them, e.g. 'outputs=coordinates').
+ * load options ('key=value;...' as sinew_model_load_ex takes them, e.g. 'outputs=coordinates',
+ * and the block's own 'controls=strict').
  * The interface function sfunction/sinew_block.sci builds ipar and the sizes.
+ *
+ * Controls follow the policy of every host (docs/controls.md, sinew_host_controls.h): inputs
+ * without a control get 0 with one warning naming them (an error with controls=strict);
+ * excitations outside [0, 1] are clamped with one warning naming the inputs.
  *
  * Errors end the simulation with Coserror and the library's message. A state the library
  * cannot evaluate (DISCARD) fills the derivatives with NaN: the solvers then reject the step.
@@ -37,6 +42,7 @@
 #include "scicos_block4.h"
 #include "sciprint.h"
 #include "sinew/sinew.h"
+#include "sinew_host_controls.h"
 #include "sinew_sfun_io.h"
 
 #define SCS_TEXT_MAX 4096
@@ -90,11 +96,55 @@ static void scs_free(scs_work *w) {
     free(w);
 }
 
+/* Loads a model with the block's options, less its own controls=strict|lenient (*strict, when
+ * not null, tells which). err receives the message on failure. */
+static sinew_status scs_load(const char *path, const char *options, sinew_model **m, int *strict,
+                             char *err, size_t n) {
+    char own[SCS_TEXT_MAX];
+    int controls;
+    snprintf(own, sizeof own, "%s", options ? options : "");
+    controls = sinew_host_take_controls_option(own);
+    if (controls < 0) {
+        if (err != NULL && n > 0)
+            snprintf(err, n, "sinew block: options '%s': controls= takes strict or lenient",
+                     options);
+        *m = NULL;
+        return SINEW_ERROR;
+    }
+    if (strict != NULL) *strict = controls;
+    return sinew_model_load_ex(path, own[0] ? own : NULL, m, err, n);
+}
+
+/* Matches the controls to the model's inputs; 0, or -1 with the error raised. */
+static int scs_map_controls(scs_work *w, const char *controls, int strict) {
+    char names[1024];
+    int missing =
+        sinew_host_match_controls(w->model, &w->controls, w->control_of_input, names, sizeof names);
+    if (missing == w->nu && w->nu > 0) {
+        scs_fail("sinew block: controls_file '%s': no control names an input of the model (%s)",
+                 controls, names);
+        return -1;
+    }
+    if (missing > 0 && strict) {
+        scs_fail(
+            "sinew block: controls_file '%s': no control for input%s %s (options "
+            "controls=strict)",
+            controls, missing == 1 ? "" : "s", names);
+        return -1;
+    }
+    if (missing > 0)
+        sciprint(
+            "sinew block: warning: controls_file '%s': no control for input%s %s; they get "
+            "0 (options 'controls=strict' makes this an error)\n",
+            controls, missing == 1 ? "" : "s", names);
+    return 0;
+}
+
 static scs_work *scs_start(scicos_block *block) {
     char path[SCS_TEXT_MAX], controls[SCS_TEXT_MAX], options[SCS_TEXT_MAX], err[SCS_MSG_MAX];
     scs_work *w;
     sinew_status status;
-    int i, j;
+    int strict = 0;
     if (scs_ipar_text(block, 0, path, sizeof path) != 0 ||
         scs_ipar_text(block, 1, controls, sizeof controls) != 0 ||
         scs_ipar_text(block, 2, options, sizeof options) != 0) {
@@ -109,7 +159,7 @@ static scs_work *scs_start(scicos_block *block) {
         return NULL;
     }
     err[0] = '\0';
-    status = sinew_model_load_ex(path, options[0] ? options : NULL, &w->model, err, sizeof err);
+    status = scs_load(path, options, &w->model, &strict, err, sizeof err);
     if (status >= SINEW_ERROR || w->model == NULL) {
         scs_fail("%s", err[0] ? err : "sinew_model_load_ex failed without a message");
         scs_free(w);
@@ -153,17 +203,9 @@ static scs_work *scs_start(scicos_block *block) {
             scs_free(w);
             return NULL;
         }
-        for (i = 0; i < w->nu; ++i) {
-            const char *input = sinew_input_name(w->model, i);
-            w->control_of_input[i] = -1;
-            for (j = 0; j < w->controls.n; ++j) {
-                char target[512];
-                sinew_control_target_name(w->controls.curves[j].name, target, sizeof target);
-                if (input != NULL && strcmp(target, input) == 0) {
-                    w->control_of_input[i] = j;
-                    break;
-                }
-            }
+        if (scs_map_controls(w, controls, strict) != 0) {
+            scs_free(w);
+            return NULL;
         }
     }
     /* The library wants initial_states once per instance before evaluations; the block's
@@ -208,8 +250,14 @@ static int scs_status(scs_work *w, sinew_status status, double *out, int n) {
     if (status == SINEW_OK) return 0;
     if (status == SINEW_WARNING) {
         if (!w->warned) {
+            char names[1024];
             w->warned = 1;
-            sciprint("sinew block: warning: %s (reported once)\n", sinew_last_error(w->instance));
+            if (sinew_host_clamped_names(w->model, w->u, names, sizeof names) > 0)
+                sciprint("sinew block: warning: %s: %s (reported once)\n",
+                         sinew_last_error(w->instance), names);
+            else
+                sciprint("sinew block: warning: %s (reported once)\n",
+                         sinew_last_error(w->instance));
         }
         return 0;
     }
@@ -270,7 +318,7 @@ void sinew_scicos_query(const char *path, const char *options, double *info, cha
     int i;
     for (i = 0; i < 6; ++i) info[i] = 0.0;
     err[0] = '\0';
-    status = sinew_model_load_ex(path, options && options[0] ? options : NULL, &m, err, sizeof err);
+    status = scs_load(path, options, &m, NULL, err, sizeof err);
     if (status >= SINEW_ERROR || m == NULL) {
         info[0] = 1.0;
         scs_message(message, err[0] ? err : "sinew_model_load_ex failed without a message");
@@ -291,9 +339,8 @@ void sinew_scicos_query(const char *path, const char *options, double *info, cha
 void sinew_scicos_initial_states(const char *path, const char *options, double *x0) {
     sinew_model *m = NULL;
     sinew_instance *s = NULL;
-    if (sinew_model_load_ex(path, options && options[0] ? options : NULL, &m, NULL, 0) <
-            SINEW_ERROR &&
-        m != NULL && sinew_instance_new(m, &s) < SINEW_ERROR && s != NULL)
+    if (scs_load(path, options, &m, NULL, NULL, 0) < SINEW_ERROR && m != NULL &&
+        sinew_instance_new(m, &s) < SINEW_ERROR && s != NULL)
         sinew_initial_states(s, 0.0, x0);
     sinew_instance_free(s);
     sinew_model_free(m);

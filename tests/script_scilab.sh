@@ -8,7 +8,10 @@
 #     the 129 samples (every 2^-7 s) must match `sinew forward --tolerance 1e-10` to
 #     RMS < 1e-4 deg;
 #   - a bad model path: the interface function and the simulation both report the C ABI's
-#     message (the text `sinew info` prints after its prefix).
+#     message (the text `sinew info` prints after its prefix);
+#   - the controls policy: a partial .sto control set with excitations outside [0, 1] runs
+#     with one warning naming the missing input and one naming the clamped ones;
+#     controls=strict refuses it.
 # Scilab 6.1.1 can hang while exiting after simulations (a double free in its own shutdown):
 # each run is under `timeout`, and a run that times out is accepted only when its result file
 # ends with the "# complete" line its script writes last; the results are checked here.
@@ -86,5 +89,28 @@ if SINEW_MISSING=$missing SINEW_RESULT=$result \
 else
   failed=1
 fi
+echo "== controls policy: a partial .sto set, excitations out of range, controls=strict"
+partial=$tmp/partial_controls.sto
+printf 'partial\nversion=1\nnRows=2\nnColumns=6\ninDegrees=no\nendheader\n' > "$partial"
+printf 'time\tTRIlong\tTRIlat\tTRImed\tBIClong.excitation\tBICshort\n' >> "$partial"
+printf '0\t-0.2\t0.1\t0.1\t1.5\t0.1\n1\t-0.2\t0.3\t0.3\t1.5\t0.3\n' >> "$partial"
+result=$tmp/controls_policy.txt
+if SINEW_CONTROLS=$partial SINEW_RESULT=$result \
+    run_scilab "$SINEW_SOURCE_DIR/tests/scilab/controls_policy.sce" "$result" 120; then
+  cat "$result"
+  missing_warnings=$(grep -c "no control for input BRA; they get 0" "$result.log" || true)
+  clamp_warnings=$(grep -c "clamped" "$result.log" || true)
+  echo "warnings: $missing_warnings for the missing input, $clamp_warnings for clamping (expected 1 and 1)"
+  [ "$missing_warnings" = 1 ] || { echo "FAIL: expected one warning naming BRA"; failed=1; }
+  [ "$clamp_warnings" = 1 ] || { echo "FAIL: expected one clamp warning"; failed=1; }
+  grep "clamped" "$result.log" | grep -qF ": TRIlong, BIClong (reported once)" \
+    || { echo "FAIL: the clamp warning does not name TRIlong, BIClong"; failed=1; }
+  grep -q "^lenient: ok$" "$result" || { echo "FAIL: the partial set did not run"; failed=1; }
+  grep "^strict: " "$result" | grep -qF "no control for input BRA (options controls=strict)" \
+    || { echo "FAIL: controls=strict did not refuse the partial set"; failed=1; }
+else
+  failed=1
+fi
+
 [ $failed -eq 0 ] && echo "PASS script_scilab"
 exit $failed
