@@ -266,3 +266,30 @@ TEST(StubhostControls, StrictMakesAMissingControlAnError) {
     EXPECT_TRUE(lenient.ok) << lenient.error;
     EXPECT_EQ(count_containing(lenient.warnings, "no control for input BRA"), 1);
 }
+
+// The stub host's own controlset source block follows the same policy: a partial set warns
+// once naming the missing input (which gets 0); strict=on makes it an error.
+TEST(StubhostControls, ControlsetBlockWarnsOnceOrIsStrict) {
+    const std::string module = stubtest::real_module();
+    if (module.empty()) GTEST_SKIP() << "this build has no libsinew target";
+    auto dir = test::scratch_dir("stubhost_controlset");
+    const std::string controls = write_partial_xml(dir);
+    auto diagram = [&](const std::string &strict) {
+        return "time 0 0.02\nsolver ode45\nblock plant sfunction model_file=\"" +
+               test::source_path("models/arm26.osim") + "\"\nblock u controlset file=\"" +
+               controls + "\" for=plant" + strict + "\nconnect u -> plant\n";
+    };
+    testing::internal::CaptureStderr();
+    auto r = stubtest::run_text(diagram(""), dir, module);
+    const std::string err = testing::internal::GetCapturedStderr();
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(count_containing({err}, "u: no control for input BRA; they get 0"), 1) << err;
+    size_t first = err.find("no control for input"), again = err.find("no control", first + 1);
+    EXPECT_EQ(again, std::string::npos) << err;  // once, not once per evaluation
+    auto strict = stubtest::run_text(diagram(" strict=on"), dir, module);
+    ASSERT_FALSE(strict.ok);
+    EXPECT_NE(strict.error.find("controlset 'u': no control for input BRA (strict=on)"),
+              std::string::npos)
+        << strict.error;
+    EXPECT_THROW(stubtest::run_text(diagram(" strict=maybe"), dir, module), stub::HostError);
+}

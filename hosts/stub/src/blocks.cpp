@@ -160,12 +160,20 @@ void CurveSourceBlock::reorder(const std::vector<std::string> &names) {
         }
     }
     curves_ = std::move(ordered);
-    if (!missing_.empty()) {
-        std::string list;
-        for (const auto &m : missing_) list += (list.empty() ? "" : ", ") + m;
-        std::fprintf(stderr, "Warning: %s: no control for %s (gives 0)\n", name().c_str(),
-                     list.c_str());
-    }
+}
+
+void CurveSourceBlock::report_missing() const {
+    if (missing_.empty()) return;
+    std::string list;
+    for (const auto &m : missing_) list += (list.empty() ? "" : ", ") + m;
+    const char *plural = missing_.size() > 1 ? "s" : "";
+    if (strict_)
+        throw HostError("controlset '" + name() + "': no control for input" + plural + " " + list +
+                        " (strict=on)");
+    std::fprintf(stderr,
+                 "Warning: %s: no control for input%s %s; they get 0 (strict=on makes this an "
+                 "error)\n",
+                 name().c_str(), plural, list.c_str());
 }
 
 void CurveSourceBlock::resolve(Diagram &diagram) {
@@ -180,10 +188,15 @@ void CurveSourceBlock::resolve(Diagram &diagram) {
                         for_block_ +
                         "' (its model does not load, or the module is not sinew_sfun)");
     reorder(names);
+    resolved_ = true;
+    report_missing();
 }
 
 std::vector<int> CurveSourceBlock::declare() {
     if (curves_.empty()) throw HostError(std::string(type_) + " '" + name() + "': no curves");
+    // Ordered for an S-function's inputs, the width is that model's input count, known only
+    // once resolve() has run (after every declaration): until then it follows.
+    if (!for_block_.empty() && !resolved_) return {-1};
     return {static_cast<int>(curves_.size())};
 }
 std::vector<int> CurveSourceBlock::set_input_widths(const std::vector<int> &) {

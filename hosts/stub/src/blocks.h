@@ -69,6 +69,11 @@ class CurveSourceBlock : public Block {
     void reorder(const std::vector<std::string> &names);
     const std::vector<std::string> &missing() const { return missing_; }
     void set_for_block(std::string block) { for_block_ = std::move(block); }
+    // strict: inputs without a control are an error when resolved against a model's inputs
+    // (else they get 0, with one warning naming them; docs/controls.md).
+    void set_strict(bool strict) { strict_ = strict; }
+    // Warns once naming missing() (or throws when strict); reorder() leaves that to its caller.
+    void report_missing() const;
     void resolve(Diagram &diagram) override;
 
   private:
@@ -76,6 +81,8 @@ class CurveSourceBlock : public Block {
     std::vector<Curve> curves_;
     std::vector<std::string> missing_;
     std::string for_block_;
+    bool strict_ = false;
+    bool resolved_ = false;  // resolve() has ordered the curves for for_block_
 };
 
 class GainBlock : public Block {

@@ -331,6 +331,12 @@ std::unique_ptr<Block> make_block(const BlockLine &b, const std::string &at,
         auto cs =
             CurveSourceBlock::from_controls(b.name, p.required("file"), to_names(p.text("names")));
         if (p.has("for")) cs->set_for_block(p.text("for"));
+        const std::string strict = p.text("strict", "off");
+        if (strict != "on" && strict != "off")
+            throw HostError(at + "controlset '" + b.name + "': strict=" + strict +
+                            " (allowed: on, off)");
+        cs->set_strict(strict == "on");
+        if (p.has("names")) cs->report_missing();
         block = std::move(cs);
     } else if (t == "gain") {
         block = std::make_unique<GainBlock>(b.name, p.numbers("k"));
