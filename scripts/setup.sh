@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(build-essential cmake pkg-config libsimbody-dev libsundials-dev libeigen3-dev
           liburdfdom-dev libtinyxml2-dev libgtest-dev python3 python3-matplotlib python3-numpy
           python3-scipy clang libclang-rt-14-dev  # clang + its runtimes: libFuzzer
+          python3-pip python3-setuptools python3-wheel python3-venv  # pip install ./python, offline
           octave octave-dev scilab-cli scilab-full-bin)  # hosts: MEX (mkoctfile), Xcos block
 missing=()
 for p in "${packages[@]}"; do
