@@ -14,7 +14,8 @@ function ufun = sinew_mex_controls(file, input_names, missing)
   end
   strict = ischar(missing) && strcmp(missing, 'strict');
   if ischar(missing) && ~strict
-    error('sinew:usage', 'sinew_mex_controls: missing must be a number or ''strict'', got ''%s''', missing);
+    error('sinew:usage', ...
+          'sinew_mex_controls: missing must be a number or ''strict'', got ''%s''', missing);
   end
   c = sinew_mex('read_controls', file);
   n = numel(input_names);
@@ -39,7 +40,8 @@ function ufun = sinew_mex_controls(file, input_names, missing)
     if strict
       error('sinew:controls', '%s: no control for input%s %s', file, plural, list);
     end
-    warning('sinew:controls', '%s: no control for input%s %s; they get %g (''strict'' makes this an error)', ...
+    warning('sinew:controls', ...
+            '%s: no control for input%s %s; they get %g (''strict'' makes this an error)', ...
             file, plural, list, missing);
     missing_value = missing;
   end

@@ -36,7 +36,8 @@ try
   sinew_mex_controls(partial, n.inputs, 'strict');
   check(false, 'strict accepted a partial set');
 catch e
-  check(strcmp(e.identifier, 'sinew:controls') && ~isempty(strfind(e.message, 'no control for input BRA')), ...
+  check(strcmp(e.identifier, 'sinew:controls') ...
+        && ~isempty(strfind(e.message, 'no control for input BRA')), ...
         'strict: %s %s', e.identifier, e.message);
 end
 
@@ -72,7 +73,8 @@ lastwarn('');
 [xd, status] = sinew_mex('derivatives', h, 0, x0, bad);
 [msg, id] = lastwarn();
 check(status == 1 && strcmp(id, 'sinew:warning'), 'clamp: status %d id ''%s''', status, id);
-check(~isempty(strfind(msg, 'clamped')) && ~isempty(strfind(msg, ': BIClong, BRA')), 'clamp: %s', msg);
+check(~isempty(strfind(msg, 'clamped')) && ~isempty(strfind(msg, ': BIClong, BRA')), ...
+      'clamp: %s', msg);
 printf('clamp: %s\n', msg);
 lastwarn('');
 for k = 1:5
