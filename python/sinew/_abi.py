@@ -86,7 +86,13 @@ def library():
     global _lib, _lib_path
     if _lib is None:
         path = find_library()
-        _lib = _declare(ctypes.CDLL(path))
+        try:
+            handle = ctypes.CDLL(path)
+        except OSError as e:
+            tried = [p for p in _candidates() if p != path]
+            raise OSError("cannot load %s (%s); set SINEW_LIBRARY to libsinew.so%s" % (
+                path, e, "; also tried: " + ", ".join(tried) if tried else "")) from None
+        _lib = _declare(handle)
         _lib_path = path
     return _lib
 

@@ -328,6 +328,29 @@ class Simulate(unittest.TestCase):
         self.assertLess(rms_rad, np.radians(RMS_LIMIT_DEG))
 
 
+    def test_equilibrate_matches_the_forward_tool_equilibrating(self):
+        os.makedirs(TMP, exist_ok=True)
+        subprocess.run([SINEW_BIN, "forward", "--model", ARM26, "--controls", FLEXION,
+                        "--tolerance", "1e-9", "--results-dir", TMP, "--name", "flexion_eq",
+                        "--quiet", "--equilibrate", "on", "--report-interval", "0.05",
+                        "--precision", "14"], check=True)
+        ref = sinew.read_sto(os.path.join(TMP, "flexion_eq_states.sto"))
+        result = sinew.simulate(ARM26, (0.0, 1.0), controls=sinew.read_controls(FLEXION),
+                                method="BDF", rtol=1e-9, t_eval=ref["time"], equilibrate=True)
+        self.assertTrue(result.success, result.message)
+        self.assertEqual(len(result.t), len(ref["time"]))
+        for name in JOINTS:
+            rms = float(np.sqrt(np.mean(np.degrees(result[name] - ref[name]) ** 2)))
+            print("simulate BDF 1e-9, equilibrated, vs forward --equilibrate on, %s: RMS %.3g deg"
+                  % (name, rms))
+            self.assertLess(rms, RMS_LIMIT_DEG, name)
+        # Equilibrium changes the run: the fibers start elsewhere than the defaults.
+        plain = sinew.simulate(ARM26, (0.0, 1.0), controls=FLEXION, method="BDF", rtol=1e-9,
+                               t_eval=ref["time"])
+        self.assertGreater(abs(np.degrees(plain["r_elbow_flex"][-1] -
+                                          result["r_elbow_flex"][-1])), 1.0)
+
+
 @unittest.skipUnless(os.path.exists(CONTROLS), "needs the reference collection "
                      "(opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml)")
 class Arm26AgainstForwardTool(unittest.TestCase):
