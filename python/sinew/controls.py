@@ -149,6 +149,12 @@ def read_control_table(path):
     from .storage import read_sto
     table = read_sto(path)
     t = table["time"]
+    if len(t) == 0:
+        raise ValueError("%s: the table has no rows" % path)
+    if np.any(np.diff(t) < 0):
+        k = int(np.argmax(np.diff(t) < 0)) + 1
+        raise ValueError("%s: row %d: time %g is before the previous row's %g" % (
+            path, k + 1, t[k], t[k - 1]))
     curves = [ControlCurve(label, t, v, extrapolate=False) for label, v in table.items()
               if label != "time"]
     if not curves:
@@ -156,17 +162,37 @@ def read_control_table(path):
     return ControlSet(curves, os.fspath(path))
 
 
+def _number(element, tag, path, where):
+    """The float in element's child <tag>, or a ValueError naming the file, element and text."""
+    child = element.find(tag) if element is not None else None
+    if child is None or child.text is None:
+        raise ValueError("%s: %s has no <%s>" % (path, where, tag))
+    try:
+        value = float(child.text)
+    except ValueError:
+        value = float("nan")
+    if not np.isfinite(value):
+        raise ValueError("%s: <%s> of %s must be a finite number, got '%s'" % (
+            path, tag, where, child.text.strip()))
+    return value
+
+
 def read_control_set(path):
-    root = ET.parse(path).getroot()
+    """A ControlSet from an OpenSim ControlSet XML (ControlLinear, ControlConstant)."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        raise ValueError("%s: XML error: %s" % (path, e)) from None
     cs = root if root.tag == "ControlSet" else root.find("ControlSet")
     if cs is None:
-        raise ValueError("%s: no <ControlSet> element" % path)
+        raise ValueError("%s: no <ControlSet> element (expected a ControlSet XML or a .sto "
+                         "table)" % path)
     defaults = {"extrapolate": True, "use_steps": False}
     d = cs.find("defaults/ControlLinear")
     if d is not None:
         for key in defaults:
             if d.find(key) is not None:
-                defaults[key] = _bool(d.find(key).text)
+                defaults[key] = _bool(d.find(key).text or "")
     curves = []
     objects = cs.find("objects")
     for e in (objects if objects is not None else []):
@@ -174,24 +200,29 @@ def read_control_set(path):
         props = dict(defaults)
         for key in props:
             if e.find(key) is not None:
-                props[key] = _bool(e.find(key).text)
+                props[key] = _bool(e.find(key).text or "")
         if e.tag == "ControlLinear":
             nodes = e.find("x_nodes")
             if nodes is None:
                 nodes = e.find("nodes")
             times, values = [], []
-            for n in (nodes if nodes is not None else []):
-                v = n.find("value")
-                if v is None:
-                    v = n.find("x")
-                times.append(float(n.find("t").text))
-                values.append(float(v.text))
+            for k, n in enumerate(nodes if nodes is not None else [], start=1):
+                where = "ControlLinearNode %d of ControlLinear '%s'" % (k, name)
+                times.append(_number(n, "t", path, where))
+                values.append(_number(n, "value" if n.find("value") is not None else "x", path,
+                                      where))
+            if not times:
+                raise ValueError("%s: ControlLinear '%s' has no x_nodes" % (path, name))
             if any(b < a for a, b in zip(times, times[1:])):
                 raise ValueError("%s: ControlLinear '%s': nodes are not in time order" % (
                     path, name))
             curves.append(ControlCurve(name, times, values, **props))
         elif e.tag == "ControlConstant":
-            curves.append(ControlCurve(name, [0.0], [float(e.find("value").text)], **props))
+            value = _number(e, "value", path, "ControlConstant '%s'" % name)
+            curves.append(ControlCurve(name, [0.0], [value], **props))
         else:
-            raise ValueError("%s: unsupported control type <%s> ('%s')" % (path, e.tag, name))
-    return ControlSet(curves, path)
+            raise ValueError("%s: unsupported control type <%s> ('%s'); only ControlLinear and "
+                             "ControlConstant are read" % (path, e.tag, name))
+    if not curves:
+        raise ValueError("%s: the ControlSet has no ControlLinear or ControlConstant" % path)
+    return ControlSet(curves, os.fspath(path))

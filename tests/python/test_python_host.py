@@ -226,6 +226,34 @@ class ControlsPolicy(unittest.TestCase):
             typo.for_inputs(["BRA"])
         self.assertIn("BRA (close: BRAA)", str(ctx.warning))
 
+    def test_bad_controls_files_name_the_file_and_element(self):
+        os.makedirs(TMP, exist_ok=True)
+        node = "<ControlLinear name='BRA.excitation'><x_nodes>%s</x_nodes></ControlLinear>"
+        cases = [
+            ("<ControlSet><objects>", "XML error"),
+            ("<Other/>", "no <ControlSet> element"),
+            ("<ControlSet><objects>%s</objects></ControlSet>" % (
+                node % "<ControlLinearNode><t>0</t><value>high</value></ControlLinearNode>"),
+             "<value> of ControlLinearNode 1 of ControlLinear 'BRA.excitation' must be a finite "
+             "number, got 'high'"),
+            ("<ControlSet><objects>%s</objects></ControlSet>" % (
+                node % "<ControlLinearNode><value>1</value></ControlLinearNode>"),
+             "ControlLinearNode 1 of ControlLinear 'BRA.excitation' has no <t>"),
+            ("<ControlSet><objects>%s</objects></ControlSet>" % (node % ""),
+             "ControlLinear 'BRA.excitation' has no x_nodes"),
+            ("<ControlSet><objects><ControlSpline name='x'/></objects></ControlSet>",
+             "unsupported control type <ControlSpline>"),
+            ("<ControlSet><objects/></ControlSet>", "has no ControlLinear or ControlConstant"),
+        ]
+        for k, (text, expected) in enumerate(cases):
+            path = os.path.join(TMP, "bad_controls_%d.xml" % k)
+            with open(path, "w") as f:
+                f.write(text)
+            with self.assertRaises(ValueError) as ctx:
+                sinew.read_controls(path)
+            self.assertIn(path + ": ", str(ctx.exception))
+            self.assertIn(expected, str(ctx.exception))
+
     def test_sto_controls_equal_the_xml(self):
         os.makedirs(TMP, exist_ok=True)
         times = np.linspace(0.0, 1.0, 201)
