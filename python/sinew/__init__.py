@@ -31,7 +31,7 @@ from .storage import StoTable, read_sto, write_sto
 
 __all__ = ["Model", "Instance", "SinewError", "SinewDiscard", "SinewWarning", "ControlSet",
            "ControlsWarning", "read_control_set", "read_control_table", "read_controls",
-           "StoTable", "read_sto", "write_sto", "simulate", "Result", "version",
+           "StoTable", "read_sto", "write_sto", "simulate", "Result", "UnknownName", "version",
            "find_library", "library_path", "__version__",
            "OK", "WARNING", "DISCARD", "ERROR", "FATAL"]
 
