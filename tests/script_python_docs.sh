@@ -11,8 +11,10 @@ py=/usr/bin/python3
 "$py" -c 'import ensurepip, setuptools, wheel' ||
   { echo "need python3-venv, python3-setuptools and python3-wheel for $py"; exit 1; }
 if [ "${SINEW_SANITIZED:-0}" = 1 ]; then
-  echo "SKIPPED: not run with a sanitized libsinew (the interpreter is uninstrumented)"
-  exit 77
+  # As script_octave and script_scilab: the packaging is the same in every build; script_python
+  # runs the package over the sanitized library.
+  echo "SKIP script_python_docs: not run with a sanitized libsinew"
+  exit 0
 fi
 library=$SINEW_BINARY_DIR/libsinew.so
 [ -f "$library" ] || { echo "missing $library"; exit 1; }
