@@ -2,14 +2,18 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "cli/options.h"
 #include "io/compare.h"
 #include "io/model_reader.h"
 #include "io/storage.h"
@@ -30,126 +34,228 @@ extern "C" int sinew_stub_demo_main(int argc, char **argv);      // hosts/stub/d
 
 namespace {
 
-const char *kUsage =
-    "usage: sinew COMMAND ...\n"
-    "  forward [SETUP.xml] [options]   run a forward simulation (OpenSim ForwardTool setup)\n"
-    "      --model FILE  --controls FILE  --states FILE  --results-dir DIR  --name NAME\n"
-    "      --initial-time T  --final-time T  --tolerance TOL  --max-step H  --min-step H\n"
-    "      --max-steps N  --integrator rk-merson|rk-feldberg|rk3|cvode-bdf|cvode-adams\n"
-    "      --equilibrate on|off  --precision N  --report-interval DT\n"
-    "      --load-options 'muscles=off;thelen=deprecated;gravity=0,-9.80665,0'  --quiet\n"
-    "  info MODEL [--load-options OPTS]  print states, inputs and outputs\n"
-    "  compare A.sto B.sto  RMS and max difference per column over the common span\n"
-    "  analyze MODEL MOTION.sto [--activation A] [--results-dir DIR] [--name N]\n"
-    "      [--load-options OPTS]   muscle lengths, forces and moment arms along a motion\n"
-    "  simulate DIAGRAM.txt | --preset NAME [options]  run a block diagram in the stub host\n"
-    "      (the S-function integrated by the host's solvers; see docs/stubhost.md)\n"
-    "  export-fmu MODEL.osim -o OUT.fmu [--load-options S] [--model-identifier ID]\n"
-    "      [--fmu-binary PATH]   an FMI 2.0 Model Exchange FMU of the model\n"
-    "  export-urdf MODEL.osim -o OUT.urdf   the skeleton as URDF plus a muscle sidecar\n"
-    "  demo pole [--duration S] [--seed N] [--solver ode45|ode15s] [--controller off] [--out DIR]\n"
-    "      the arm balancing a pole under random pushes (docs/closed_loop.md)\n"
-    "  static-opt MODEL [--pose q1,q2,...] [--controls-out FILE] [--states-out FILE]\n"
-    "      [--load-options OPTS]"
-    "      activations that hold the pose at rest (least squared activations), residuals\n";
+using sinew::cli::Command;
+using sinew::cli::Kind;
+using sinew::cli::Option;
+using sinew::cli::UsageError;
 
-// Command-line arguments as name -> value, with positionals kept in order.
-struct Args {
-    std::vector<std::string> positional;
-    std::vector<std::pair<std::string, std::string>> named;
-    bool flag(const std::string &name) const {
-        for (const auto &n : named)
-            if (n.first == name) return true;
-        return false;
-    }
-    const std::string *get(const std::string &name) const {
-        const std::string *found = nullptr;
-        for (const auto &n : named)
-            if (n.first == name) found = &n.second;
-        return found;
-    }
+const double kInf = std::numeric_limits<double>::infinity();
+
+Option text(const char *name, const char *placeholder, const char *help,
+            const char *default_text = "") {
+    Option o;
+    o.name = name;
+    o.kind = Kind::Text;
+    o.placeholder = placeholder;
+    o.help = help;
+    o.default_text = default_text;
+    return o;
+}
+
+Option number(const char *name, const char *placeholder, const char *help, const char *default_text,
+              double min, bool min_exclusive, double max = kInf, Kind kind = Kind::Number) {
+    Option o = text(name, placeholder, help, default_text);
+    o.kind = kind;
+    o.min = min;
+    o.min_exclusive = min_exclusive;
+    o.max = max;
+    return o;
+}
+
+Option choice(const char *name, std::vector<std::string> choices, const char *help,
+              const char *default_text) {
+    Option o = text(name, "", help, default_text);
+    o.kind = Kind::Choice;
+    o.choices = std::move(choices);
+    return o;
+}
+
+Option flag(const char *name, const char *help) {
+    Option o = text(name, "", help);
+    o.kind = Kind::Flag;
+    return o;
+}
+
+const Option kLoadOptions = text("load-options", "OPTS",
+                                 "model load options, e.g. 'muscles=off;thelen=deprecated;"
+                                 "gravity=0,-9.80665,0' (docs/load_options.md)",
+                                 "none");
+
+const Command &forward_command() {
+    static const Command c{
+        "forward",
+        "[SETUP.xml]",
+        "run a forward simulation (an OpenSim ForwardTool setup, or --model); flags override "
+        "the setup's values",
+        0,
+        1,
+        {text("model", "FILE", "the model (.osim)", "the setup's <model_file>"),
+         text("controls", "FILE",
+              "excitations: a ControlSet .xml, or a .sto/.mot with a column per input", "none: 0"),
+         text("states", "FILE", "initial states (.sto), columns matched by state name",
+              "model defaults"),
+         text("results-dir", "DIR", "where the results go", "Results, or the setup's"),
+         text("name", "NAME", "result prefix: DIR/NAME_states.sto", "the model's name"),
+         number("initial-time", "T", "start time in s", "0", -kInf, false),
+         number("final-time", "T", "end time in s, after the start", "1", -kInf, false),
+         number("tolerance", "TOL", "integrator error tolerance", "1e-5", 0, true, 1),
+         number("max-step", "H", "largest step in s", "1", 0, true),
+         number("min-step", "H", "smallest step in s (CVODE: only when not 1e-8)", "1e-8", 0, true),
+         number("max-steps", "N", "step limit", "20000", 1, false, 2e9, Kind::Integer),
+         choice("integrator", sinew::forward_integrators(), "the integrator", "rk-merson"),
+         choice("equilibrate", {"on", "off"},
+                "solve the muscle states for equilibrium at the start",
+                "on with --model, the setup's value with a setup"),
+         number("precision", "N", "decimals written in the .sto", "8", 1, false, 20, Kind::Integer),
+         number("report-interval", "DT",
+                "write rows every DT s (interpolated) instead of every step", "0: every step", 0,
+                false),
+         kLoadOptions,
+         flag("strict", "inputs the controls file leaves out are an error, not a warning"),
+         flag("quiet", "no progress and no list of the files written")},
+        "Writes DIR/NAME_states.sto. A run that fails keeps its rows in "
+        "DIR/NAME_states.partial.sto\nand leaves an earlier NAME_states.sto untouched.\n"};
+    return c;
+}
+
+const Command &info_command() {
+    static const Command c{
+        "info", "MODEL", "print a model's states, inputs and outputs", 1, 1, {kLoadOptions}, ""};
+    return c;
+}
+
+const Command &compare_command() {
+    static const Command c{"compare",
+                           "A.sto B.sto",
+                           "RMS and largest difference per common column over the common span",
+                           2,
+                           2,
+                           {},
+                           ""};
+    return c;
+}
+
+const Command &analyze_command() {
+    static const Command c{
+        "analyze",
+        "MODEL MOTION.sto",
+        "muscle lengths, forces and moment arms along a motion (as OpenSim's MuscleAnalysis)",
+        2,
+        2,
+        {number("activation", "A", "activation of the muscles whose activation the motion lacks",
+                "1", 0, false, 1),
+         text("results-dir", "DIR", "where the results go", "."),
+         text("name", "NAME", "result prefix: DIR/NAME_MuscleAnalysis_<quantity>.sto",
+              "the motion's file name without extension"),
+         kLoadOptions, flag("quiet", "no list of the files written")},
+        "Coordinates, speeds, activations and fiber lengths come from the motion's columns "
+        "when present;\nspeeds missing are differentiated, fiber lengths missing are put at "
+        "equilibrium.\n"};
+    return c;
+}
+
+const Command &static_opt_command() {
+    static const Command c{
+        "static-opt",
+        "MODEL",
+        "activations that hold a pose at rest (least squared activations), and the residuals",
+        1,
+        1,
+        {text("pose", "q1,q2,...", "coordinate values in model order", "the model's defaults"),
+         text("controls-out", "FILE", "write the activations as a constant ControlSet",
+              "not written"),
+         text("states-out", "FILE", "write the state at the pose (.sto)", "not written"),
+         kLoadOptions},
+        ""};
+    return c;
+}
+
+// Commands whose parsing lives elsewhere: their usage comes from their own --help.
+struct Delegated {
+    const char *name;
+    const char *synopsis;
+    const char *summary;
+};
+const Delegated kDelegated[] = {
+    {"simulate", "DIAGRAM.txt | --preset NAME",
+     "run a block diagram in the stub host (docs/stubhost.md)"},
+    {"demo", "pole", "the arm balancing a pole under random pushes (docs/closed_loop.md)"},
+    {"export-fmu", "MODEL.osim -o OUT.fmu", "an FMI 2.0 Model Exchange FMU of the model"},
+    {"export-urdf", "MODEL.osim [-o OUT.urdf] [--sidecar OUT_muscles.xml]",
+     "the skeleton as URDF plus a muscle sidecar"},
 };
 
-Args parse_args(int argc, char **argv, int first, const std::vector<std::string> &flags) {
-    Args a;
-    for (int i = first; i < argc; ++i) {
-        std::string s = argv[i];
-        if (s.rfind("--", 0) == 0) {
-            std::string name = s.substr(2);
-            auto eq = name.find('=');
-            if (eq != std::string::npos) {
-                a.named.push_back({name.substr(0, eq), name.substr(eq + 1)});
-            } else if (std::find(flags.begin(), flags.end(), name) != flags.end()) {
-                a.named.push_back({name, ""});
-            } else {
-                if (i + 1 >= argc) throw sinew::Error("option --" + name + " needs a value");
-                a.named.push_back({name, argv[++i]});
-            }
-        } else {
-            a.positional.push_back(s);
-        }
-    }
-    return a;
+std::vector<const Command *> own_commands() {
+    return {&forward_command(), &info_command(), &compare_command(), &analyze_command(),
+            &static_opt_command()};
 }
 
-double to_number(const std::string &option, const std::string &text) {
-    char *end = nullptr;
-    double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || *end != '\0')
-        throw sinew::Error("option --" + option + ": '" + text + "' is not a number");
-    return v;
+std::string overview() {
+    std::string out =
+        "usage: sinew COMMAND [ARGS] [options]\n       sinew help [COMMAND] | "
+        "sinew COMMAND --help | sinew --version\ncommands:\n";
+    auto line = [&](const std::string &name, const std::string &synopsis,
+                    const std::string &summary) {
+        out += "  " + name + " " + synopsis + "\n      " + summary + "\n";
+    };
+    for (const Command *c : own_commands()) line(c->name, c->synopsis, c->summary);
+    for (const auto &d : kDelegated) line(d.name, d.synopsis, d.summary);
+    return out;
 }
 
-int cmd_forward(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {"quiet"});
+// Prints a message once, prefixed with the command ("sinew forward: ..."), dropping a repeated
+// "forward: " the message may already start with.
+void report(const std::string &command, const std::string &message) {
+    std::string text = message;
+    const std::string own = command + ": ";
+    while (text.rfind(own, 0) == 0) text.erase(0, own.size());
+    std::fprintf(stderr, "sinew %s: %s\n", command.c_str(), text.c_str());
+}
+
+int cmd_forward(const sinew::cli::Args &a) {
     sinew::ForwardOptions o;
-    if (!a.positional.empty()) o = sinew::forward_options_from_setup(a.positional[0]);
-    static const char *known[] = {
-        "model",       "controls",  "states",          "results-dir",  "name",      "initial-time",
-        "final-time",  "tolerance", "max-step",        "min-step",     "max-steps", "integrator",
-        "equilibrate", "precision", "report-interval", "load-options", "quiet"};
-    for (const auto &n : a.named) {
-        bool ok = false;
-        for (const char *k : known) ok = ok || n.first == k;
-        if (!ok) throw sinew::Error("forward: unknown option --" + n.first);
-    }
-    if (auto v = a.get("model")) o.model_file = *v;
-    if (auto v = a.get("controls")) o.controls_file = *v;
-    if (auto v = a.get("states")) o.states_file = *v;
-    if (auto v = a.get("results-dir")) o.results_directory = *v;
-    if (auto v = a.get("name")) o.name = *v;
-    if (auto v = a.get("initial-time")) o.initial_time = to_number("initial-time", *v);
-    if (auto v = a.get("final-time")) o.final_time = to_number("final-time", *v);
-    if (auto v = a.get("tolerance")) o.tolerance = to_number("tolerance", *v);
-    if (auto v = a.get("max-step")) o.max_step = to_number("max-step", *v);
-    if (auto v = a.get("min-step")) o.min_step = to_number("min-step", *v);
-    if (auto v = a.get("max-steps")) o.max_steps = static_cast<int>(to_number("max-steps", *v));
-    if (auto v = a.get("integrator")) o.integrator = *v;
-    if (auto v = a.get("equilibrate")) o.equilibrate = *v == "on" || *v == "true";
-    if (auto v = a.get("precision")) o.precision = static_cast<int>(to_number("precision", *v));
-    if (auto v = a.get("report-interval")) o.report_interval = to_number("report-interval", *v);
-    if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
-    o.quiet = a.flag("quiet");
-    if (o.model_file.empty())
-        throw sinew::Error("forward: no model (give a setup file or --model)");
+    const bool from_setup = !a.positional.empty();
+    if (from_setup) o = sinew::forward_options_from_setup(a.positional[0]);
+    // Equilibrium at the start by default for --model runs; a setup's own setting wins.
+    if (!from_setup) o.equilibrate = true;
+    if (auto v = a.text("model")) o.model_file = *v;
+    if (auto v = a.text("controls")) o.controls_file = *v;
+    if (auto v = a.text("states")) o.states_file = *v;
+    if (auto v = a.text("results-dir")) o.results_directory = *v;
+    if (auto v = a.text("name")) o.name = *v;
+    o.initial_time = a.number("initial-time", o.initial_time);
+    o.final_time = a.number("final-time", o.final_time);
+    o.tolerance = a.number("tolerance", o.tolerance);
+    o.max_step = a.number("max-step", o.max_step);
+    o.min_step = a.number("min-step", o.min_step);
+    o.max_steps = a.integer("max-steps", o.max_steps);
+    if (auto v = a.text("integrator")) o.integrator = *v;
+    if (auto v = a.text("equilibrate")) o.equilibrate = *v == "on";
+    o.precision = a.integer("precision", o.precision);
+    o.report_interval = a.number("report-interval", o.report_interval);
+    if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
+    o.quiet = a.has("quiet");
+    o.strict = a.has("strict");
+    if (o.model_file.empty()) throw UsageError("no model (give a setup file or --model)");
+    sinew::validate_forward_options(o);  // setup values and flags together
     sinew::ForwardResult r = sinew::run_forward(o);
+    for (const auto &w : r.warnings) report("forward", "WARNING: " + w);
     if (!r.ok) {
-        std::fprintf(stderr, "%s\n", r.message.c_str());
-        std::fprintf(stderr, "rows written so far: %s (%d rows)\n", r.states_path.c_str(),
-                     static_cast<int>(r.states.rows.size()));
+        report("forward", r.message);
+        std::fprintf(stderr, "sinew forward: kept %d rows in %s\n",
+                     static_cast<int>(r.states.rows.size()), r.partial_path.c_str());
         return 1;
     }
-    if (!o.quiet && isatty(1))
-        std::printf("wrote %s: %d steps, %ld evaluations, %.3f s\n", r.states_path.c_str(), r.steps,
-                    r.derivative_evaluations, r.wall_seconds);
+    if (!o.quiet)
+        std::printf("wrote %s (%d rows; %d steps, %ld evaluations, %.3f s)\n",
+                    r.states_path.c_str(), r.states.num_rows(), r.steps, r.derivative_evaluations,
+                    r.wall_seconds);
     return 0;
 }
 
-int cmd_info(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
-    if (a.positional.size() != 1) throw sinew::Error("info: give one model file");
+int cmd_info(const sinew::cli::Args &a) {
     sinew::LoadOptions opts;
-    if (auto v = a.get("load-options")) opts = sinew::parse_load_options(*v);
+    if (auto v = a.text("load-options")) opts = sinew::parse_load_options(*v);
     auto plant = sinew::Plant::build(sinew::read_model_file(a.positional[0]), opts);
     const auto &spec = plant->spec();
     std::printf("model %s (%s, document version %d)\n", spec.name.c_str(), spec.source_file.c_str(),
@@ -182,45 +288,48 @@ int cmd_info(int argc, char **argv) {
     return 0;
 }
 
-int cmd_analyze(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
-    if (a.positional.size() != 2) throw sinew::Error("analyze: give a model and a motion file");
+int cmd_analyze(const sinew::cli::Args &a) {
     sinew::MuscleAnalysisOptions o;
     o.model_file = a.positional[0];
     o.motion_file = a.positional[1];
-    if (auto v = a.get("activation")) o.activation = to_number("activation", *v);
-    if (auto v = a.get("results-dir")) o.results_directory = *v;
-    if (auto v = a.get("name")) o.name = *v;
-    if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
-    auto result = sinew::run_muscle_analysis(o);
-    std::printf("wrote %zu MuscleAnalysis files (%d rows) to %s\n", result.size(),
-                result.begin()->second.num_rows(), o.results_directory.c_str());
+    if (a.has("activation")) o.activation = a.number("activation", o.activation);
+    if (auto v = a.text("results-dir")) o.results_directory = *v;
+    if (auto v = a.text("name")) o.name = *v;
+    if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
+    sinew::MuscleAnalysisReport report_out;
+    auto result = sinew::run_muscle_analysis(o, &report_out);
+    for (const auto &w : report_out.warnings) report("analyze", "WARNING: " + w);
+    if (!a.has("quiet"))
+        for (const auto &f : report_out.files) std::printf("wrote %s\n", f.c_str());
     return 0;
 }
 
-int cmd_static_opt(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
-    if (a.positional.size() != 1) throw sinew::Error("static-opt: give one model file");
+// Coordinate values "q1,q2,..." in model order.
+std::vector<double> parse_pose(const std::string &text, const sinew::Plant &plant) {
+    std::vector<double> q;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        char *end = nullptr;
+        double v = std::strtod(item.c_str(), &end);
+        if (item.empty() || *end != '\0' || !std::isfinite(v))
+            throw UsageError("--pose: '" + item + "' is not a finite number");
+        q.push_back(v);
+    }
+    if (static_cast<int>(q.size()) != plant.num_coordinates())
+        throw UsageError("--pose needs " + std::to_string(plant.num_coordinates()) +
+                         " values (coordinates in model order), got " + std::to_string(q.size()));
+    return q;
+}
+
+int cmd_static_opt(const sinew::cli::Args &a) {
     sinew::LoadOptions opts;
-    if (auto v = a.get("load-options")) opts = sinew::parse_load_options(*v);
+    if (auto v = a.text("load-options")) opts = sinew::parse_load_options(*v);
     auto plant = sinew::Plant::build(sinew::read_model_file(a.positional[0]), opts);
     std::vector<double> q(plant->num_coordinates());
     for (int c = 0; c < plant->num_coordinates(); ++c)
         q[c] = plant->spec().coordinates[c].default_value;
-    if (auto v = a.get("pose")) {
-        std::stringstream in(*v);
-        std::string item;
-        int c = 0;
-        while (std::getline(in, item, ',')) {
-            if (c >= plant->num_coordinates())
-                throw sinew::Error("static-opt: --pose has too many values");
-            q[c++] = to_number("pose", item);
-        }
-        if (c != plant->num_coordinates())
-            throw sinew::Error("static-opt: --pose needs " +
-                               std::to_string(plant->num_coordinates()) +
-                               " values (coordinates in model order)");
-    }
+    if (auto v = a.text("pose")) q = parse_pose(*v, *plant);
     sinew::StaticOptimizationResult r = sinew::static_optimization(plant, q.data());
     std::printf("static optimisation of %s (%d iterations)\n", plant->spec().name.c_str(),
                 r.iterations);
@@ -230,14 +339,17 @@ int cmd_static_opt(int argc, char **argv) {
     for (int m = 0; m < plant->num_muscles(); ++m)
         std::printf("  %-20s activation %.6f\n", plant->muscles()[m].model->name().c_str(),
                     r.activations[m]);
-    if (auto v = a.get("controls-out")) {
+    if (auto v = a.text("controls-out")) {
         std::vector<std::string> names;
         for (const auto &m : plant->muscles()) names.push_back(m.model->name());
-        sinew::write_constant_control_set(*v, plant->spec().name + "_static_optimization", names,
-                                          r.activations, 0.0, 1.0);
+        // Written beside and renamed, so a failure never leaves a truncated file.
+        const std::string partial = *v + ".partial";
+        sinew::write_constant_control_set(partial, plant->spec().name + "_static_optimization",
+                                          names, r.activations, 0.0, 1.0);
+        std::filesystem::rename(partial, *v);
         std::printf("wrote %s\n", v->c_str());
     }
-    if (auto v = a.get("states-out")) {
+    if (auto v = a.text("states-out")) {
         sinew::Storage st;
         st.name = plant->spec().name + "_static_optimization_states";
         st.labels.push_back("time");
@@ -251,46 +363,130 @@ int cmd_static_opt(int argc, char **argv) {
     return 0;
 }
 
-int cmd_compare(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
-    if (a.positional.size() != 2) throw sinew::Error("compare: give two storage files");
+int cmd_compare(const sinew::cli::Args &a) {
     sinew::Storage A = sinew::read_storage(a.positional[0]);
     sinew::Storage B = sinew::read_storage(a.positional[1]);
     sinew::StorageComparison c = sinew::compare_storages(A, B);
     std::printf("%s", sinew::format_comparison(c).c_str());
     if (c.rows == 0 || c.columns.empty()) {
-        std::fprintf(stderr, "compare: nothing compared (no common columns or time span)\n");
+        std::fprintf(stderr, "sinew compare: nothing compared (no common columns or time span)\n");
         return 1;
     }
     return 0;
 }
 
+using Handler = int (*)(const sinew::cli::Args &);
+
+Handler handler_of(const std::string &name) {
+    if (name == "forward") return cmd_forward;
+    if (name == "info") return cmd_info;
+    if (name == "compare") return cmd_compare;
+    if (name == "analyze") return cmd_analyze;
+    if (name == "static-opt") return cmd_static_opt;
+    return nullptr;
+}
+
+const Command *own_command(const std::string &name) {
+    for (const Command *c : own_commands())
+        if (c->name == name) return c;
+    return nullptr;
+}
+
+// Runs a command that parses its own arguments; argv[1] is the command's name.
+int run_delegated(const std::string &name, int argc, char **argv) {
+    if (name == "export-urdf") return sinew::export_urdf_main(argc, argv);
+    if (name == "export-fmu") return sinew::export_fmu_main(argc - 1, argv + 1);
+    if (name == "demo") return sinew_stub_demo_main(argc - 1, argv + 1);
+    return sinew_stub_simulate_main(argc - 1, argv + 1);
+}
+
+bool is_delegated(const std::string &name) {
+    for (const auto &d : kDelegated)
+        if (name == d.name) return true;
+    return false;
+}
+
+std::vector<std::string> command_names() {
+    std::vector<std::string> names{"help"};
+    for (const Command *c : own_commands()) names.push_back(c->name);
+    for (const auto &d : kDelegated) names.push_back(d.name);
+    return names;
+}
+
+int unknown_command(const std::string &name) {
+    const std::string near = sinew::cli::closest(name, command_names());
+    std::fprintf(stderr, "sinew: unknown command '%s'%s\n%s", name.c_str(),
+                 near.empty() ? "" : (" (did you mean " + near + "?)").c_str(), overview().c_str());
+    return 2;
+}
+
+int help(const std::string &name) {
+    if (name.empty()) {
+        std::fputs(overview().c_str(), stdout);
+        return 0;
+    }
+    if (const Command *c = own_command(name)) {
+        std::fputs(sinew::cli::usage(*c).c_str(), stdout);
+        return 0;
+    }
+    if (is_delegated(name)) {
+        std::string program = "sinew", cmd = name, flag = "--help";
+        char *args[] = {program.data(), cmd.data(), flag.data(), nullptr};
+        return run_delegated(name, 3, args);
+    }
+    return unknown_command(name);
+}
+
+int run_own(const Command &command, int argc, char **argv) {
+    sinew::cli::Args args;
+    try {
+        args = sinew::cli::parse(command, argc, argv, 2);
+    } catch (const UsageError &e) {
+        report(command.name, e.what());
+        std::fputs(sinew::cli::usage(command).c_str(), stderr);
+        return 2;
+    }
+    if (args.help) return help(command.name);
+    try {
+        return handler_of(command.name)(args);
+    } catch (const UsageError &e) {
+        report(command.name, e.what());
+        std::fputs(sinew::cli::usage(command).c_str(), stderr);
+        return 2;
+    } catch (const std::exception &e) {
+        report(command.name, e.what());
+        return 1;
+    }
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
-    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-        std::fputs(kUsage, argc < 2 ? stderr : stdout);
-        return argc < 2 ? 2 : 0;
-    }
-    std::string cmd = argv[1];
-    try {
-        if (cmd == "forward") return cmd_forward(argc, argv);
-        if (cmd == "info") return cmd_info(argc, argv);
-        if (cmd == "compare") return cmd_compare(argc, argv);
-        if (cmd == "analyze") return cmd_analyze(argc, argv);
-        if (cmd == "static-opt") return cmd_static_opt(argc, argv);
-        if (cmd == "export-urdf") return sinew::export_urdf_main(argc, argv);
-        if (cmd == "export-fmu") return sinew::export_fmu_main(argc - 1, argv + 1);
-        if (cmd == "demo") return sinew_stub_demo_main(argc - 1, argv + 1);
-        if (cmd == "simulate") return sinew_stub_simulate_main(argc - 1, argv + 1);
-        if (cmd == "--version") {
-            std::printf("sinew %s\n", SINEW_VERSION_STRING);
-            return 0;
-        }
-        std::fprintf(stderr, "sinew: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+    if (argc < 2) {
+        std::fputs(overview().c_str(), stderr);
         return 2;
-    } catch (const std::exception &e) {
-        std::fprintf(stderr, "sinew %s: %s\n", cmd.c_str(), e.what());
-        return 1;
     }
+    const std::string cmd = argv[1];
+    if (cmd == "--help" || cmd == "-h") return help("");
+    if (cmd == "--version" || cmd == "version") {
+        std::printf("sinew %s\n", SINEW_VERSION_STRING);
+        return 0;
+    }
+    if (cmd == "help") {
+        if (argc > 3) {
+            std::fprintf(stderr, "sinew help: give at most one command\n%s", overview().c_str());
+            return 2;
+        }
+        return help(argc == 3 ? argv[2] : "");
+    }
+    if (const Command *c = own_command(cmd)) return run_own(*c, argc, argv);
+    if (is_delegated(cmd)) {
+        try {
+            return run_delegated(cmd, argc, argv);
+        } catch (const std::exception &e) {
+            report(cmd, e.what());
+            return 1;
+        }
+    }
+    return unknown_command(cmd);
 }

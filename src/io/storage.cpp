@@ -338,11 +338,23 @@ std::string format_storage(const Storage &s, int precision) {
 void write_storage(const std::string &path, const Storage &s, int precision) {
     check_precision(path, precision);
     std::string text = format_storage(s, precision);
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    // Written beside and renamed over the target, so a failure never leaves a truncated file
+    // in place of an earlier good one.
+    const std::string partial = path + ".partial";
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     out.close();
-    if (!out) throw Error(path + ": error while writing the storage file");
+    if (!out) {
+        std::remove(partial.c_str());
+        throw Error(path + ": error while writing the storage file");
+    }
+    std::error_code ec;
+    std::filesystem::rename(partial, path, ec);
+    if (ec) {
+        std::remove(partial.c_str());
+        throw Error(path + ": cannot replace the file: " + ec.message());
+    }
 }
 
 void set_simm_header(Storage &s) {

@@ -28,25 +28,96 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Excitations from a ControlSet, by actuator name; actuators without a control get 0.
-class ControlSetExcitations : public ExcitationProvider {
+std::string first_names(const std::vector<std::string> &names, size_t most) {
+    std::string out;
+    for (size_t i = 0; i < names.size() && i < most; ++i) out += (i ? ", " : "") + names[i];
+    if (names.size() > most) out += ", ... (" + std::to_string(names.size()) + " in all)";
+    return out;
+}
+
+// Excitations as functions of time, one per input, from a ControlSet XML or a controls table
+// (.sto/.mot, columns named after the inputs). Inputs without a control get 0. Excitations
+// outside [0, 1] are clamped; which inputs were clamped is remembered for one warning.
+class ControlExcitations : public ExcitationProvider {
   public:
-    ControlSetExcitations(ControlSet controls, const Plant &plant)
-        : controls_(std::move(controls)) {
-        for (int i = 0; i < plant.num_inputs(); ++i)
-            index_.push_back(controls_.find(plant.input_names()[i]));
+    ControlExcitations(const std::string &path, const Plant &plant) : path_(path) {
+        const std::string ext = std::filesystem::path(path).extension().string();
+        from_table_ = ext == ".sto" || ext == ".mot";
+        std::vector<std::string> names;
+        if (from_table_) {
+            table_ = read_storage(path);
+            if (table_.num_rows() == 0) throw Error(path + ": the controls table has no rows");
+            for (int c = 1; c < table_.num_columns(); ++c) names.push_back(table_.labels[c]);
+        } else {
+            set_ = read_control_set(path);
+            for (const auto &c : set_.controls) names.push_back(c.name);
+        }
+        for (const auto &n : names)
+            if (plant.input_index(target_name(n)) < 0)
+                throw Error(path + ": control '" + n +
+                            "' names no actuator of the model (inputs: " +
+                            first_names(plant.input_names(), 6) + ")");
+        for (int i = 0; i < plant.num_inputs(); ++i) {
+            index_.push_back(find(plant.input_names()[i]));
+            is_excitation_.push_back(plant.input_is_excitation(i) ? 1 : 0);
+        }
+        clamped_.assign(index_.size(), 0);
     }
     void excitations(double t, double *u) const override {
-        for (size_t i = 0; i < index_.size(); ++i)
-            u[i] = index_[i] >= 0 ? controls_.value(index_[i], t) : 0.0;
+        for (size_t i = 0; i < index_.size(); ++i) {
+            double v = 0.0;
+            if (index_[i] >= 0)
+                v = from_table_ ? interpolate(table_, index_[i], t) : set_.value(index_[i], t);
+            if (is_excitation_[i] && (v < 0.0 || v > 1.0)) {
+                v = v < 0.0 ? 0.0 : 1.0;
+                clamped_[i] = 1;
+            }
+            u[i] = v;
+        }
+    }
+    // Names of the inputs without a control, and of those whose excitation was clamped.
+    std::vector<std::string> missing(const Plant &plant) const { return select(plant, index_, -1); }
+    std::vector<std::string> clamped(const Plant &plant) const {
+        std::vector<std::string> out;
+        for (size_t i = 0; i < clamped_.size(); ++i)
+            if (clamped_[i]) out.push_back(plant.input_names()[i]);
+        return out;
     }
 
   private:
-    ControlSet controls_;
+    // "BIClong.excitation" and "/forceset/BIClong" both control the input "BIClong".
+    static std::string target_name(const std::string &name) {
+        std::string n = name.substr(name.rfind('/') == std::string::npos ? 0 : name.rfind('/') + 1);
+        const std::string suffix = ".excitation";
+        if (n.size() > suffix.size() &&
+            n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+            n.resize(n.size() - suffix.size());
+        return n;
+    }
+    int find(const std::string &input) const {
+        if (!from_table_) return set_.find(input);
+        for (int c = 1; c < table_.num_columns(); ++c)
+            if (target_name(table_.labels[c]) == input) return c;
+        return -1;
+    }
+    static std::vector<std::string> select(const Plant &plant, const std::vector<int> &index,
+                                           int value) {
+        std::vector<std::string> out;
+        for (size_t i = 0; i < index.size(); ++i)
+            if (index[i] == value) out.push_back(plant.input_names()[i]);
+        return out;
+    }
+    std::string path_;
+    bool from_table_ = false;
+    ControlSet set_;
+    Storage table_;
     std::vector<int> index_;
+    std::vector<char> is_excitation_;
+    mutable std::vector<char> clamped_;
 };
 
-// Shows simulated time, steps and wall time on a terminal, at most five times a second.
+// After 2 s of wall time, shows simulated time, rate and time left on a terminal, at most four
+// times a second.
 class Progress {
   public:
     Progress(bool enabled, double t0, double tf)
@@ -55,71 +126,338 @@ class Progress {
           tf_(tf),
           start_(Clock::now()),
           last_(start_) {}
-    void update(double t, int steps, bool force = false) {
+    void update(double t) {
         if (!enabled_) return;
         auto now = Clock::now();
-        if (!force && std::chrono::duration<double>(now - last_).count() < 0.2) return;
+        const double wall = std::chrono::duration<double>(now - start_).count();
+        if (wall < 2.0 || std::chrono::duration<double>(now - last_).count() < 0.25) return;
         last_ = now;
-        double frac = tf_ > t0_ ? (t - t0_) / (tf_ - t0_) : 1.0;
-        std::fprintf(stderr, "\r  t = %.4f s (%3.0f%%)  steps %d  wall %.2f s   ", t, 100 * frac,
-                     steps, std::chrono::duration<double>(now - start_).count());
+        shown_ = true;
+        const double rate = (t - t0_) / wall;  // simulated seconds per wall second
+        const double left = rate > 0 ? (tf_ - t) / rate : 0.0;
+        std::fprintf(stderr, "\r  t = %.4f of %.4g s (%3.0f%%)  %.3g s/s  %.0f s left   ", t, tf_,
+                     100 * (t - t0_) / (tf_ - t0_), rate, left);
         std::fflush(stderr);
     }
-    void finish(double t, int steps) {
-        if (!enabled_) return;
-        update(t, steps, true);
-        std::fprintf(stderr, "\n");
+    void finish() {
+        if (shown_) std::fprintf(stderr, "\n");
     }
 
   private:
     bool enabled_;
+    bool shown_ = false;
     double t0_, tf_;
     Clock::time_point start_, last_;
 };
 
-std::string describe_state(const Plant &plant, const double *x) {
-    std::ostringstream o;
-    o.precision(10);
+// The few states that changed most (relative to their size) between the last two rows: where
+// to look when a run stalls.
+std::string fastest_states(const Plant &plant, const std::vector<std::vector<double>> &rows) {
+    if (rows.size() < 2) return "";
+    const auto &a = rows[rows.size() - 2], &b = rows.back();
+    const double dt = b[0] - a[0];
+    if (!(dt > 0)) return "";
+    std::vector<std::pair<double, int>> rate;
     for (int i = 0; i < plant.num_states(); ++i)
-        o << (i ? ", " : "") << plant.state_names()[i] << " = " << x[i];
-    return o.str();
+        rate.emplace_back(std::fabs(b[i + 1] - a[i + 1]) / dt / (1 + std::fabs(b[i + 1])), i);
+    std::sort(rate.rbegin(), rate.rend());
+    std::vector<std::string> names;
+    for (size_t k = 0; k < rate.size() && k < 3; ++k)
+        names.push_back(plant.state_names()[rate[k].second]);
+    return first_names(names, 3);
 }
 
 // Initial states: model defaults, overridden by the states file's values at t0 (by name).
-void apply_states_file(const std::string &path, const Plant &plant, double t0, double *x) {
+// Columns that name no state are listed in a warning.
+void apply_states_file(const std::string &path, const Plant &plant, double t0, double *x,
+                       std::vector<std::string> &warnings) {
     Storage s = read_storage(path);
     if (s.num_rows() == 0) throw Error(path + ": no rows in the initial states file");
     if (s.in_degrees) convert_to_radians(s);
     int matched = 0;
+    std::vector<std::string> unknown;
     for (int c = 1; c < s.num_columns(); ++c) {
         int i = plant.state_index(s.labels[c]);
-        if (i < 0) continue;
+        if (i < 0) {
+            unknown.push_back(s.labels[c]);
+            continue;
+        }
         x[i] = interpolate(s, c, t0);
         ++matched;
     }
     if (matched == 0)
         throw Error(path + ": none of its columns names a state of the model (e.g. " +
                     plant.state_names().front() + ")");
+    if (!unknown.empty())
+        warnings.push_back(path + ": columns that name no state of the model, ignored: " +
+                           first_names(unknown, 6));
 }
 
 struct CvodeData {
     Instance *instance;
-    int n;
+    const ControlExcitations *controls;
+    std::vector<double> u;  // the inputs at the current t (zeros without controls)
     std::string failure;
 };
 
 int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     auto *d = static_cast<CvodeData *>(user);
+    if (d->controls) d->controls->excitations(t, d->u.data());
     Status st =
-        d->instance->derivatives(t, N_VGetArrayPointer(y), nullptr, N_VGetArrayPointer(ydot));
+        d->instance->derivatives(t, N_VGetArrayPointer(y), d->u.data(), N_VGetArrayPointer(ydot));
     if (st == Status::Ok || st == Status::Warning) return 0;
     d->failure = d->instance->message();
     return st == Status::Discard ? 1 : -1;  // positive: CVODE retries with a smaller step
 }
 
+// CVODE's own messages go into the failure text rather than straight to stderr.
+void cvode_error(int, const char *, const char *, char *message, void *user) {
+    auto *d = static_cast<CvodeData *>(user);
+    if (d->failure.empty()) d->failure = message;
+}
+
+std::string range_error(const char *property, const char *flag, double value, const char *rule) {
+    std::ostringstream o;
+    o << property << " (" << flag << ") = " << value << ": must be " << rule;
+    return o.str();
+}
+
+// What the integrator loops share: the plant, the rows written, the reporting schedule.
+struct Run {
+    const ForwardOptions &options;
+    const Plant &plant;
+    ForwardResult &result;
+    StorageWriter &writer;
+    Progress &progress;
+    std::vector<double> row;
+    int report_index = 0;
+
+    bool fixed_interval() const { return options.report_interval > 0; }
+    // Rows go out at every internal step, or with report_interval > 0 at t0 + k * interval
+    // (the integrators interpolate there) and at the final time.
+    double next_report_time() const {
+        const double tf = options.final_time;
+        double t = options.initial_time + (report_index + 1) * options.report_interval;
+        return t > tf - 1e-12 * (1 + std::fabs(tf)) ? tf : t;
+    }
+    void record(double t, const double *xs) {
+        const int n = plant.num_states();
+        row[0] = t;
+        for (int i = 0; i < n; ++i) row[i + 1] = xs[i];
+        writer.write_row(row.data());
+        result.states.rows.push_back(row);
+        progress.update(t);
+    }
+    double last_time() const { return result.states.rows.back()[0]; }
+    // A short failure message: where, why, where the rows are, the states to look at, and
+    // what to try.
+    void fail(double t, const std::string &why, bool step_limit) {
+        result.ok = false;
+        char when[96];
+        std::snprintf(when, sizeof when, "at t = %.6g s (of %g s)", t, options.final_time);
+        char last[64];
+        std::snprintf(last, sizeof last, "%.6g", last_time());
+        result.message = "integration failed " + std::string(when) + ": " + why +
+                         "; last good state (t = " + last + ") kept with every row before it in " +
+                         result.partial_path;
+        std::string fastest = fastest_states(plant, result.states.rows);
+        if (!fastest.empty()) result.message += "; fastest-changing states: " + fastest;
+        if (step_limit)
+            result.message += std::string("; try ") +
+                              (options.equilibrate ? ""
+                                                   : "--equilibrate on (muscle states far from "
+                                                     "equilibrium make the start stiff) or ") +
+                              "a larger --max-steps";
+    }
+};
+
+void integrate_simbody(Run &run, SimTK::State &state) {
+    const ForwardOptions &options = run.options;
+    const Plant &plant = *&run.plant;
+    const std::string &method = options.integrator;
+    std::unique_ptr<SimTK::Integrator> integ;
+    if (method == "rk-merson")
+        integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(plant.system());
+    else if (method == "rk-feldberg")
+        integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(plant.system());
+    else
+        integ = std::make_unique<SimTK::RungeKutta3Integrator>(plant.system());
+    integ->setAccuracy(options.tolerance);
+    integ->setConstraintTolerance(options.constraint_tolerance > 0 ? options.constraint_tolerance
+                                                                   : options.tolerance / 10);
+    integ->setMaximumStepSize(options.max_step);
+    integ->setMinimumStepSize(options.min_step);
+    integ->setInternalStepLimit(options.max_steps);
+    integ->setReturnEveryInternalStep(!run.fixed_interval());
+    integ->setFinalTime(options.final_time);
+    const int n = plant.num_states();
+    std::vector<double> xs(n);
+    try {
+        integ->initialize(state);
+        while (true) {
+            double target = run.fixed_interval() ? run.next_report_time() : options.final_time;
+            auto status = integ->stepTo(target);
+            if (status == SimTK::Integrator::StartOfContinuousInterval) continue;
+            const SimTK::State &s = integ->getState();
+            plant.state_to_x(s, xs.data());
+            run.result.steps = integ->getNumStepsTaken();
+            // Simbody's error control accepts a step whose result is NaN (every comparison
+            // with NaN is false): stop there rather than write it.
+            for (int i = 0; i < n; ++i)
+                if (!std::isfinite(xs[i]))
+                    throw Error("the step to t = " + std::to_string(s.getTime()) +
+                                " gave a non-finite " + plant.state_names()[i] +
+                                " (singular mass matrix or NaN geometry?)");
+            if (run.fixed_interval()) {
+                if (s.getTime() < target) continue;  // an event or internal return
+                ++run.report_index;
+            }
+            run.record(s.getTime(), xs.data());
+            if (status == SimTK::Integrator::EndOfSimulation || s.getTime() >= options.final_time)
+                break;
+            if (run.result.steps >= options.max_steps) {
+                run.fail(s.getTime(),
+                         "reached maximum_number_of_integrator_steps (" +
+                             std::to_string(options.max_steps) + ")",
+                         true);
+                break;
+            }
+        }
+        if (run.result.message.empty()) run.result.ok = true;
+    } catch (const std::exception &e) {
+        // The last good state is the last row written (the integrator's current state may be
+        // the one that failed).
+        run.fail(integ->getState().getTime(), e.what(), false);
+    }
+    run.result.derivative_evaluations = integ->getNumRealizations();
+}
+
+void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *controls,
+                     const std::vector<double> &x) {
+    const ForwardOptions &options = run.options;
+    const int n = run.plant.num_states();
+    const double t0 = options.initial_time, tf = options.final_time;
+    SUNContext ctx = nullptr;
+    SUNContext_Create(nullptr, &ctx);
+    N_Vector y = N_VNew_Serial(n, ctx);
+    for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
+    const bool bdf = options.integrator == "cvode-bdf";
+    void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
+    CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
+    data.failure.reserve(512);
+    SUNMatrix A = nullptr;
+    SUNLinearSolver LS = nullptr;
+    SUNNonlinearSolver NLS = nullptr;
+    CVodeInit(mem, cvode_rhs, t0, y);
+    CVodeSStolerances(mem, options.tolerance, options.tolerance);
+    CVodeSetUserData(mem, &data);
+    CVodeSetErrHandlerFn(mem, cvode_error, &data);
+    CVodeSetMaxStep(mem, options.max_step);
+    // CVODE fails outright when its error test fails at the minimum step, and its first steps
+    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
+    // default is not imposed as a floor here; any other value is.
+    if (options.min_step != kDefaultMinStep) CVodeSetMinStep(mem, options.min_step);
+    CVodeSetMaxNumSteps(mem, options.max_steps);
+    CVodeSetStopTime(mem, tf);
+    if (bdf) {
+        A = SUNDenseMatrix(n, n, ctx);
+        LS = SUNLinSol_Dense(y, A, ctx);
+        CVodeSetLinearSolver(mem, LS, A);
+    } else {
+        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
+        CVodeSetNonlinearSolver(mem, NLS);
+    }
+    double t = t0;
+    run.result.ok = true;
+    while (t < tf) {
+        double target = run.fixed_interval() ? run.next_report_time() : tf;
+        int flag = CVode(mem, target, y, &t, run.fixed_interval() ? CV_NORMAL : CV_ONE_STEP);
+        long steps = 0;
+        CVodeGetNumSteps(mem, &steps);
+        run.result.steps = static_cast<int>(steps);
+        if (flag < 0) {
+            const bool step_limit = flag == CV_TOO_MUCH_WORK;
+            std::string why = step_limit ? "reached maximum_number_of_integrator_steps (" +
+                                               std::to_string(options.max_steps) + ")"
+                                         : "CVODE flag " + std::to_string(flag);
+            if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
+            run.fail(t, why, step_limit);
+            break;
+        }
+        if (run.fixed_interval()) ++run.report_index;
+        run.record(t, N_VGetArrayPointer(y));
+    }
+    long nfe = 0;
+    CVodeGetNumRhsEvals(mem, &nfe);
+    run.result.derivative_evaluations = nfe;
+    CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (NLS) SUNNonlinSolFree(NLS);
+    N_VDestroy(y);
+    SUNContext_Free(&ctx);
+}
+
+// Warnings about the controls, one per kind, naming the inputs; --strict turns the missing
+// controls into an error.
+void check_missing_controls(const ForwardOptions &options, const ControlExcitations &controls,
+                            const Plant &plant, std::vector<std::string> &warnings) {
+    std::vector<std::string> missing = controls.missing(plant);
+    if (missing.empty()) return;
+    const std::string text = options.controls_file + ": no control for " +
+                             std::to_string(missing.size()) +
+                             " input(s), held at 0: " + first_names(missing, 6);
+    if (options.strict) throw Error(text + " (--strict)");
+    warnings.push_back(text);
+}
+
 }  // namespace
 
+const std::vector<std::string> &forward_integrators() {
+    static const std::vector<std::string> names{"rk-merson", "rk-feldberg", "rk3", "cvode-bdf",
+                                                "cvode-adams"};
+    return names;
+}
+
+void validate_forward_options(const ForwardOptions &o) {
+    auto fail = [](const std::string &text) { throw Error("forward: " + text); };
+    if (o.model_file.empty()) fail("no model (give a setup file with <model_file> or --model)");
+    if (!std::isfinite(o.initial_time))
+        fail(range_error("initial_time", "--initial-time", o.initial_time, "a finite number"));
+    if (!std::isfinite(o.final_time) || !(o.final_time > o.initial_time))
+        fail(range_error("final_time", "--final-time", o.final_time,
+                         ("after initial_time (" + std::to_string(o.initial_time) + ")").c_str()));
+    if (!std::isfinite(o.tolerance) || !(o.tolerance > 0) || o.tolerance > 1)
+        fail(range_error("integrator_error_tolerance", "--tolerance", o.tolerance,
+                         "> 0 and at most 1"));
+    if (!std::isfinite(o.max_step) || !(o.max_step > 0))
+        fail(range_error("maximum_integrator_step_size", "--max-step", o.max_step,
+                         "> 0 and finite"));
+    if (!std::isfinite(o.min_step) || !(o.min_step > 0) || o.min_step > o.max_step)
+        fail(range_error("minimum_integrator_step_size", "--min-step", o.min_step,
+                         "> 0 and at most the maximum step size"));
+    if (o.max_steps < 1)
+        fail(range_error("maximum_number_of_integrator_steps", "--max-steps", o.max_steps, ">= 1"));
+    if (o.precision != kRoundTripPrecision && (o.precision < 1 || o.precision > 20))
+        fail(range_error("output_precision", "--precision", o.precision, "from 1 to 20"));
+    if (!std::isfinite(o.report_interval) || o.report_interval < 0)
+        fail(range_error("report interval", "--report-interval", o.report_interval,
+                         ">= 0 (0: every step)"));
+    const auto &known = forward_integrators();
+    if (std::find(known.begin(), known.end(), o.integrator) == known.end()) {
+        std::string list;
+        for (const auto &k : known) list += (list.empty() ? "" : ", ") + k;
+        if (o.integrator == "cpodes")
+            fail(
+                "integrator 'cpodes' is unavailable with this Simbody build (Simbody 3.7's "
+                "CPodes aborts on an internal assertion when built without NDEBUG, as "
+                "Debian's is); use cvode-bdf or cvode-adams");
+        fail("unknown integrator '" + o.integrator + "' (--integrator: " + list + ")");
+    }
+}
+
 ForwardResult run_forward(const ForwardOptions &options) {
+    validate_forward_options(options);
     ForwardResult result;
     auto start = Clock::now();
     ModelSpec spec = read_model_file(options.model_file);
@@ -127,20 +465,15 @@ ForwardResult run_forward(const ForwardOptions &options) {
     Instance instance(plant);
     const int n = plant->num_states();
     std::vector<double> x(n);
-    const double t0 = options.initial_time, tf = options.final_time;
-    if (!(tf > t0)) throw Error("forward: final_time must be after initial_time");
-    if (!(options.tolerance > 0)) throw Error("forward: integrator_error_tolerance must be > 0");
+    const double t0 = options.initial_time;
     if (instance.initial_states(t0, x.data()) != Status::Ok) throw Error(instance.message());
-    if (!options.states_file.empty()) apply_states_file(options.states_file, *plant, t0, x.data());
+    if (!options.states_file.empty())
+        apply_states_file(options.states_file, *plant, t0, x.data(), result.warnings);
 
-    std::unique_ptr<ControlSetExcitations> controls;
+    std::unique_ptr<ControlExcitations> controls;
     if (!options.controls_file.empty()) {
-        ControlSet set = read_control_set(options.controls_file);
-        for (const auto &c : set.controls)
-            if (plant->input_index(c.actuator) < 0)
-                throw Error(options.controls_file + ": control '" + c.name +
-                            "' names no actuator of the model " + options.model_file);
-        controls = std::make_unique<ControlSetExcitations>(std::move(set), *plant);
+        controls = std::make_unique<ControlExcitations>(options.controls_file, *plant);
+        check_missing_controls(options, *controls, *plant, result.warnings);
     }
     std::vector<double> u(plant->num_inputs(), 0.0);
     if (controls) controls->excitations(t0, u.data());
@@ -149,32 +482,6 @@ ForwardResult run_forward(const ForwardOptions &options) {
             !instance.message().empty())
             throw Error("forward: muscle equilibrium failed: " + instance.message());
     }
-
-    std::filesystem::create_directories(options.results_directory);
-    std::string name = options.name.empty() ? spec.name : options.name;
-    result.states_path = options.results_directory + "/" + name + "_states.sto";
-    std::vector<std::string> labels{"time"};
-    for (const auto &s : plant->state_names()) labels.push_back(s);
-    StorageWriter writer(result.states_path, name, labels, false, options.precision, 50);
-    result.states.name = name;
-    result.states.labels = labels;
-    std::vector<double> row(n + 1);
-    // Rows go out at every internal step, or with report_interval > 0 at t0 + k * interval
-    // (the integrators interpolate there) and at the final time.
-    const bool fixed_interval = options.report_interval > 0;
-    int report_index = 0;
-    auto next_report_time = [&]() {
-        double t = t0 + (report_index + 1) * options.report_interval;
-        return t > tf - 1e-12 * (1 + std::fabs(tf)) ? tf : t;
-    };
-    auto record = [&](double t, const double *xs) {
-        row[0] = t;
-        for (int i = 0; i < n; ++i) row[i + 1] = xs[i];
-        writer.write_row(row.data());
-        result.states.rows.push_back(row);
-    };
-    Progress progress(!options.quiet, t0, tf);
-
     // Like OpenSim's assembly at initSystem: start on the constraint manifold (a model's
     // default pose may miss its own constraints slightly; leg6dof9musc's coupler by 2e-8 rad).
     const double constraint_tolerance =
@@ -184,145 +491,50 @@ ForwardResult run_forward(const ForwardOptions &options) {
         throw Error("forward: the initial state cannot be put on the constraints: " +
                     instance.message());
 
+    // Rows stream into <name>_states.partial.sto, renamed to <name>_states.sto on success: a
+    // failed run never replaces an earlier good result.
+    std::filesystem::create_directories(options.results_directory);
+    std::string name = options.name.empty() ? spec.name : options.name;
+    result.states_path = options.results_directory + "/" + name + "_states.sto";
+    result.partial_path = options.results_directory + "/" + name + "_states.partial.sto";
+    std::vector<std::string> labels{"time"};
+    for (const auto &s : plant->state_names()) labels.push_back(s);
+    StorageWriter writer(result.partial_path, name, labels, false, options.precision, 50);
+    result.states.name = name;
+    result.states.labels = labels;
+    Progress progress(!options.quiet, t0, options.final_time);
+    Run run{options, *plant, result, writer, progress, std::vector<double>(n + 1)};
+
     // The state handed to the integrators: the instance's, with x loaded and controls attached.
     SimTK::State &state = instance.upd_state();
     state.setTime(t0);
     plant->x_to_state(x.data(), state);
     plant->set_excitations(state, u.data());
     if (controls) plant->set_excitation_provider(state, controls.get());
-    record(t0, x.data());
+    run.record(t0, x.data());
 
     const auto integration_start = Clock::now();
-    const std::string &method = options.integrator;
-    if (method == "cpodes") {
-        // Debian's Simbody 3.7 is built with assertions on, and its CPodes wrapper trips one
-        // (nvector_SimTK.h: "!treatAsConst") on the first step, aborting the process. Refuse
-        // it rather than crash; CVODE's BDF is the same method family.
-        throw Error(
-            "forward: integrator 'cpodes' is unavailable with this Simbody build "
-            "(Simbody 3.7's CPodes aborts on an internal assertion when built without "
-            "NDEBUG, as Debian's is); use cvode-bdf or cvode-adams");
-    }
-    if (method == "rk-merson" || method == "rk-feldberg" || method == "rk3") {
-        std::unique_ptr<SimTK::Integrator> integ;
-        if (method == "rk-merson")
-            integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(plant->system());
-        else if (method == "rk-feldberg")
-            integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(plant->system());
-        else
-            integ = std::make_unique<SimTK::RungeKutta3Integrator>(plant->system());
-        integ->setAccuracy(options.tolerance);
-        integ->setConstraintTolerance(constraint_tolerance);
-        integ->setMaximumStepSize(options.max_step);
-        integ->setMinimumStepSize(options.min_step);
-        integ->setInternalStepLimit(options.max_steps);
-        integ->setReturnEveryInternalStep(!fixed_interval);
-        integ->setFinalTime(tf);
-        std::vector<double> xs(n);
-        try {
-            integ->initialize(state);
-            while (true) {
-                double target = fixed_interval ? next_report_time() : tf;
-                auto status = integ->stepTo(target);
-                if (status == SimTK::Integrator::StartOfContinuousInterval) continue;
-                const SimTK::State &s = integ->getState();
-                plant->state_to_x(s, xs.data());
-                result.steps = integ->getNumStepsTaken();
-                // Simbody's error control accepts a step whose result is NaN (every comparison
-                // with NaN is false): stop there rather than write it.
-                for (int i = 0; i < n; ++i)
-                    if (!std::isfinite(xs[i]))
-                        throw Error("the step to t = " + std::to_string(s.getTime()) +
-                                    " gave a non-finite " + plant->state_names()[i] +
-                                    " (singular mass matrix or NaN geometry?)");
-                if (fixed_interval) {
-                    if (s.getTime() < target) continue;  // an event or internal return
-                    ++report_index;
-                }
-                record(s.getTime(), xs.data());
-                progress.update(s.getTime(), result.steps);
-                if (status == SimTK::Integrator::EndOfSimulation || s.getTime() >= tf) break;
-                if (result.steps >= options.max_steps) {
-                    throw Error("reached maximum_number_of_integrator_steps (" +
-                                std::to_string(options.max_steps) + ")");
-                }
-            }
-            result.ok = true;
-        } catch (const std::exception &e) {
-            // The last good state is the last row written (the integrator's current state may
-            // be the one that failed).
-            const std::vector<double> &last = result.states.rows.back();
-            result.message = "forward: integration failed at t = " +
-                             std::to_string(integ->getState().getTime()) + ": " + e.what() +
-                             "; last good state (t = " + std::to_string(last[0]) +
-                             "): " + describe_state(*plant, last.data() + 1);
-        }
-        result.derivative_evaluations = integ->getNumRealizations();
-    } else if (method == "cvode-bdf" || method == "cvode-adams") {
-        SUNContext ctx = nullptr;
-        SUNContext_Create(nullptr, &ctx);
-        N_Vector y = N_VNew_Serial(n, ctx);
-        for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
-        bool bdf = method == "cvode-bdf";
-        void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
-        CvodeData data{&instance, n, ""};
-        SUNMatrix A = nullptr;
-        SUNLinearSolver LS = nullptr;
-        SUNNonlinearSolver NLS = nullptr;
-        // Instance::derivatives loads x into the same State; the provider stays attached.
-        CVodeInit(mem, cvode_rhs, t0, y);
-        CVodeSStolerances(mem, options.tolerance, options.tolerance);
-        CVodeSetUserData(mem, &data);
-        CVodeSetMaxStep(mem, options.max_step);
-        CVodeSetMinStep(mem, options.min_step);
-        CVodeSetMaxNumSteps(mem, options.max_steps);
-        CVodeSetStopTime(mem, tf);
-        if (bdf) {
-            A = SUNDenseMatrix(n, n, ctx);
-            LS = SUNLinSol_Dense(y, A, ctx);
-            CVodeSetLinearSolver(mem, LS, A);
-        } else {
-            NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-            CVodeSetNonlinearSolver(mem, NLS);
-        }
-        double t = t0;
-        result.ok = true;
-        while (t < tf) {
-            double target = fixed_interval ? next_report_time() : tf;
-            int flag = CVode(mem, target, y, &t, fixed_interval ? CV_NORMAL : CV_ONE_STEP);
-            if (flag < 0) {
-                result.ok = false;
-                result.message =
-                    "forward: CVODE failed at t = " + std::to_string(t) + " (flag " +
-                    std::to_string(flag) + ")" + (data.failure.empty() ? "" : ": " + data.failure) +
-                    "; last good state (t = " + std::to_string(result.states.rows.back()[0]) +
-                    "): " + describe_state(*plant, result.states.rows.back().data() + 1);
-                break;
-            }
-            long steps = 0;
-            CVodeGetNumSteps(mem, &steps);
-            result.steps = static_cast<int>(steps);
-            if (fixed_interval) ++report_index;
-            record(t, N_VGetArrayPointer(y));
-            progress.update(t, result.steps);
-        }
-        long nfe = 0;
-        CVodeGetNumRhsEvals(mem, &nfe);
-        result.derivative_evaluations = nfe;
-        CVodeFree(&mem);
-        if (LS) SUNLinSolFree(LS);
-        if (A) SUNMatDestroy(A);
-        if (NLS) SUNNonlinSolFree(NLS);
-        N_VDestroy(y);
-        SUNContext_Free(&ctx);
-    } else {
-        throw Error("forward: unknown integrator '" + method +
-                    "' (rk-merson, rk-feldberg, rk3, cvode-bdf, cvode-adams)");
-    }
+    if (options.integrator.rfind("cvode", 0) == 0)
+        integrate_cvode(run, instance, controls.get(), x);
+    else
+        integrate_simbody(run, state);
     result.integration_seconds =
         std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
-    progress.finish(result.states.rows.back()[0], result.steps);
+    progress.finish();
+    if (controls) {
+        std::vector<std::string> clamped = controls->clamped(*plant);
+        if (!clamped.empty())
+            result.warnings.push_back(options.controls_file + ": excitations outside [0, 1] " +
+                                      "clamped for " + first_names(clamped, 6));
+    }
+    if (result.ok) {
+        std::error_code ec;
+        std::filesystem::rename(result.partial_path, result.states_path, ec);
+        if (ec)
+            throw Error(result.partial_path + ": could not rename to " + result.states_path + ": " +
+                        ec.message());
+    }
     result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return result;
 }

@@ -3,11 +3,16 @@
 // at every internal step in OpenSim's storage format.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "io/storage.h"
 #include "model/model_spec.h"
 
 namespace sinew {
+
+// OpenSim's minimum_integrator_step_size default. CVODE does not take it as a hard floor (its
+// first steps at tight tolerances are smaller); any other value it does.
+constexpr double kDefaultMinStep = 1e-8;
 
 struct ForwardOptions {
     std::string model_file;
@@ -18,31 +23,46 @@ struct ForwardOptions {
     double tolerance = 1e-5;          // integrator_error_tolerance
     double constraint_tolerance = 0;  // projection tolerance; 0: tolerance / 10
     double max_step = 1;
-    double min_step = 1e-8;
+    double min_step = kDefaultMinStep;
     int max_steps = 20000;
-    std::string integrator = "rk-merson";  // rk-merson | cpodes | cvode-bdf | cvode-adams
-    std::string states_file;    // initial states (.sto), matched by name; empty: model defaults
-    std::string controls_file;  // ControlSet XML; empty: zero excitations
-    bool equilibrate = false;   // solve_for_equilibrium_for_auxiliary_states
+    std::string integrator = "rk-merson";  // one of forward_integrators()
+    std::string states_file;  // initial states (.sto), matched by name; empty: model defaults
+    // ControlSet XML, or a .sto/.mot table with columns named after the inputs (a column
+    // "X.excitation" or ".../X" controls input X); empty: zero excitations.
+    std::string controls_file;
+    bool equilibrate = false;  // solve_for_equilibrium_for_auxiliary_states
     std::string results_directory = "Results";
     int precision = 8;           // output_precision
     double report_interval = 0;  // > 0: also write rows at this fixed interval, not every step
     bool quiet = false;          // no progress line even on a terminal
+    bool strict = false;         // inputs without a control are an error, not a warning
 };
 
 struct ForwardResult {
     bool ok = false;
-    std::string message;      // failure reason (time and last good state included)
-    std::string states_path;  // the file written
-    Storage states;           // what was written
-    int steps = 0;            // integrator steps taken
+    std::string message;                // failure reason (time and last good state included)
+    std::string states_path;            // <dir>/<name>_states.sto, written when ok
+    std::string partial_path;           // <dir>/<name>_states.partial.sto: what a failed run kept
+    std::vector<std::string> warnings;  // one line each: unmatched columns, missing controls...
+    Storage states;                     // what was written
+    int steps = 0;                      // integrator steps taken
     long derivative_evaluations = 0;
     double wall_seconds = 0;
     double integration_seconds = 0;  // the integrator's part of wall_seconds (rows included)
 };
 
-// Runs the simulation. Throws sinew::Error for bad setup (model, files); an integrator failure
-// returns ok = false with the message and keeps the rows written so far.
+// The integrators run_forward accepts.
+const std::vector<std::string> &forward_integrators();
+
+// Throws sinew::Error naming the setup property, its flag and the allowed range when a value
+// (from a setup file or the command line) cannot be used; run_forward calls it first, before
+// anything reaches Simbody.
+void validate_forward_options(const ForwardOptions &options);
+
+// Runs the simulation. Throws sinew::Error for bad setup (values, model, files); an integrator
+// failure returns ok = false with the message, and the rows computed so far stay in
+// partial_path. Rows stream to partial_path, renamed to states_path on success, so an earlier
+// good result is never replaced by a failed run's.
 ForwardResult run_forward(const ForwardOptions &options);
 
 // Reads an OpenSim ForwardTool setup file into options (paths resolved against its folder).

@@ -9,7 +9,11 @@
 
 namespace sinew {
 
-MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options) {
+MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options,
+                                         MuscleAnalysisReport *report) {
+    if (!(options.activation >= 0 && options.activation <= 1))
+        throw Error("analyze: --activation " + std::to_string(options.activation) +
+                    ": must be from 0 to 1");
     auto plant = Plant::build(read_model_file(options.model_file), options.load);
     // A model without muscles gives files with the time column only (OpenSim writes none).
     Storage motion = read_storage(options.motion_file);
@@ -23,20 +27,39 @@ MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options) {
         });
     }
     const int nc = plant->num_coordinates(), nm = plant->num_muscles();
-    // Column of the motion for each coordinate value and speed (-1: default / differentiate).
+    // Column of the motion for each coordinate value and speed (-1: default / differentiate),
+    // and for each muscle state (-1: activation from the options, fiber at equilibrium).
     std::vector<int> value_col(nc, -1), speed_col(nc, -1);
+    std::vector<int> muscle_col(plant->num_states(), -1);
+    std::vector<std::string> unknown;
     int matched = 0;
     for (int k = 1; k < motion.num_columns(); ++k) {
         int i = plant->state_index(motion.labels[k]);
-        if (i < 0 || i >= 2 * nc) continue;
+        if (i < 0) {
+            unknown.push_back(motion.labels[k]);
+            continue;
+        }
+        if (i >= 2 * nc) {
+            muscle_col[i] = k;
+            continue;
+        }
         (i < nc ? value_col[i] : speed_col[i - nc]) = k;
         ++matched;
+    }
+    if (report && !unknown.empty()) {
+        std::string list;
+        for (size_t k = 0; k < unknown.size() && k < 6; ++k) list += (k ? ", " : "") + unknown[k];
+        if (unknown.size() > 6) list += ", ... (" + std::to_string(unknown.size()) + " in all)";
+        report->warnings.push_back(options.motion_file +
+                                   ": columns that name no state of the model, ignored: " + list);
     }
     if (matched == 0)
         throw Error(options.motion_file + ": no column names a coordinate of " +
                     options.model_file);
 
-    std::string name = options.name.empty() ? plant->spec().name : options.name;
+    std::string name = options.name.empty()
+                           ? std::filesystem::path(options.motion_file).stem().string()
+                           : options.name;
     std::vector<std::string> quantities{"Length",         "TendonLength",     "FiberLength",
                                         "PennationAngle", "ActiveFiberForce", "PassiveFiberForce",
                                         "TendonForce"};
@@ -51,7 +74,8 @@ MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options) {
     }
 
     Instance inst(plant);
-    // Muscles are excited at the analysis activation; other actuators and loads are off.
+    // Muscles are excited at their activation (from the motion, else the option's); other
+    // actuators and loads are off.
     std::vector<double> x(plant->num_states()), u(plant->num_inputs(), 0.0);
     for (const auto &m : plant->muscles()) u[m.input] = options.activation;
     std::vector<double> arms(nc);
@@ -70,10 +94,17 @@ MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options) {
                     dt > 0 ? (motion.rows[b][value_col[c]] - motion.rows[a][value_col[c]]) / dt : 0;
             }
         }
-        for (const auto &m : plant->muscles()) x[m.first_state] = options.activation;
+        for (const auto &m : plant->muscles()) {
+            const int a = muscle_col[m.first_state];
+            x[m.first_state] = a >= 0 ? motion.rows[r][a] : options.activation;
+            u[m.input] = x[m.first_state];
+        }
         if (inst.equilibrate(t, x.data(), u.data()) != Status::Ok)
             throw Error(options.motion_file + ": row " + std::to_string(r) +
                         " (t = " + std::to_string(t) + "): " + inst.message());
+        // The motion's own muscle states replace the equilibrium's.
+        for (int i = 2 * nc; i < plant->num_states(); ++i)
+            if (muscle_col[i] >= 0) x[i] = motion.rows[r][muscle_col[i]];
         if (inst.load(t, x.data(), u.data(), SimTK::Stage::Dynamics) == Status::Error)
             throw Error(inst.message());
         const SimTK::State &s = inst.state();
@@ -95,8 +126,11 @@ MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options) {
         for (auto &[q, row] : rows) result[q].rows.push_back(std::move(row));
     }
     std::filesystem::create_directories(options.results_directory);
-    for (const auto &[q, s] : result)
-        write_storage(options.results_directory + "/" + s.name + ".sto", s);
+    for (const auto &[q, s] : result) {
+        const std::string path = options.results_directory + "/" + s.name + ".sto";
+        write_storage(path, s);
+        if (report) report->files.push_back(path);
+    }
     return result;
 }
 

@@ -400,7 +400,18 @@ void LoggerBlock::outputs(double t, const double *, bool major) {
 }
 
 void LoggerBlock::finish() {
-    if (!path_.empty()) write_sto(path_, name(), labels_, times_, rows_);
+    partial_path_.clear();
+    if (path_.empty()) return;
+    if (diagram_ == nullptr || diagram_->completed()) {
+        write_sto(path_, name(), labels_, times_, rows_);
+        return;
+    }
+    // A failed run leaves the earlier result alone and keeps its own rows beside it.
+    std::string stem = path_;
+    const auto dot = stem.rfind('.');
+    if (dot != std::string::npos && stem.find('/', dot) == std::string::npos) stem.resize(dot);
+    partial_path_ = stem + ".partial.sto";
+    write_sto(partial_path_, name(), labels_, times_, rows_);
 }
 
 namespace {
@@ -506,7 +517,8 @@ char *format_g15(double v, char *buf) {
 void write_sto(const std::string &path, const std::string &name,
                const std::vector<std::string> &labels, const std::vector<double> &times,
                const std::vector<std::vector<double>> &rows) {
-    std::ofstream f(path);
+    const std::string partial = path + ".tmp";
+    std::ofstream f(partial);
     if (!f) throw HostError("log: cannot write '" + path + "'");
     f << name << "\nversion=1\nnRows=" << times.size() << "\nnColumns=" << labels.size() + 1
       << "\ninDegrees=no\nendheader\ntime";
@@ -525,7 +537,11 @@ void write_sto(const std::string &path, const std::string &name,
         *end++ = '\n';
         f.write(line.data(), static_cast<std::streamsize>(end - line.data()));
     }
-    if (!f) throw HostError("log: error writing '" + path + "'");
+    f.close();
+    if (!f || std::rename(partial.c_str(), path.c_str()) != 0) {
+        std::remove(partial.c_str());
+        throw HostError("log: error writing '" + path + "'");
+    }
 }
 
 }  // namespace sinew::stub

@@ -194,9 +194,12 @@ class LoggerBlock : public Block {
     const std::vector<double> &times() const { return times_; }
     const std::vector<std::vector<double>> &rows() const { return rows_; }
     const std::vector<std::string> &labels() const { return labels_; }
+    // The file a failed run's rows went to (NAME.partial.sto), or "" when none was written.
+    const std::string &partial_path() const { return partial_path_; }
 
   private:
     std::string path_;
+    std::string partial_path_;
     std::vector<std::string> labels_;
     Diagram *diagram_ = nullptr;
     int width_ = 0;
@@ -209,7 +212,8 @@ class LoggerBlock : public Block {
 // others, and the rare value within 1e-9 of a rounding tie, go through std::to_chars.
 char *format_g15(double v, char *buf);
 
-// Writes an OpenSim storage file (.sto, version 1, inDegrees=no); throws HostError.
+// Writes an OpenSim storage file (.sto, version 1, inDegrees=no) beside the target and renames it
+// over the target, so an earlier file is replaced only by a complete one; throws HostError.
 void write_sto(const std::string &path, const std::string &name,
                const std::vector<std::string> &labels, const std::vector<double> &times,
                const std::vector<std::vector<double>> &rows);

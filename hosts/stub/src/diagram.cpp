@@ -261,6 +261,7 @@ void Diagram::shutdown() {
 
 RunResult Diagram::run(double t0, double tf, const SolverOptions &options) {
     RunResult result;
+    completed_ = false;
     try {
         initialize(t0, tf);
         System system(*this);
@@ -277,6 +278,7 @@ RunResult Diagram::run(double t0, double tf, const SolverOptions &options) {
     }
     // finish() may throw (e.g. a logger cannot write): report it after terminating.
     terminated_ = true;
+    completed_ = true;
     std::string error;
     for (auto &b : blocks_) {
         try {

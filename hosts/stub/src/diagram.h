@@ -129,6 +129,8 @@ class Diagram {
     // Initializes (Simulink's order), integrates from t0 to tf, finishes and terminates every
     // block. Throws HostError with the first error; blocks are terminated before it propagates.
     RunResult run(double t0, double tf, const SolverOptions &options);
+    // False while finishing a run that failed (loggers then keep their rows as partial files).
+    bool completed() const { return completed_; }
 
   private:
     class System;
@@ -143,6 +145,7 @@ class Diagram {
     int num_states_ = 0;
     std::vector<double> zeros_;  // grounded (unconnected) inputs read this
     bool terminated_ = true;
+    bool completed_ = false;
     std::vector<double> x0_;
 };
 

@@ -175,6 +175,11 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
         }
         if (!failure.empty()) {
             std::cerr << "sinew simulate: " << failure << "\n";
+            for (const auto &b : diagram.blocks())
+                if (auto *l = dynamic_cast<LoggerBlock *>(b.get()))
+                    if (!l->partial_path().empty())
+                        std::cerr << "sinew simulate: kept " << l->times().size() << " rows in "
+                                  << l->partial_path() << "\n";
             return 1;
         }
         std::printf(
