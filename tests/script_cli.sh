@@ -24,7 +24,7 @@ grep -q "inputs (6)" "$out/info.txt" || fail "info inputs"
 
 "$SINEW_BIN" analyze "$SINEW_SOURCE_DIR/models/arm26.osim" \
   "$SINEW_REFERENCE_DIR/opensim-core/HEAD/CMC/arm26_InverseKinematics.mot" --results-dir "$out" >/dev/null
-[ -s "$out/arm26_MuscleAnalysis_MomentArm_r_elbow_flex.sto" ] || fail "analyze wrote no moment arms"
+[ -s "$out/arm26_InverseKinematics_MuscleAnalysis_MomentArm_r_elbow_flex.sto" ] || fail "analyze wrote no moment arms"
 
 # Errors: a missing model, an unknown option, a bad setup value: non-zero exit, a message.
 if "$SINEW_BIN" forward --model "$out/missing.osim" --quiet 2> "$out/err.txt"; then fail "missing model accepted"; fi

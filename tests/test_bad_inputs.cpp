@@ -775,12 +775,13 @@ TEST(BadInputs, ForwardFailureKeepsRows) {
     EXPECT_NE(r.message.find("integration failed at t = "), std::string::npos) << r.message;
     EXPECT_NE(r.message.find("fiber length is too short"), std::string::npos) << r.message;
     EXPECT_NE(r.message.find("last good state (t = "), std::string::npos) << r.message;
-    EXPECT_NE(r.message.find("): r_shoulder_elev = "), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find(r.partial_path), std::string::npos) << r.message;
+    EXPECT_LT(r.message.size(), 1000u) << r.message;  // names a few states, not all
     ASSERT_GT(r.states.num_rows(), 1);
     const double t_fail = r.states.rows.back()[0];
     EXPECT_LT(t_fail, o.final_time);
-    // Every row is on disk, and the file reads back.
-    sinew::Storage disk = sinew::read_storage(r.states_path);
+    // Every row is on disk in the partial file, and it reads back.
+    sinew::Storage disk = sinew::read_storage(r.partial_path);
     EXPECT_EQ(disk.num_rows(), r.states.num_rows());
     EXPECT_EQ(disk.declared_rows, r.states.num_rows());
     EXPECT_NEAR(disk.rows.back()[0], t_fail, 1e-8);
@@ -796,7 +797,8 @@ TEST(BadInputs, ForwardFailureKeepsRows) {
     EXPECT_NE(r.message.find("maximum_number_of_integrator_steps (10)"), std::string::npos)
         << r.message;
     EXPECT_NE(r.message.find("last good state"), std::string::npos);
-    EXPECT_EQ(sinew::read_storage(r.states_path).num_rows(), 11);
+    EXPECT_NE(r.message.find("larger --max-steps"), std::string::npos) << r.message;
+    EXPECT_EQ(sinew::read_storage(r.partial_path).num_rows(), 11);
 
     // A singular mass matrix: Simbody's error control would accept the NaN step; the tool
     // stops at it, and the last good state is the initial one (no NaN row is written).
@@ -812,9 +814,8 @@ TEST(BadInputs, ForwardFailureKeepsRows) {
     r = sinew::run_forward(o);
     ASSERT_FALSE(r.ok);
     EXPECT_NE(r.message.find("non-finite theta"), std::string::npos) << r.message;
-    EXPECT_NE(r.message.find("last good state (t = 0.000000): theta = 1,"), std::string::npos)
-        << r.message;
-    disk = sinew::read_storage(r.states_path);
+    EXPECT_NE(r.message.find("last good state (t = 0) kept"), std::string::npos) << r.message;
+    disk = sinew::read_storage(r.partial_path);
     ASSERT_EQ(disk.num_rows(), 1);
     EXPECT_EQ(disk.rows[0][1], 1.0);
 }

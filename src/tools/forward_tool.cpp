@@ -54,9 +54,8 @@ class ControlExcitations : public ExcitationProvider {
         }
         for (const auto &n : names)
             if (plant.input_index(target_name(n)) < 0)
-                throw Error(path + ": control '" + n +
-                            "' names no actuator of the model (inputs: " +
-                            first_names(plant.input_names(), 6) + ")");
+                throw Error(path + ": control '" + n + "' names no actuator of the model " +
+                            plant.spec().source_file);
         for (int i = 0; i < plant.num_inputs(); ++i) {
             index_.push_back(find(plant.input_names()[i]));
             is_excitation_.push_back(plant.input_is_excitation(i) ? 1 : 0);
