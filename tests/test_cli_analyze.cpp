@@ -53,7 +53,8 @@ TEST(Analyze, ActiveForceIsTheRunsForceFromTheStatesFile) {
     MuscleAnalysisReport report;
     MuscleAnalysisResult result = run_muscle_analysis(o, &report);
     // Files are named after the motion.
-    EXPECT_TRUE(std::filesystem::exists(dir + "/flexion_states_MuscleAnalysis_ActiveFiberForce.sto"));
+    EXPECT_TRUE(
+        std::filesystem::exists(dir + "/flexion_states_MuscleAnalysis_ActiveFiberForce.sto"));
     EXPECT_EQ(report.files.size(), result.size());
     EXPECT_TRUE(report.warnings.empty());
 
@@ -78,7 +79,7 @@ TEST(Analyze, ActiveForceIsTheRunsForceFromTheStatesFile) {
     }
     std::printf("TRIlong active force: largest %.3f N, worst difference %.2e N over %d rows\n",
                 largest, worst, states.num_rows());
-    ASSERT_GT(largest, 1.0);  // the muscle is active: a comparison of zeros proves nothing
+    ASSERT_GT(largest, 1.0);           // the muscle is active: a comparison of zeros proves nothing
     EXPECT_LT(worst, 1e-6 * largest);  // same state, same model: rounding only
 
     // --activation only fills what the motion lacks: with activations present it changes nothing.

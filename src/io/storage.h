@@ -55,8 +55,8 @@ Storage read_storage(const std::string &path);
 Storage parse_storage(const std::string &text, const std::string &path);
 
 // Writes s (OpenSim 4 layout, see above) to path + ".partial", then renames it to path, so an
-// earlier file is replaced only by a complete one. Throws sinew::Error if the file cannot be written or a
-// row has the wrong length.
+// earlier file is replaced only by a complete one. Throws sinew::Error if the file cannot be
+// written or a row has the wrong length.
 void write_storage(const std::string &path, const Storage &s,
                    int precision = kOpenSimDefaultPrecision);
 std::string format_storage(const Storage &s, int precision = kOpenSimDefaultPrecision);
