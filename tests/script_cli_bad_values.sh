@@ -47,6 +47,7 @@ expect 2 "analyze: --activation 1.5: out of range (allowed: a number from 0 to 1
 expect 2 "expected MODEL MOTION.sto, got 1 argument(s)" analyze "$model"
 expect 2 "unknown option -x (options start with --)" info -x
 expect 2 "unknown command 'forwrd' (did you mean forward?)" forwrd
+expect 2 "--tf soon: must be a finite number" simulate --preset arm26-open-loop --tf soon
 # Values that pass each flag's own range but not together: exit 1, named.
 expect 1 "final_time (--final-time) = 0.5: must be after initial_time (1" \
   "${fwd[@]}" --initial-time 1 --final-time 0.5

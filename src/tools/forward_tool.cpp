@@ -47,6 +47,15 @@ class ControlExcitations : public ExcitationProvider {
         if (from_table_) {
             table_ = read_storage(path);
             if (table_.num_rows() == 0) throw Error(path + ": the controls table has no rows");
+            if (!times_nondecreasing(table_))
+                throw Error(path + ": the controls table's times must not decrease");
+            for (const auto &row : table_.rows)
+                for (double v : row)
+                    if (!std::isfinite(v))
+                        throw Error(path +
+                                    ": the controls table has a value that is not "
+                                    "finite at t = " +
+                                    std::to_string(row[0]));
             for (int c = 1; c < table_.num_columns(); ++c) names.push_back(table_.labels[c]);
         } else {
             set_ = read_control_set(path);
@@ -272,7 +281,7 @@ struct Run {
 
 void integrate_simbody(Run &run, SimTK::State &state) {
     const ForwardOptions &options = run.options;
-    const Plant &plant = *&run.plant;
+    const Plant &plant = run.plant;
     const std::string &method = options.integrator;
     std::unique_ptr<SimTK::Integrator> integ;
     if (method == "rk-merson")

@@ -1,5 +1,7 @@
 // `sinew simulate`: runs a diagram description (or a preset) in the stub host.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -46,6 +48,15 @@ bool take_preset_arg(PresetPaths &p, const std::string &arg, const std::string &
     else
         return false;
     return true;
+}
+
+// A finite number for option `arg`, or HostError naming it.
+double finite_number(const std::string &arg, const std::string &text) {
+    char *end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+        throw HostError(arg + " " + text + ": must be a finite number");
+    return v;
 }
 
 std::string quoted(const std::string &s) {
@@ -109,10 +120,10 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
                     if (c == '-') c = '_';
                 solver_settings.emplace_back(key, value());
             } else if (arg == "--t0") {
-                t0 = std::stod(value());
+                t0 = finite_number(arg, value());
                 have_t0 = true;
             } else if (arg == "--tf") {
-                tf = std::stod(value());
+                tf = finite_number(arg, value());
                 have_tf = true;
                 paths.tf = tf;
             } else if (arg == "--sfunction") {
