@@ -49,3 +49,8 @@ foreach(script ${SINEW_SCRIPT_TESTS})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
     "SINEW_BIN=$<TARGET_FILE:sinew_cli>;SINEW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SINEW_BINARY_DIR=${CMAKE_BINARY_DIR};SINEW_REFERENCE_DIR=${SINEW_REFERENCE_DIR}")
 endforeach()
+
+# The CLI's option parser lives in the sinew executable's sources; its test compiles it in.
+if(TARGET test_cli_options)
+  target_sources(test_cli_options PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/options.cpp)
+endif()

@@ -200,21 +200,21 @@ std::string closest(const std::string &word, const std::vector<std::string> &can
     std::string best;
     std::size_t best_distance = std::string::npos;
     for (const auto &c : candidates) {
-        // Levenshtein distance, one row at a time.
-        std::vector<std::size_t> row(c.size() + 1);
-        for (std::size_t j = 0; j <= c.size(); ++j) row[j] = j;
-        for (std::size_t i = 1; i <= word.size(); ++i) {
-            std::size_t diagonal = row[0];
-            row[0] = i;
-            for (std::size_t j = 1; j <= c.size(); ++j) {
-                const std::size_t above = row[j];
-                row[j] = std::min(
-                    {row[j] + 1, row[j - 1] + 1, diagonal + (word[i - 1] == c[j - 1] ? 0 : 1)});
-                diagonal = above;
+        // Edit distance counting a swap of neighbours as one edit (optimal string alignment).
+        const std::size_t n = word.size(), m = c.size();
+        std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+        for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+        for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+        for (std::size_t i = 1; i <= n; ++i)
+            for (std::size_t j = 1; j <= m; ++j) {
+                d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                                    d[i - 1][j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
+                if (i > 1 && j > 1 && word[i - 1] == c[j - 2] && word[i - 2] == c[j - 1])
+                    d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
             }
-        }
-        if (row[c.size()] < best_distance) {
-            best_distance = row[c.size()];
+        const std::size_t distance = d[n][m];
+        if (distance < best_distance) {
+            best_distance = distance;
             best = c;
         }
     }
