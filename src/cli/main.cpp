@@ -1,20 +1,18 @@
 // The `sinew` command: forward, info, compare, and the tools built on the core.
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
 #include <filesystem>
-#include <iostream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/options.h"
 #include "io/compare.h"
+#include "io/control_set.h"
 #include "io/model_reader.h"
 #include "io/storage.h"
 #include "model/error.h"
@@ -23,14 +21,11 @@
 #include "tools/export_fmu.h"
 #include "tools/export_urdf.h"
 #include "tools/forward_tool.h"
+#include "tools/muscle_analysis.h"
+#include "tools/static_optimization.h"
 
 extern "C" int sinew_stub_simulate_main(int argc, char **argv);  // hosts/stub
 extern "C" int sinew_stub_demo_main(int argc, char **argv);      // hosts/stub/demo
-#include <sstream>
-
-#include "io/control_set.h"
-#include "tools/muscle_analysis.h"
-#include "tools/static_optimization.h"
 
 namespace {
 
@@ -297,7 +292,7 @@ int cmd_analyze(const sinew::cli::Args &a) {
     if (auto v = a.text("name")) o.name = *v;
     if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
     sinew::MuscleAnalysisReport report_out;
-    auto result = sinew::run_muscle_analysis(o, &report_out);
+    sinew::run_muscle_analysis(o, &report_out);
     for (const auto &w : report_out.warnings) report("analyze", "WARNING: " + w);
     if (!a.has("quiet"))
         for (const auto &f : report_out.files) std::printf("wrote %s\n", f.c_str());
