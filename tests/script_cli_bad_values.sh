@@ -48,6 +48,9 @@ expect 2 "expected MODEL MOTION.sto, got 1 argument(s)" analyze "$model"
 expect 2 "unknown option -x (options start with --)" info -x
 expect 2 "unknown command 'forwrd' (did you mean forward?)" forwrd
 expect 2 "--tf soon: must be a finite number" simulate --preset arm26-open-loop --tf soon
+expect 2 "sinew simulate: unknown option --bogus" simulate --bogus x
+expect 2 "sinew export-fmu: unknown option --bogus" export-fmu "$model" --bogus
+expect 2 "sinew demo: unknown option --bogus" demo pole --bogus
 # Values that pass each flag's own range but not together: exit 1, named.
 expect 1 "final_time (--final-time) = 0.5: must be after initial_time (1" \
   "${fwd[@]}" --initial-time 1 --final-time 0.5

@@ -421,6 +421,13 @@ void export_fmu(const ExportFmuOptions &options) {
     if (!out) throw Error(options.output_file + ": write failed");
 }
 
+namespace {
+// A mistake in the command line: reported with the usage, exit 2.
+struct UsageError : Error {
+    using Error::Error;
+};
+}  // namespace
+
 int export_fmu_main(int argc, char **argv) {
     const char *usage =
         "usage: sinew export-fmu MODEL.osim -o OUT.fmu [--load-options S] "
@@ -430,7 +437,7 @@ int export_fmu_main(int argc, char **argv) {
         for (int i = 1; i < argc; ++i) {
             std::string a = argv[i];
             auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw Error("export-fmu: option " + a + " needs a value");
+                if (i + 1 >= argc) throw UsageError("option " + a + " needs a value");
                 return argv[++i];
             };
             if (a == "-o" || a == "--output") {
@@ -445,11 +452,11 @@ int export_fmu_main(int argc, char **argv) {
                 std::fputs(usage, stdout);
                 return 0;
             } else if (!a.empty() && a[0] == '-') {
-                throw Error("export-fmu: unknown option " + a);
+                throw UsageError("unknown option " + a);
             } else if (o.model_file.empty()) {
                 o.model_file = a;
             } else {
-                throw Error("export-fmu: more than one model file given");
+                throw UsageError("more than one model file given");
             }
         }
         if (o.model_file.empty() || o.output_file.empty()) {
@@ -458,6 +465,9 @@ int export_fmu_main(int argc, char **argv) {
         }
         export_fmu(o);
         return 0;
+    } catch (const UsageError &e) {
+        std::fprintf(stderr, "sinew export-fmu: %s\n%s", e.what(), usage);
+        return 2;
     } catch (const std::exception &e) {
         std::fprintf(stderr, "sinew export-fmu: %s\n", e.what());
         return 1;

@@ -131,8 +131,9 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
             } else if (arg == "--trace") {
                 trace_path = value();
             } else if (arg.rfind("--", 0) == 0) {
-                std::string v = value();
-                if (!take_preset_arg(paths, arg, v)) throw HostError("unknown option " + arg);
+                PresetPaths probe;
+                if (!take_preset_arg(probe, arg, "")) throw HostError("unknown option " + arg);
+                take_preset_arg(paths, arg, value());
             } else if (description_path.empty()) {
                 description_path = arg;
             } else {
