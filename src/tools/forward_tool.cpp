@@ -40,7 +40,7 @@ std::string first_names(const std::vector<std::string> &names, size_t most) {
 // outside [0, 1] are clamped; which inputs were clamped is remembered for one warning.
 class ControlExcitations : public ExcitationProvider {
   public:
-    ControlExcitations(const std::string &path, const Plant &plant) : path_(path) {
+    ControlExcitations(const std::string &path, const Plant &plant) {
         const std::string ext = std::filesystem::path(path).extension().string();
         from_table_ = ext == ".sto" || ext == ".mot";
         std::vector<std::string> names;
@@ -115,7 +115,6 @@ class ControlExcitations : public ExcitationProvider {
             if (index[i] == value) out.push_back(plant.input_names()[i]);
         return out;
     }
-    std::string path_;
     bool from_table_ = false;
     ControlSet set_;
     Storage table_;

@@ -1,6 +1,6 @@
-// The forward tool: integrates a model over time with Simbody's integrators (RungeKuttaMerson,
-// as OpenSim's Forward Dynamics Tool does, or CPodes) or SUNDIALS CVODE, and writes the states
-// at every internal step in OpenSim's storage format.
+// The forward tool: integrates a model over time with Simbody's Runge-Kutta integrators
+// (RungeKuttaMerson, as OpenSim's Forward Dynamics Tool does) or SUNDIALS CVODE, and writes the
+// states at every internal step (or at a report interval) in OpenSim's storage format.
 #pragma once
 #include <string>
 #include <vector>
@@ -30,7 +30,7 @@ struct ForwardOptions {
     // ControlSet XML, or a .sto/.mot table with columns named after the inputs (a column
     // "X.excitation" or ".../X" controls input X); empty: zero excitations.
     std::string controls_file;
-    bool equilibrate = false;  // solve_for_equilibrium_for_auxiliary_states
+    bool equilibrate = false;  // solve_for_equilibrium_for_auxiliary_states (CLI: on for --model)
     std::string results_directory = "Results";
     int precision = 8;           // output_precision
     double report_interval = 0;  // > 0: also write rows at this fixed interval, not every step
