@@ -58,6 +58,10 @@ expect 1 "minimum_integrator_step_size (--min-step) = 0.5: must be > 0 and at mo
   "${fwd[@]}" --max-step 0.1 --min-step 0.5
 expect 2 "--pose needs 2 values (coordinates in model order), got 3" static-opt "$model" --pose 1,2,3
 expect 2 "--pose: 'x' is not a finite number" static-opt "$model" --pose 1,x
+# A misspelled column in an initial states file: one warning naming it, the run goes on.
+printf 'init\nversion=1\nnRows=1\nnColumns=3\ninDegrees=no\nendheader\ntime\tr_shoulder_elev\tr_elbow_flx\n0\t0.1\t0.5\n' > "$out/init.sto"
+expect 0 "init.sto: columns that name no state of the model, ignored: r_elbow_flx" \
+  "${fwd[@]}" --final-time 0.01 --states "$out/init.sto"
 # Values from a setup file: the setup reader refuses some with file:line; the rest are checked
 # after merging the setup with the flags.
 setup() {  # setup NAME PROPERTY VALUE: a ForwardTool setup with one property set
