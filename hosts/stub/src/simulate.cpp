@@ -1,5 +1,7 @@
 // `sinew simulate`: runs a diagram description (or a preset) in the stub host.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -46,6 +48,15 @@ bool take_preset_arg(PresetPaths &p, const std::string &arg, const std::string &
     else
         return false;
     return true;
+}
+
+// A finite number for option `arg`, or HostError naming it.
+double finite_number(const std::string &arg, const std::string &text) {
+    char *end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+        throw HostError(arg + " " + text + ": must be a finite number");
+    return v;
 }
 
 std::string quoted(const std::string &s) {
@@ -109,10 +120,10 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
                     if (c == '-') c = '_';
                 solver_settings.emplace_back(key, value());
             } else if (arg == "--t0") {
-                t0 = std::stod(value());
+                t0 = finite_number(arg, value());
                 have_t0 = true;
             } else if (arg == "--tf") {
-                tf = std::stod(value());
+                tf = finite_number(arg, value());
                 have_tf = true;
                 paths.tf = tf;
             } else if (arg == "--sfunction") {
@@ -120,8 +131,9 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
             } else if (arg == "--trace") {
                 trace_path = value();
             } else if (arg.rfind("--", 0) == 0) {
-                std::string v = value();
-                if (!take_preset_arg(paths, arg, v)) throw HostError("unknown option " + arg);
+                PresetPaths probe;
+                if (!take_preset_arg(probe, arg, "")) throw HostError("unknown option " + arg);
+                take_preset_arg(paths, arg, value());
             } else if (description_path.empty()) {
                 description_path = arg;
             } else {
@@ -175,6 +187,11 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
         }
         if (!failure.empty()) {
             std::cerr << "sinew simulate: " << failure << "\n";
+            for (const auto &b : diagram.blocks())
+                if (auto *l = dynamic_cast<LoggerBlock *>(b.get()))
+                    if (!l->partial_path().empty())
+                        std::cerr << "sinew simulate: kept " << l->times().size() << " rows in "
+                                  << l->partial_path() << "\n";
             return 1;
         }
         std::printf(
