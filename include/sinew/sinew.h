@@ -58,9 +58,22 @@ SINEW_API sinew_status sinew_model_load(const char *path, sinew_model **out, cha
  *   gravity=gx,gy,gz          override the file's gravity (m/s^2)
  *   outputs=LIST              output selection, comma separated: "states" (default), "activations",
  *                             "fiber_lengths", "muscle_forces", "coordinates", "speeds", or any
- *                             name returned by sinew_available_output_name. */
+ *                             name returned by sinew_available_output_name.
+ *   strict=off|on             on: an element the model file's element type does not define (a
+ *                             typo) fails the load; off (default): a warning, see
+ *                             sinew_model_num_warnings. */
 SINEW_API sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_model **out,
                                            char *err, size_t n);
+
+/* The load's warnings, one line each naming file:line and the element: unknown elements in the
+ * model file ("<gravty>" with "did you mean gravity?"), which were ignored, and values repaired
+ * as OpenSim repairs them (an inertia violating the triangle inequality). The load itself
+ * returns OK; a host should show these to its user. With the load option strict=on, unknown
+ * elements fail the load instead (ERROR, the first one in err).
+ * sinew_model_num_warnings: their number, -1 if m is null.
+ * sinew_model_warning: warning i, null if i is out of range. */
+SINEW_API int sinew_model_num_warnings(const sinew_model *m);
+SINEW_API const char *sinew_model_warning(const sinew_model *m, int i);
 
 /* Frees a model (nullable). Instances of it must be freed first. */
 SINEW_API void sinew_model_free(sinew_model *m);

@@ -139,7 +139,7 @@ sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_mo
     }
     try {
         sinew::LoadOptions opts = sinew::parse_load_options(options ? options : "");
-        sinew::ModelSpec spec = sinew::read_model_file(path);
+        sinew::ModelSpec spec = sinew::read_model_file(path, opts.strict);
         auto model = new sinew_model;
         try {
             model->plant = sinew::Plant::build(spec, opts);
@@ -163,6 +163,15 @@ void sinew_model_free(sinew_model *m) {
     if (!valid(m)) return;
     m->magic = kFreedMagic;
     delete m;
+}
+
+int sinew_model_num_warnings(const sinew_model *m) {
+    return valid(m) ? static_cast<int>(m->plant->spec().warnings.size()) : -1;
+}
+
+const char *sinew_model_warning(const sinew_model *m, int i) {
+    if (!valid(m) || i < 0 || i >= sinew_model_num_warnings(m)) return nullptr;
+    return m->plant->spec().warnings[static_cast<std::size_t>(i)].c_str();
 }
 
 int sinew_num_states(const sinew_model *m) {

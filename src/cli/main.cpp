@@ -38,7 +38,8 @@ const char *kUsage =
     "      --max-steps N  --integrator rk-merson|rk-feldberg|rk3|cvode-bdf|cvode-adams\n"
     "      --equilibrate on|off  --precision N  --report-interval DT\n"
     "      --load-options 'muscles=off;thelen=deprecated;gravity=0,-9.80665,0'  --quiet\n"
-    "  info MODEL [--load-options OPTS]  print states, inputs and outputs\n"
+    "      --strict   unknown elements in the setup and model, unknown states columns: errors\n"
+    "  info MODEL [--load-options OPTS] [--strict]  print states, inputs and outputs\n"
     "  compare A.sto B.sto  RMS and max difference per column over the common span\n"
     "  analyze MODEL MOTION.sto [--activation A] [--results-dir DIR] [--name N]\n"
     "      [--load-options OPTS]   muscle lengths, forces and moment arms along a motion\n"
@@ -100,14 +101,23 @@ double to_number(const std::string &option, const std::string &text) {
     return v;
 }
 
+// Reads a model (unknown elements are errors under opts.strict), prints its warnings to
+// stderr and builds it.
+std::shared_ptr<const sinew::Plant> load_plant(const std::string &path,
+                                               const sinew::LoadOptions &opts) {
+    const sinew::ModelSpec spec = sinew::read_model_file(path, opts.strict);
+    for (const std::string &w : spec.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    return sinew::Plant::build(spec, opts);
+}
+
 int cmd_forward(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {"quiet"});
+    Args a = parse_args(argc, argv, 2, {"quiet", "strict"});
     sinew::ForwardOptions o;
     if (!a.positional.empty()) o = sinew::forward_options_from_setup(a.positional[0]);
     static const char *known[] = {
         "model",       "controls",  "states",          "results-dir",  "name",      "initial-time",
         "final-time",  "tolerance", "max-step",        "min-step",     "max-steps", "integrator",
-        "equilibrate", "precision", "report-interval", "load-options", "quiet"};
+        "equilibrate", "precision", "report-interval", "load-options", "quiet",     "strict"};
     for (const auto &n : a.named) {
         bool ok = false;
         for (const char *k : known) ok = ok || n.first == k;
@@ -129,6 +139,7 @@ int cmd_forward(int argc, char **argv) {
     if (auto v = a.get("precision")) o.precision = static_cast<int>(to_number("precision", *v));
     if (auto v = a.get("report-interval")) o.report_interval = to_number("report-interval", *v);
     if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
+    if (a.flag("strict")) o.load.strict = true;
     o.quiet = a.flag("quiet");
     if (o.model_file.empty())
         throw sinew::Error("forward: no model (give a setup file or --model)");
@@ -146,11 +157,12 @@ int cmd_forward(int argc, char **argv) {
 }
 
 int cmd_info(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
+    Args a = parse_args(argc, argv, 2, {"strict"});
     if (a.positional.size() != 1) throw sinew::Error("info: give one model file");
     sinew::LoadOptions opts;
     if (auto v = a.get("load-options")) opts = sinew::parse_load_options(*v);
-    auto plant = sinew::Plant::build(sinew::read_model_file(a.positional[0]), opts);
+    if (a.flag("strict")) opts.strict = true;
+    auto plant = load_plant(a.positional[0], opts);
     const auto &spec = plant->spec();
     std::printf("model %s (%s, document version %d)\n", spec.name.c_str(), spec.source_file.c_str(),
                 spec.file_version);
@@ -183,7 +195,7 @@ int cmd_info(int argc, char **argv) {
 }
 
 int cmd_analyze(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
+    Args a = parse_args(argc, argv, 2, {"strict"});
     if (a.positional.size() != 2) throw sinew::Error("analyze: give a model and a motion file");
     sinew::MuscleAnalysisOptions o;
     o.model_file = a.positional[0];
@@ -192,6 +204,7 @@ int cmd_analyze(int argc, char **argv) {
     if (auto v = a.get("results-dir")) o.results_directory = *v;
     if (auto v = a.get("name")) o.name = *v;
     if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
+    if (a.flag("strict")) o.load.strict = true;
     auto result = sinew::run_muscle_analysis(o);
     std::printf("wrote %zu MuscleAnalysis files (%d rows) to %s\n", result.size(),
                 result.begin()->second.num_rows(), o.results_directory.c_str());
@@ -199,11 +212,12 @@ int cmd_analyze(int argc, char **argv) {
 }
 
 int cmd_static_opt(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {});
+    Args a = parse_args(argc, argv, 2, {"strict"});
     if (a.positional.size() != 1) throw sinew::Error("static-opt: give one model file");
     sinew::LoadOptions opts;
     if (auto v = a.get("load-options")) opts = sinew::parse_load_options(*v);
-    auto plant = sinew::Plant::build(sinew::read_model_file(a.positional[0]), opts);
+    if (a.flag("strict")) opts.strict = true;
+    auto plant = load_plant(a.positional[0], opts);
     std::vector<double> q(plant->num_coordinates());
     for (int c = 0; c < plant->num_coordinates(); ++c)
         q[c] = plant->spec().coordinates[c].default_value;

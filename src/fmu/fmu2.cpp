@@ -221,7 +221,7 @@ SINEW_FMI_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type
         const std::string model_path = resources + "/" + config.model_file;
         // The model loads as sinew_model_load would load it, with the same messages.
         sinew::LoadOptions options = sinew::parse_load_options(config.load_options);
-        c->plant = sinew::Plant::build(sinew::read_model_file(model_path), options);
+        c->plant = sinew::Plant::build(sinew::read_model_file(model_path, options.strict), options);
         const std::string guid = sinew::fmu_guid(file_bytes(model_path), config.load_options);
         if (!fmuGUID || guid != fmuGUID) {
             log(c.get(), fmi2Error, "logStatusError",

@@ -1,5 +1,6 @@
 #include "io/forward_setup.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -22,6 +23,43 @@ std::vector<std::string> split_words(const std::string &s) {
     std::string w;
     while (in >> w) words.push_back(w);
     return words;
+}
+
+// The properties OpenSim's ForwardTool (with AbstractTool's) defines, 2.x to 4.x; Sinew reads
+// the first group and ignores the rest on purpose (analyses are not run; the 2.x external-load
+// kinematics filter has no effect without external loads).
+const std::vector<std::string> &forward_tool_properties() {
+    static const std::vector<std::string> names = {
+        "model_file", "replace_force_set", "force_set_files", "results_directory",
+        "output_precision", "initial_time", "final_time",
+        "solve_for_equilibrium_for_auxiliary_states", "maximum_number_of_integrator_steps",
+        "maximum_integrator_step_size", "minimum_integrator_step_size",
+        "integrator_error_tolerance", "ControllerSet", "AnalysisSet", "external_loads_file",
+        "states_file", "use_specified_dt", "controls_file",
+        // read-and-ignored
+        "defaults", "external_loads_model_kinematics_file",
+        "lowpass_cutoff_frequency_for_load_kinematics", "external_loads_body1",
+        "external_loads_body2"};
+    return names;
+}
+
+const std::vector<std::string> &controller_properties() {
+    static const std::vector<std::string> names = {"controls_file", "actuator_list", "actuators",
+                                                   "enabled",       "isDisabled",    "components"};
+    return names;
+}
+
+// One message per child of `e` not in `known`: "file:line: <Parent 'name'>: unknown element
+// <child> (did you mean ...?)".
+void find_unknown(const std::string &path, const XMLElement *e,
+                  const std::vector<std::string> &known, std::vector<std::string> &out) {
+    std::string owner = e->Name();
+    if (const char *n = e->Attribute("name")) owner += " '" + std::string(n) + "'";
+    for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        if (std::find(known.begin(), known.end(), c->Name()) != known.end()) continue;
+        out.push_back(at(path, c) + owner + ": unknown element <" + c->Name() + ">" +
+                      iotext::did_you_mean(c->Name(), known));
+    }
 }
 
 std::string format_number(double x) {
@@ -70,23 +108,43 @@ std::string ForwardSetup::results_file(const std::string &suffix) const {
 }
 
 namespace {
-ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::string &path);
+ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::string &path,
+                                bool strict);
 }  // namespace
 
-ForwardSetup read_forward_setup(const std::string &path) {
+ForwardSetup read_forward_setup(const std::string &path, bool strict) {
     tinyxml2::XMLDocument doc;
     setupxml::load(doc, path);
-    return forward_setup_from(doc, path);
+    return forward_setup_from(doc, path, strict);
 }
 
-ForwardSetup parse_forward_setup(const std::string &xml, const std::string &path) {
+ForwardSetup parse_forward_setup(const std::string &xml, const std::string &path, bool strict) {
     tinyxml2::XMLDocument doc;
     setupxml::parse(doc, xml, path);
-    return forward_setup_from(doc, path);
+    return forward_setup_from(doc, path, strict);
 }
 
 namespace {
-ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::string &path) {
+// The unknown elements of the tool and its ControlSetControllers: warnings, or with `strict`
+// an error listing them.
+std::vector<std::string> unknown_elements(const std::string &path, const XMLElement *tool,
+                                          bool strict) {
+    std::vector<std::string> unknown;
+    find_unknown(path, tool, forward_tool_properties(), unknown);
+    if (const XMLElement *objects = child(child(tool, "ControllerSet"), "objects"))
+        for (const XMLElement *e = objects->FirstChildElement("ControlSetController"); e;
+             e = e->NextSiblingElement("ControlSetController"))
+            find_unknown(path, e, controller_properties(), unknown);
+    if (strict && !unknown.empty()) {
+        std::string msg = unknown.front() + " (strict: an error, not a warning)";
+        for (std::size_t i = 1; i < unknown.size(); ++i) msg += "\n" + unknown[i];
+        throw Error(msg);
+    }
+    return unknown;
+}
+
+ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::string &path,
+                                bool strict) {
     const XMLElement *root = doc.RootElement();
     if (!root) throw Error(path + ": no XML root element");
 
@@ -105,6 +163,7 @@ ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::str
     }
     if (const char *n = tool->Attribute("name")) s.name = n;
     const std::string owner = "ForwardTool '" + s.name + "'";
+    s.warnings = unknown_elements(path, tool, strict);
 
     auto file_property = [&](const char *element, std::string &value) {
         if (const XMLElement *e = child(tool, element)) {

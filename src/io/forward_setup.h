@@ -13,7 +13,9 @@
 // a caller can refuse them rather than silently ignore them.
 // Results are named <name>_states.sto, <name>_controls.sto and <name>_states_degrees.mot in
 // results_directory (see results_file()).
-// Errors name the file, line, element and value.
+// Errors name the file, line, element and value. A child of <ForwardTool> (or of a
+// ControlSetController) that OpenSim does not define, e.g. <final_tme>, is a warning in
+// ForwardSetup::warnings naming file:line and the closest known name; with `strict`, an error.
 #pragma once
 #include <string>
 #include <vector>
@@ -54,6 +56,7 @@ struct ForwardSetup {
     std::vector<ControllerEntry> controllers;        // the ControlSetControllers, in file order
     std::vector<ControllerEntry> other_controllers;  // any other controller types
     std::vector<std::string> analyses;               // class names in the AnalysisSet (not run)
+    std::vector<std::string> warnings;               // unknown elements, one line each
 
     // The first enabled ControlSetController's controls file, or "".
     std::string controls_file() const;
@@ -61,9 +64,10 @@ struct ForwardSetup {
     std::string results_file(const std::string &suffix) const;
 };
 
-ForwardSetup read_forward_setup(const std::string &path);
+ForwardSetup read_forward_setup(const std::string &path, bool strict = false);
 // Parses setup XML text as if read from the file `path` (messages; file names resolve against
 // its folder).
-ForwardSetup parse_forward_setup(const std::string &xml, const std::string &path);
+ForwardSetup parse_forward_setup(const std::string &xml, const std::string &path,
+                                 bool strict = false);
 
 }  // namespace sinew

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace sinew::iotext {
 
@@ -58,6 +60,45 @@ std::string lower(std::string_view s) {
     std::string r(s);
     for (char &c : r) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return r;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+    auto folded = [](char c) { return std::tolower(static_cast<unsigned char>(c)); };
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diagonal = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t substitution = diagonal + (folded(a[i - 1]) != folded(b[j - 1]));
+            diagonal = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, substitution});
+        }
+    }
+    return row[b.size()];
+}
+
+std::vector<std::string> closest_names(std::string_view name,
+                                       const std::vector<std::string> &candidates,
+                                       std::size_t count) {
+    std::vector<std::pair<std::size_t, const std::string *>> near;
+    for (const std::string &c : candidates) {
+        const std::size_t d = edit_distance(name, c);
+        const std::size_t limit = std::max<std::size_t>(2, std::max(name.size(), c.size()) / 3);
+        if (d <= limit) near.push_back({d, &c});
+    }
+    std::stable_sort(near.begin(), near.end(),
+                     [](const auto &x, const auto &y) { return x.first < y.first; });
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < near.size() && out.size() < count; ++i)
+        if (std::find(out.begin(), out.end(), *near[i].second) == out.end())
+            out.push_back(*near[i].second);
+    return out;
+}
+
+std::string did_you_mean(std::string_view name, const std::vector<std::string> &candidates) {
+    const std::vector<std::string> best = closest_names(name, candidates, 1);
+    return best.empty() ? std::string() : " (did you mean " + best.front() + "?)";
 }
 
 int format_double(char *buf, std::size_t size, double x, int width, int precision) {

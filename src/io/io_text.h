@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace sinew::iotext {
 
@@ -23,6 +24,18 @@ std::string xml_escape(std::string_view s);
 
 // Lower-case copy (ASCII).
 std::string lower(std::string_view s);
+
+// Levenshtein distance between a and b, ignoring ASCII case.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
+// The candidates closest to `name` by edit_distance, nearest first, at most `count` of them,
+// each within a distance of about a third of the longer name (a typo, not another word).
+std::vector<std::string> closest_names(std::string_view name,
+                                       const std::vector<std::string> &candidates,
+                                       std::size_t count = 1);
+
+// " (did you mean X?)" for the closest candidate, or "" when none is close.
+std::string did_you_mean(std::string_view name, const std::vector<std::string> &candidates);
 
 // Writes x as printf("%*.*f", width, precision, x) would in the C locale (right-aligned, padded
 // with spaces), or, when precision < 0, in the shortest form that reads back to the same

@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/osim_known_names.h"
 #include "model/error.h"
 
 namespace sinew {
@@ -220,7 +221,7 @@ bool is_function_type(const std::string &n) {
 
 class Reader {
   public:
-    explicit Reader(std::string file) : file_(std::move(file)) {}
+    Reader(std::string file, bool strict) : file_(std::move(file)), strict_(strict) {}
 
     // The sets of a muscle sidecar (see read_osim_component_sets): `spec` already holds the
     // bodies, joints and coordinates; frames are bodies named by /bodyset/NAME, NAME, /ground.
@@ -230,6 +231,8 @@ class Reader {
         gf.body = 0;
         frames_["/ground"] = gf;
         frames_["/world"] = gf;
+        for (const char *set : {"WrapObjectSet", "ForceSet", "MarkerSet"})
+            if (const Element *e = holder->FirstChildElement(set)) report_unknown_children(e);
         if (!spec_.bodies.empty()) frames_["/" + spec_.bodies[0].name] = gf;
         if (spec_.find_body("world") < 0) frames_["/bodyset/world"] = gf;
         for (std::size_t b = 1; b < spec_.bodies.size(); ++b) {
@@ -289,18 +292,49 @@ class Reader {
         spec_.source_file = file_;
         spec_.file_version = version;
         spec_.name = attr_name(model);
-        if (const Element *g = model->FirstChildElement("gravity")) spec_.gravity = vec3(model, g);
-
-        if (new_layout) {
-            read_new(model);
-        } else {
-            read_old(model);
+        report_unknown_children(model);
+        try {
+            if (const Element *g = model->FirstChildElement("gravity"))
+                spec_.gravity = vec3(model, g);
+            if (new_layout) {
+                read_new(model);
+            } else {
+                read_old(model);
+            }
+            read_common_sets(model, new_layout);
+        } catch (const Error &e) {
+            throw Error(with_unknown_elements(e.what()));
         }
-        read_common_sets(model, new_layout);
         return std::move(spec_);
     }
 
   private:
+    // ---- unknown elements (osim_known_names.h) ----
+
+    // Warns of every unknown child element under `e`; with strict, they are an error.
+    void report_unknown_children(const Element *e) {
+        std::vector<std::string> unknown;
+        osimnames::find_unknown_children(e, file_, unknown);
+        if (unknown.empty()) return;
+        if (strict_) {
+            std::string msg = unknown.front() + " (strict: an error, not a warning)";
+            for (std::size_t i = 1; i < unknown.size(); ++i) msg += "\n" + unknown[i];
+            throw Error(msg);
+        }
+        for (const std::string &u : unknown) {
+            spec_.warnings.push_back(u);
+            unknown_elements_.push_back(u);
+        }
+    }
+
+    // An error's message followed by the unknown elements met before it, which may explain
+    // it (a misspelt <mass> makes the mass missing).
+    std::string with_unknown_elements(const std::string &what) const {
+        std::string msg = what;
+        for (const std::string &u : unknown_elements_) msg += "\n  (" + u + ")";
+        return msg;
+    }
+
     // ---- errors ----
 
     static std::string attr_name(const Element *e) {
@@ -1365,6 +1399,8 @@ class Reader {
     }
 
     std::string file_;
+    bool strict_ = false;
+    std::vector<std::string> unknown_elements_;
     ModelSpec spec_;
     std::map<std::string, FrameEntry> frames_;
 };
@@ -1373,22 +1409,23 @@ class Reader {
 
 ModelSpec read_osim_component_sets(const tinyxml2::XMLElement *holder, const std::string &file,
                                    ModelSpec spec) {
-    Reader reader(file);
+    Reader reader(file, false);
     return reader.read_sets(holder, std::move(spec));
 }
 
-ModelSpec read_osim_string(const std::string &xml, const std::string &name_for_messages) {
-    Reader reader(name_for_messages);
+ModelSpec read_osim_string(const std::string &xml, const std::string &name_for_messages,
+                           bool strict) {
+    Reader reader(name_for_messages, strict);
     return reader.read(xml);
 }
 
-ModelSpec read_osim_file(const std::string &path) {
+ModelSpec read_osim_file(const std::string &path, bool strict) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path + ": cannot open model file");
     std::ostringstream text;
     text << in.rdbuf();
     if (in.bad()) throw Error(path + ": cannot read model file");
-    return read_osim_string(text.str(), path);
+    return read_osim_string(text.str(), path, strict);
 }
 
 }  // namespace sinew

@@ -13,12 +13,15 @@ class XMLElement;
 
 namespace sinew {
 
-// Reads and validates a model file.
-ModelSpec read_osim_file(const std::string &path);
+// Reads and validates a model file. A child element OpenSim does not define for its element
+// (a typo such as <gravty>) is a warning in ModelSpec::warnings naming file:line, the element
+// and the closest known name (see osim_known_names.h); with `strict` it is an error.
+ModelSpec read_osim_file(const std::string &path, bool strict = false);
 
 // Reads and validates a model from XML text; `name_for_messages` stands for the file name in
 // error messages and in ModelSpec::source_file.
-ModelSpec read_osim_string(const std::string &xml, const std::string &name_for_messages);
+ModelSpec read_osim_string(const std::string &xml, const std::string &name_for_messages,
+                           bool strict = false);
 
 // Reads the OpenSim 4.0-syntax sets that `holder` (an element of a document read from `file`)
 // holds into `spec`, whose bodies, joints and coordinates are already filled (the URDF muscle

@@ -244,6 +244,9 @@ struct LoadOptions {
     // With direct dynamics, on trees of pins, sliders and welds: Sinew's own poses, velocities
     // and articulated inertias rather than Simbody's Position and Velocity stages.
     bool own_kinematics = true;
+    // Unknown elements in the model file (and, in the forward tool, in the setup and states
+    // files) are errors rather than warnings.
+    bool strict = false;
 };
 
 }  // namespace sinew

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "io/io_text.h"
 #include "model/error.h"
 
 namespace sinew {
@@ -45,10 +46,9 @@ LoadOptions parse_load_options(const std::string &text) {
             int k = 0;
             while (std::getline(g, part, ',')) {
                 if (k >= 3) break;
-                char *end = nullptr;
                 part = trim(part);
-                double v = std::strtod(part.c_str(), &end);
-                if (part.empty() || *end != '\0' || !std::isfinite(v))
+                double v = 0;
+                if (!iotext::parse_double(part, v) || !std::isfinite(v))
                     throw Error("load options: gravity component '" + part + "' is not a number");
                 o.gravity[k++] = v;
             }
@@ -80,10 +80,9 @@ LoadOptions parse_load_options(const std::string &text) {
                     std::string v;
                     int k = 0;
                     while (std::getline(xyz, v, ',')) {
-                        char *end = nullptr;
                         v = trim(v);
-                        double d = std::strtod(v.c_str(), &end);
-                        if (k >= 3 || v.empty() || *end != '\0' || !std::isfinite(d))
+                        double d = 0;
+                        if (k >= 3 || !iotext::parse_double(v, d) || !std::isfinite(d))
                             throw Error("load options: external_force point '" + part +
                                         "' is not x,y,z");
                         load.point[k++] = d;
@@ -106,13 +105,15 @@ LoadOptions parse_load_options(const std::string &text) {
             o.direct_dynamics = choice(key, value, "sinew", "simbody") == 0;
         } else if (key == "kinematics") {
             o.own_kinematics = choice(key, value, "sinew", "simbody") == 0;
+        } else if (key == "strict") {
+            o.strict = choice(key, value, "off", "on") == 1;
         } else if (key == "outputs") {
             o.outputs = value;
         } else {
             throw Error(
                 "load options: unknown key '" + key +
                 "' (known: muscles, thelen, gravity, outputs, external_force, cylinder_wrap, "
-                "ellipsoid_wrap, dynamics, kinematics)");
+                "ellipsoid_wrap, dynamics, kinematics, strict)");
         }
     }
     return o;

@@ -18,6 +18,7 @@
 
 #include "io/control_set.h"
 #include "io/forward_setup.h"
+#include "io/io_text.h"
 #include "io/model_reader.h"
 #include "model/error.h"
 #include "plant/instance.h"
@@ -85,21 +86,46 @@ std::string describe_state(const Plant &plant, const double *x) {
     return o.str();
 }
 
+// Prints a warning and keeps it in the result.
+void warn(ForwardResult &result, const std::string &text) {
+    std::fprintf(stderr, "warning: %s\n", text.c_str());
+    result.warnings.push_back(text);
+}
+
+// "column 'r_elbw_flex' names no state of the model (closest: r_elbow_flex, ...)"
+std::string unknown_column_message(const std::string &label, const Plant &plant) {
+    const auto near = iotext::closest_names(label, plant.state_names(), 3);
+    std::string msg = "column '" + label + "' names no state of the model";
+    if (near.empty()) return msg;
+    msg += " (closest:";
+    for (std::size_t i = 0; i < near.size(); ++i) msg += (i ? ", " : " ") + near[i];
+    return msg + ")";
+}
+
 // Initial states: model defaults, overridden by the states file's values at t0 (by name).
-void apply_states_file(const std::string &path, const Plant &plant, double t0, double *x) {
+// Columns naming no state are warned of (an error with `strict`).
+void apply_states_file(const std::string &path, const Plant &plant, double t0, double *x,
+                       bool strict, ForwardResult &result) {
     Storage s = read_storage(path);
     if (s.num_rows() == 0) throw Error(path + ": no rows in the initial states file");
     if (s.in_degrees) convert_to_radians(s);
     int matched = 0;
+    std::vector<std::string> unknown;
     for (int c = 1; c < s.num_columns(); ++c) {
         int i = plant.state_index(s.labels[c]);
-        if (i < 0) continue;
+        if (i < 0) {
+            unknown.push_back(path + ": " + unknown_column_message(s.labels[c], plant));
+            continue;
+        }
         x[i] = interpolate(s, c, t0);
         ++matched;
     }
     if (matched == 0)
         throw Error(path + ": none of its columns names a state of the model (e.g. " +
                     plant.state_names().front() + ")");
+    if (strict && !unknown.empty())
+        throw Error(unknown.front() + " (strict: an error, not a warning)");
+    for (const std::string &u : unknown) warn(result, u);
 }
 
 struct CvodeData {
@@ -122,7 +148,11 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
 ForwardResult run_forward(const ForwardOptions &options) {
     ForwardResult result;
     auto start = Clock::now();
-    ModelSpec spec = read_model_file(options.model_file);
+    if (options.load.strict && !options.setup_warnings.empty())
+        throw Error(options.setup_warnings.front() + " (strict: an error, not a warning)");
+    for (const std::string &w : options.setup_warnings) warn(result, w);
+    ModelSpec spec = read_model_file(options.model_file, options.load.strict);
+    for (const std::string &w : spec.warnings) warn(result, w);
     auto plant = Plant::build(spec, options.load);
     Instance instance(plant);
     const int n = plant->num_states();
@@ -131,7 +161,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (!(tf > t0)) throw Error("forward: final_time must be after initial_time");
     if (!(options.tolerance > 0)) throw Error("forward: integrator_error_tolerance must be > 0");
     if (instance.initial_states(t0, x.data()) != Status::Ok) throw Error(instance.message());
-    if (!options.states_file.empty()) apply_states_file(options.states_file, *plant, t0, x.data());
+    if (!options.states_file.empty())
+        apply_states_file(options.states_file, *plant, t0, x.data(), options.load.strict, result);
 
     std::unique_ptr<ControlSetExcitations> controls;
     if (!options.controls_file.empty()) {
@@ -330,6 +361,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
 ForwardOptions forward_options_from_setup(const std::string &setup_path) {
     ForwardSetup setup = read_forward_setup(setup_path);
     ForwardOptions o;
+    o.setup_warnings = setup.warnings;
     o.model_file = setup.model_file;
     o.name = setup.name;
     o.initial_time = setup.initial_time;

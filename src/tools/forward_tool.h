@@ -3,6 +3,7 @@
 // at every internal step in OpenSim's storage format.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "io/storage.h"
 #include "model/model_spec.h"
@@ -28,6 +29,9 @@ struct ForwardOptions {
     int precision = 8;           // output_precision
     double report_interval = 0;  // > 0: also write rows at this fixed interval, not every step
     bool quiet = false;          // no progress line even on a terminal
+    // Warnings met reading the setup file (forward_options_from_setup); run_forward reports
+    // them, or with load.strict refuses to run.
+    std::vector<std::string> setup_warnings;
 };
 
 struct ForwardResult {
@@ -39,10 +43,15 @@ struct ForwardResult {
     long derivative_evaluations = 0;
     double wall_seconds = 0;
     double integration_seconds = 0;  // the integrator's part of wall_seconds (rows included)
+    // Warnings of the setup, model and states files, one line each; also printed to stderr
+    // ("warning: ...") as they are met.
+    std::vector<std::string> warnings;
 };
 
 // Runs the simulation. Throws sinew::Error for bad setup (model, files); an integrator failure
-// returns ok = false with the message and keeps the rows written so far.
+// returns ok = false with the message and keeps the rows written so far. A states-file column
+// that names no state is a warning (with the closest state names); with options.load.strict,
+// unknown names in the setup, model and states files are errors.
 ForwardResult run_forward(const ForwardOptions &options);
 
 // Reads an OpenSim ForwardTool setup file into options (paths resolved against its folder).

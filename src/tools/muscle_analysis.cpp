@@ -1,6 +1,7 @@
 #include "tools/muscle_analysis.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "io/model_reader.h"
@@ -10,7 +11,9 @@
 namespace sinew {
 
 MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options) {
-    auto plant = Plant::build(read_model_file(options.model_file), options.load);
+    const ModelSpec spec = read_model_file(options.model_file, options.load.strict);
+    for (const std::string &w : spec.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    auto plant = Plant::build(spec, options.load);
     // A model without muscles gives files with the time column only (OpenSim writes none).
     Storage motion = read_storage(options.motion_file);
     if (motion.in_degrees) {
