@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 
+#include "io/io_text.h"
 #include "io/setup_xml.h"
 #include "model/error.h"
 
@@ -221,11 +222,11 @@ void write_constant_control_set(const std::string &path, const std::string &set_
             f, "        <extrapolate>true</extrapolate>\n        <use_steps>false</use_steps>\n");
         std::fprintf(f, "        <x_nodes>\n");
         for (double t : {t0, t1})
-            std::fprintf(
-                f,
-                "          "
-                "<ControlLinearNode><t>%.17g</t><value>%.17g</value></ControlLinearNode>\n",
-                t, values[i]);
+            std::fprintf(f,
+                         "          "
+                         "<ControlLinearNode><t>%s</t><value>%s</value></ControlLinearNode>\n",
+                         iotext::format_general(t, 17).c_str(),
+                         iotext::format_general(values[i], 17).c_str());
         std::fprintf(f, "        </x_nodes>\n      </ControlLinear>\n");
     }
     std::fprintf(f, "    </objects>\n  </ControlSet>\n</OpenSimDocument>\n");

@@ -143,6 +143,10 @@ std::vector<std::string> unknown_elements(const std::string &path, const XMLElem
     return unknown;
 }
 
+void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s);
+
+// The tool's properties; an error is followed by the unknown elements met before it, which
+// may explain it (a misspelt <controls_file>).
 ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::string &path,
                                 bool strict) {
     const XMLElement *root = doc.RootElement();
@@ -162,8 +166,19 @@ ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::str
                     std::string(root->Name()) + ">");
     }
     if (const char *n = tool->Attribute("name")) s.name = n;
-    const std::string owner = "ForwardTool '" + s.name + "'";
     s.warnings = unknown_elements(path, tool, strict);
+    try {
+        read_tool(tool, path, s);
+    } catch (const Error &e) {
+        std::string msg = e.what();
+        for (const std::string &w : s.warnings) msg += "\n  (" + w + ")";
+        throw Error(msg);
+    }
+    return s;
+}
+
+void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s) {
+    const std::string owner = "ForwardTool '" + s.name + "'";
 
     auto file_property = [&](const char *element, std::string &value) {
         if (const XMLElement *e = child(tool, element)) {
@@ -270,7 +285,6 @@ ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::str
         fail("output_precision",
              "must be between 0 and 40, got " + std::to_string(s.output_precision));
     }
-    return s;
 }
 
 }  // namespace

@@ -101,6 +101,13 @@ std::string did_you_mean(std::string_view name, const std::vector<std::string> &
     return best.empty() ? std::string() : " (did you mean " + best.front() + "?)";
 }
 
+std::string format_general(double x, int precision) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general,
+                                 std::max(1, std::min(precision, 40)));
+    return r.ec == std::errc() ? std::string(buf, r.ptr) : std::string("nan");
+}
+
 int format_double(char *buf, std::size_t size, double x, int width, int precision) {
     char tmp[512];
     std::to_chars_result r;

@@ -37,6 +37,9 @@ std::vector<std::string> closest_names(std::string_view name,
 // " (did you mean X?)" for the closest candidate, or "" when none is close.
 std::string did_you_mean(std::string_view name, const std::vector<std::string> &candidates);
 
+// x as printf("%.*g", precision, x) writes it in the C locale, whatever the process locale.
+std::string format_general(double x, int precision);
+
 // Writes x as printf("%*.*f", width, precision, x) would in the C locale (right-aligned, padded
 // with spaces), or, when precision < 0, in the shortest form that reads back to the same
 // double ("%.17g"-like, but shortest), padded to `width`. Returns the number of characters

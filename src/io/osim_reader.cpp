@@ -558,7 +558,26 @@ class Reader {
                                      " violate the triangle inequality; replaced by " +
                                      fmt(moment) + " about each axis, as OpenSim does");
             in = {moment, moment, moment, 0, 0, 0};
+            return;
         }
+        check_inertia_products(e, in, slack);
+    }
+
+    // Simbody refuses a product of inertia larger than half the moment about the third axis
+    // (|2 Ixy| <= Izz, |2 Ixz| <= Iyy, |2 Iyz| <= Ixx): no rigid body has one.
+    void check_inertia_products(const Element *e, const std::array<double, 6> &in,
+                                double slack) const {
+        const double xx = in[0], yy = in[1], zz = in[2], xy = in[3], xz = in[4], yz = in[5];
+        if (zz + slack >= std::fabs(2 * xy) && yy + slack >= std::fabs(2 * xz) &&
+            xx + slack >= std::fabs(2 * yz))
+            return;
+        std::ostringstream values;
+        values.precision(10);
+        values << "(" << xx << ", " << yy << ", " << zz << ", " << xy << ", " << xz << ", " << yz
+               << ")";
+        fail(e, "inertia (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) = " + values.str() +
+                    " is not physical: each product must be at most half the moment about the "
+                    "third axis (|2 Ixy| <= Izz, |2 Ixz| <= Iyy, |2 Iyz| <= Ixx)");
     }
 
     void add_wrap_objects(const Element *holder, int body_index) {

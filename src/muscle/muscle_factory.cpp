@@ -1,9 +1,8 @@
 // Building muscle models from ForceSpec properties, and failure messages.
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 
+#include "io/io_text.h"
 #include "model/error.h"
 #include "muscle/degroote2016_muscle.h"
 #include "muscle/millard2012_muscle.h"
@@ -40,13 +39,9 @@ class PropertyReader {
         if (it == spec_.properties.end()) return fallback;
         const std::string text = trim(it->second);
         if (text.empty()) fail(key + ": expected a number, got an empty value");
-        errno = 0;
-        char *end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (end == text.c_str() || *end != '\0')
-            fail(key + ": expected a number, got '" + text + "'");
-        if (errno == ERANGE || !std::isfinite(v))
-            fail(key + ": value '" + text + "' is not a finite number");
+        double v = 0;
+        if (!iotext::parse_double(text, v)) fail(key + ": expected a number, got '" + text + "'");
+        if (!std::isfinite(v)) fail(key + ": value '" + text + "' is not a finite number");
         return v;
     }
 

@@ -1,10 +1,12 @@
 #include "plant/force_elements.h"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
 
+#include "io/io_text.h"
 #include "model/error.h"
 #include "plant/spec_geometry.h"
 
@@ -36,10 +38,8 @@ const std::string *find_property(const ForceSpec &fs, const std::string &key) {
 double number(const ForceSpec &fs, const std::string &key, double fallback) {
     const std::string *t = find_property(fs, key);
     if (!t || t->empty()) return fallback;
-    char *end = nullptr;
-    const double v = std::strtod(t->c_str(), &end);
-    while (end && *end == ' ') ++end;
-    if (end == t->c_str() || *end != '\0' || std::isnan(v))
+    double v = 0;
+    if (!iotext::parse_double(*t, v) || std::isnan(v))
         throw Error(who(fs) + ": " + key + " must be a number, got '" + *t + "'");
     return v;
 }
@@ -58,9 +58,7 @@ Vec3 vec3(const ForceSpec &fs, const std::string &key, const Vec3 &fallback) {
     std::string extra;
     for (int i = 0; i < 3; ++i) {
         std::string w;
-        char *end = nullptr;
-        if (!(in >> w) || (v[i] = std::strtod(w.c_str(), &end), *end != '\0') ||
-            !std::isfinite(v[i]))
+        if (!(in >> w) || !iotext::parse_double(w, v[i]) || !std::isfinite(v[i]))
             throw Error(who(fs) + ": " + key + " must be three finite numbers, got '" + *t + "'");
     }
     if (in >> extra) throw Error(who(fs) + ": " + key + " must be three numbers, got '" + *t + "'");
@@ -553,11 +551,13 @@ class Parser {
             return inner;
         }
         if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
+            // from_chars: the C locale's decimal point whatever the process locale.
             const char *start = text_.c_str() + pos_;
-            char *end = nullptr;
-            const double v = std::strtod(start, &end);
-            if (end == start) fail_at("bad number '" + token_here() + "'");
-            pos_ += static_cast<size_t>(end - start);
+            double v = 0;
+            const auto parsed = std::from_chars(start, text_.c_str() + text_.size(), v);
+            if (parsed.ec != std::errc() || parsed.ptr == start)
+                fail_at("bad number '" + token_here() + "'");
+            pos_ += static_cast<size_t>(parsed.ptr - start);
             const int n = add(Expression::Op::Number);
             nodes_[n].value = v;
             return n;

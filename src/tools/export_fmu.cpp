@@ -34,9 +34,7 @@ std::string xml_escape(const std::string &text) {
 }
 
 std::string number(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
+    return iotext::format_general(v, 17);
 }
 
 // ---- a minimal zip writer: stored (uncompressed) entries, CRC-32, no extras ----------------
