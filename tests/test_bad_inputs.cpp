@@ -130,6 +130,60 @@ Outcome forward(const std::string &controls, const std::string &states) {
     });
 }
 
+// Lines of text, joined with newlines.
+std::string joined(const std::vector<std::string> &lines) {
+    std::string out;
+    for (const std::string &l : lines) out += (out.empty() ? "" : "\n") + l;
+    return out;
+}
+
+// A model load that may succeed with warnings: "warning" and the load's warnings
+// (sinew_model_warning), one a line; "OK" without warnings; else the failed load's status.
+Outcome load_warnings(const std::string &name, const std::string &text,
+                      const char *options = nullptr) {
+    const std::string path = write_scratch_file(dir(), name, text);
+    sinew_model *m = nullptr;
+    char err[4096] = "";
+    const sinew_status st = sinew_model_load_ex(path.c_str(), options, &m, err, sizeof err);
+    if (st != SINEW_OK) return {sinew_status_name(st), err};
+    std::vector<std::string> lines;
+    for (int i = 0; i < sinew_model_num_warnings(m); ++i)
+        lines.push_back(sinew_model_warning(m, i));
+    if (sinew_model_warning(m, sinew_model_num_warnings(m)) != nullptr)
+        lines.push_back("[sinew_model_warning past the end is not null]");
+    sinew_model_free(m);
+    return {lines.empty() ? "OK" : "warning", joined(lines)};
+}
+
+// A setup file read for its warnings (ForwardSetup::warnings), or its error.
+Outcome setup_warnings(const std::string &name, const std::string &text, bool strict) {
+    const std::string path = write_scratch_file(dir(), name, text);
+    std::vector<std::string> warnings;
+    Outcome o = reader([&] { warnings = sinew::read_forward_setup(path, strict).warnings; });
+    if (o.status == "OK" && !warnings.empty()) o = {"warning", joined(warnings)};
+    return o;
+}
+
+// A short arm26 forward run from a states file: its warnings (ForwardResult::warnings), or
+// its error.
+Outcome forward_states(const std::string &states, bool strict) {
+    sinew::ForwardOptions o;
+    o.model_file = source_path("models/arm26.osim");
+    o.final_time = 0.01;
+    o.states_file = states;
+    o.load.strict = strict;
+    o.results_directory = dir() + "/forward";
+    o.quiet = true;
+    std::vector<std::string> warnings;
+    Outcome out = reader([&] {
+        sinew::ForwardResult r = sinew::run_forward(o);
+        if (!r.ok) throw sinew::Error("(run failed) " + r.message);
+        warnings = r.warnings;
+    });
+    if (out.status == "OK" && !warnings.empty()) out = {"warning", joined(warnings)};
+    return out;
+}
+
 // The model file's derivatives at its default start state (inputs 0.1; null for none).
 Outcome derivatives_at_start(const std::string &path, const char *options) {
     sinew_model *m = nullptr;
@@ -229,6 +283,171 @@ const char *const kMuscleOverIt =
     "</Thelen2003Muscle></objects></ForceSet>";
 
 const std::string kStoHead = "states\nversion=1\nnRows=2\nnColumns=3\ninDegrees=no\n";
+
+using AddCase = std::function<void(std::string, std::string, std::string, std::vector<std::string>,
+                                   std::function<Outcome()>)>;
+
+// Misspelt elements in model files: warnings with the closest known name, errors with strict.
+void model_typo_cases(const AddCase &add, const std::string &arm, const std::string &pend) {
+    const std::string W = "sinew_model_warning", L = "sinew_model_load";
+    add("misspelt muscle property <max_isometric_forc>", W, "warning",
+        {"typo_fmax.osim:213:", "Thelen2003Muscle 'TRIlong'",
+         "unknown element <max_isometric_forc>", "did you mean max_isometric_force?"},
+        [arm] {
+            std::string t = mutate(arm, "<max_isometric_force>798.52</max_isometric_force>",
+                                   "<max_isometric_forc>798.52</max_isometric_forc>");
+            return load_warnings("typo_fmax.osim", t);
+        });
+    add("misspelt <gravty> in the Model", W, "warning",
+        {"typo_gravity.osim:9:", "Model 'pendulum'", "unknown element <gravty>",
+         "did you mean gravity?"},
+        [pend] {
+            std::string t =
+                mutate(pend, "<gravity>0 -9.80665 0</gravity>", "<gravty>0 -1 0</gravty>");
+            return load_warnings("typo_gravity.osim", t);
+        });
+    add("British spelling <optimal_fibre_length>", W, "warning",
+        {"typo_fibre.osim:214:", "unknown element <optimal_fibre_length>",
+         "did you mean optimal_fiber_length?"},
+        [arm] {
+            std::string t = mutate(arm, "<optimal_fiber_length>0.134</optimal_fiber_length>",
+                                   "<optimal_fibre_length>0.134</optimal_fibre_length>");
+            return load_warnings("typo_fibre.osim", t);
+        });
+    add("misspelt coordinate property <default_vaule>", W, "warning",
+        {"typo_default.osim:26:", "Coordinate 'theta'", "unknown element <default_vaule>",
+         "did you mean default_value?"},
+        [pend] {
+            std::string t = mutate(pend, "<default_value>1.0</default_value>",
+                                   "<default_vaule>1.0</default_vaule>");
+            return load_warnings("typo_default.osim", t);
+        });
+    add("misspelt wrap cylinder <radious>", W, "warning",
+        {"typo_radius.osim:28:", "WrapCylinder 'TRIlongglen'", "unknown element <radious>",
+         "did you mean radius?"},
+        [arm] {
+            return load_warnings("typo_radius.osim",
+                                 mutate(arm, "<radius>0.003</radius>", "<radious>0.003</radious>"));
+        });
+    add("misspelt set name <MarkerSett>", W, "warning",
+        {"typo_set.osim:", "Model 'pendulum'", "unknown element <MarkerSett>",
+         "did you mean MarkerSet?"},
+        [pend] {
+            return load_warnings("typo_set.osim",
+                                 mutate(pend, "</JointSet>", "</JointSet><MarkerSett/>"));
+        });
+    add("unknown element with no close name", W, "warning",
+        {"typo_far.osim:13:", "Body 'bob'", "unknown element <banana>"}, [pend] {
+            return load_warnings("typo_far.osim", mutate(pend, "<mass>1</mass>",
+                                                         "<mass>1</mass><banana>2</banana>"));
+        });
+    add("misspelt <mas>: the error says mass is missing and names the typo", L, "ERROR",
+        {"typo_mass.osim:12: Body 'bob': mass is missing",
+         "typo_mass.osim:13:", "unknown element <mas>", "did you mean mass?"},
+        [pend] {
+            return load_warnings("typo_mass.osim", mutate(pend, "<mass>1</mass>", "<mas>1</mas>"));
+        });
+    add("misspelt <gravty> under strict=on", "sinew_model_load_ex", "ERROR",
+        {"strict_gravity.osim:9:", "unknown element <gravty>", "did you mean gravity?",
+         "strict: an error"},
+        [pend] {
+            std::string t =
+                mutate(pend, "<gravity>0 -9.80665 0</gravity>", "<gravty>0 -1 0</gravty>");
+            return load_warnings("strict_gravity.osim", t, "strict=on");
+        });
+    add("strict load option that is neither on nor off", "sinew_model_load_ex", "ERROR",
+        {"load options: strict must be off or on, got 'yes'"},
+        [] { return load(source_path("models/pendulum.osim"), "strict=yes"); });
+}
+
+// Bad numbers in model files, refused before Simbody sees them.
+void model_number_cases(const AddCase &add, const std::string &arm, const std::string &pend) {
+    const std::string L = "sinew_model_load";
+    add("non-numeric max_isometric_force", L, "ERROR",
+        {"fmaxabc.osim:198: Thelen2003Muscle 'TRIlong'", "max_isometric_force",
+         "expected a number, got 'abc'"},
+        [arm] {
+            return load_text("fmaxabc.osim", mutate(arm, "<max_isometric_force>798.52<",
+                                                    "<max_isometric_force>abc<"));
+        });
+    add("inertia product too large to be physical", L, "ERROR",
+        {"products.osim:12: Body 'bob'", "is not physical", "|2 Ixy| <= Izz"}, [pend] {
+            return load_text("products.osim",
+                             mutate(pend, "1e-6 1e-6 1e-6 0 0 0", "1e-6 1e-6 1e-6 1e-6 0 0"));
+        });
+    add("infinite mass", L, "ERROR",
+        {"infmass.osim:12: Body 'bob'", "mass must be finite, got 'inf'"}, [pend] {
+            return load_text("infmass.osim", mutate(pend, "<mass>1</mass>", "<mass>inf</mass>"));
+        });
+    add("NaN in gravity", L, "ERROR",
+        {"nangravity.osim:7: Model 'pendulum'", "gravity must be finite, got 'nan'"}, [pend] {
+            return load_text("nangravity.osim", mutate(pend, "<gravity>0 -9.80665 0</gravity>",
+                                                       "<gravity>0 nan 0</gravity>"));
+        });
+    add("negative tendon_slack_length", L, "ERROR",
+        {"ltsneg.osim:198: Thelen2003Muscle 'TRIlong'",
+         "tendon_slack_length must be > 0, got -0.143"},
+        [arm] {
+            return load_text("ltsneg.osim", mutate(arm, "<tendon_slack_length>0.143<",
+                                                   "<tendon_slack_length>-0.143<"));
+        });
+    add("zero activation_time_constant", L, "ERROR",
+        {"tact0.osim:198: Thelen2003Muscle 'TRIlong'",
+         "activation_time_constant must be > 0, got 0"},
+        [arm] {
+            return load_text("tact0.osim", mutate(arm, "<activation_time_constant>0.01<",
+                                                  "<activation_time_constant>0<"));
+        });
+    add("pennation angle of 2 rad", L, "ERROR",
+        {"penn2.osim:198: Thelen2003Muscle 'TRIlong'",
+         "pennation_angle_at_optimal must be in [0, pi/2), got 2"},
+        [arm] {
+            return load_text("penn2.osim", mutate(arm, "<pennation_angle_at_optimal>0.20943951<",
+                                                  "<pennation_angle_at_optimal>2<"));
+        });
+}
+
+// Misspelt setup elements and states-file columns.
+void setup_and_states_cases(const AddCase &add) {
+    add("misspelt setup element <final_tme>", "read_forward_setup", "warning",
+        {"finaltme.xml:5:", "ForwardTool 'run'", "unknown element <final_tme>",
+         "did you mean final_time?"},
+        [] { return setup_warnings("finaltme.xml", setup("<final_tme>2</final_tme>\n"), false); });
+    add("misspelt setup element <final_tme> with strict", "read_forward_setup", "Error",
+        {"strictsetup.xml:5:", "unknown element <final_tme>", "did you mean final_time?",
+         "strict: an error"},
+        [] {
+            return setup_warnings("strictsetup.xml", setup("<final_tme>2</final_tme>\n"), true);
+        });
+    add("misspelt <controls_fle> in a ControlSetController", "read_forward_setup", "Error",
+        {"ctlfile.xml:6: ControlSetController 'c' has no <controls_file>",
+         "unknown element <controls_fle>", "did you mean controls_file?"},
+        [] {
+            return setup_warnings(
+                "ctlfile.xml",
+                setup("<ControllerSet><objects>\n<ControlSetController name=\"c\">"
+                      "<controls_fle>c.xml</controls_fle></ControlSetController>"
+                      "</objects></ControllerSet>\n"),
+                false);
+        });
+    const std::string F = "run_forward (states_file)";
+    const std::string states =
+        kStoHead + "endheader\ntime\tr_elbw_flex\tr_shoulder_elev\n" + "0\t0.5\t0\n0.1\t0.5\t0\n";
+    add("states column misspelt (r_elbw_flex)", F, "warning",
+        {"elbw.sto: column 'r_elbw_flex' names no state of the model", "closest: r_elbow_flex"},
+        [states] { return forward_states(write_scratch_file(dir(), "elbw.sto", states), false); });
+    add("states column misspelt, with strict", F, "Error",
+        {"elbw_strict.sto: column 'r_elbw_flex'", "closest: r_elbow_flex", "strict: an error"},
+        [states] {
+            return forward_states(write_scratch_file(dir(), "elbw_strict.sto", states), true);
+        });
+    add("states column with a misspelt muscle state", F, "warning",
+        {"act.sto: column 'BIClong.activaton' names no state", "closest: BIClong.activation"}, [] {
+            const std::string t = kStoHead + "endheader\ntime\tr_elbow_flex\tBIClong.activaton\n" +
+                                  "0\t0.5\t0.2\n0.1\t0.5\t0.2\n";
+            return forward_states(write_scratch_file(dir(), "act.sto", t), false);
+        });
+}
 
 std::vector<Case> catalogue() {
     const std::string arm = read_text(source_path("models/arm26.osim"));
@@ -586,6 +805,9 @@ std::vector<Case> catalogue() {
             return derivatives_at_start(write_scratch_file(dir(), "nogeodesic.osim", t),
                                         "ellipsoid_wrap=geodesic");
         });
+    model_typo_cases(add, arm, pend);
+    model_number_cases(add, arm, pend);
+    setup_and_states_cases(add);
     return c;
 }
 
@@ -626,7 +848,9 @@ std::string markdown(const std::vector<Case> &cases, const std::vector<Outcome> 
           "`SINEW_REGENERATE_DOCS=1 build/tests/test_bad_inputs` to rewrite it.\n\n"
           "Each row is one bad input, the call a user meets it through, the status that call\n"
           "returned (a `sinew_status` name, or `Error` for a `sinew::Error` thrown by a reader or\n"
-          "the forward tool) and its message. `<tmp>` stands for the test's scratch folder and\n"
+          "the forward tool; `warning` for a load or run that succeeded with warnings, shown\n"
+          "as `sinew_model_warning`, `ForwardSetup::warnings` or `ForwardResult::warnings` give\n"
+          "them, one a line) and its message. `<tmp>` stands for the test's scratch folder and\n"
           "`<src>` for the source tree. Wrong input port widths are reported by the S-function\n"
           "(`sfunction/sinew_sfun.c`, tested in `tests/test_stubhost_errors.cpp`); the C ABI\n"
           "itself takes the widths from "
