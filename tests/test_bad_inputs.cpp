@@ -151,6 +151,8 @@ Outcome load_warnings(const std::string &name, const std::string &text,
         lines.push_back(sinew_model_warning(m, i));
     if (sinew_model_warning(m, sinew_model_num_warnings(m)) != nullptr)
         lines.push_back("[sinew_model_warning past the end is not null]");
+    if (sinew_model_num_warnings(nullptr) != -1 || sinew_model_warning(nullptr, 0) != nullptr)
+        lines.push_back("[a null model has warnings]");
     sinew_model_free(m);
     return {lines.empty() ? "OK" : "warning", joined(lines)};
 }
