@@ -76,6 +76,9 @@ const Option kLoadOptions = text("load-options", "OPTS",
                                  "gravity=0,-9.80665,0' (docs/load_options.md)",
                                  "none");
 
+const Option kStrictLoad =
+    flag("strict", "unknown elements in the model file are errors, not warnings");
+
 const Command &forward_command() {
     static const Command c{
         "forward",
@@ -106,7 +109,9 @@ const Command &forward_command() {
                 "write rows every DT s (interpolated) instead of every step", "0: every step", 0,
                 false),
          kLoadOptions,
-         flag("strict", "inputs the controls file leaves out are an error, not a warning"),
+         flag("strict",
+              "unknown elements in the setup and model files, unknown states columns and\n"
+              "inputs the controls leave out are errors, not warnings"),
          flag("quiet", "no progress and no list of the files written")},
         "Writes DIR/NAME_states.sto. A run that fails keeps its rows in "
         "DIR/NAME_states.partial.sto\nand leaves an earlier NAME_states.sto untouched.\n"};
@@ -114,8 +119,9 @@ const Command &forward_command() {
 }
 
 const Command &info_command() {
-    static const Command c{
-        "info", "MODEL", "print a model's states, inputs and outputs", 1, 1, {kLoadOptions}, ""};
+    static const Command c{"info", "MODEL", "print a model's states, inputs and outputs",
+                           1,      1,       {kLoadOptions, kStrictLoad},
+                           ""};
     return c;
 }
 
@@ -142,7 +148,7 @@ const Command &analyze_command() {
          text("results-dir", "DIR", "where the results go", "."),
          text("name", "NAME", "result prefix: DIR/NAME_MuscleAnalysis_<quantity>.sto",
               "the motion's file name without extension"),
-         kLoadOptions, flag("quiet", "no list of the files written")},
+         kLoadOptions, kStrictLoad, flag("quiet", "no list of the files written")},
         "Coordinates, speeds, activations and fiber lengths come from the motion's columns "
         "when present;\nspeeds missing are differentiated, fiber lengths missing are put at "
         "equilibrium.\n"};
@@ -160,7 +166,7 @@ const Command &static_opt_command() {
          text("controls-out", "FILE", "write the activations as a constant ControlSet",
               "not written"),
          text("states-out", "FILE", "write the state at the pose (.sto)", "not written"),
-         kLoadOptions},
+         kLoadOptions, kStrictLoad},
         ""};
     return c;
 }
@@ -198,6 +204,15 @@ std::string overview() {
     return out;
 }
 
+// Reads a model (unknown elements are errors under opts.strict), prints its warnings to
+// stderr and builds it.
+std::shared_ptr<const sinew::Plant> load_plant(const std::string &path,
+                                               const sinew::LoadOptions &opts) {
+    const sinew::ModelSpec spec = sinew::read_model_file(path, opts.strict);
+    for (const std::string &w : spec.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    return sinew::Plant::build(spec, opts);
+}
+
 // Prints a message once, prefixed with the command ("sinew forward: ..."), dropping a repeated
 // "forward: " the message may already start with.
 void report(const std::string &command, const std::string &message) {
@@ -230,7 +245,8 @@ int cmd_forward(const sinew::cli::Args &a) {
     o.report_interval = a.number("report-interval", o.report_interval);
     if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
     o.quiet = a.has("quiet");
-    o.strict = a.has("strict");
+    o.strict = a.has("strict") || o.load.strict;
+    o.load.strict = o.strict;
     if (o.model_file.empty()) throw UsageError("no model (give a setup file or --model)");
     sinew::validate_forward_options(o);  // setup values and flags together
     sinew::ForwardResult r = sinew::run_forward(o);
@@ -251,7 +267,8 @@ int cmd_forward(const sinew::cli::Args &a) {
 int cmd_info(const sinew::cli::Args &a) {
     sinew::LoadOptions opts;
     if (auto v = a.text("load-options")) opts = sinew::parse_load_options(*v);
-    auto plant = sinew::Plant::build(sinew::read_model_file(a.positional[0]), opts);
+    if (a.has("strict")) opts.strict = true;
+    auto plant = load_plant(a.positional[0], opts);
     const auto &spec = plant->spec();
     std::printf("model %s (%s, document version %d)\n", spec.name.c_str(), spec.source_file.c_str(),
                 spec.file_version);
@@ -291,6 +308,7 @@ int cmd_analyze(const sinew::cli::Args &a) {
     if (auto v = a.text("results-dir")) o.results_directory = *v;
     if (auto v = a.text("name")) o.name = *v;
     if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
+    if (a.has("strict")) o.load.strict = true;
     sinew::MuscleAnalysisReport report_out;
     sinew::run_muscle_analysis(o, &report_out);
     for (const auto &w : report_out.warnings) report("analyze", "WARNING: " + w);
@@ -320,7 +338,8 @@ std::vector<double> parse_pose(const std::string &text, const sinew::Plant &plan
 int cmd_static_opt(const sinew::cli::Args &a) {
     sinew::LoadOptions opts;
     if (auto v = a.text("load-options")) opts = sinew::parse_load_options(*v);
-    auto plant = sinew::Plant::build(sinew::read_model_file(a.positional[0]), opts);
+    if (a.has("strict")) opts.strict = true;
+    auto plant = load_plant(a.positional[0], opts);
     std::vector<double> q(plant->num_coordinates());
     for (int c = 0; c < plant->num_coordinates(); ++c)
         q[c] = plant->spec().coordinates[c].default_value;

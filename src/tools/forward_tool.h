@@ -36,6 +36,9 @@ struct ForwardOptions {
     double report_interval = 0;  // > 0: also write rows at this fixed interval, not every step
     bool quiet = false;          // no progress line even on a terminal
     bool strict = false;         // inputs without a control are an error, not a warning
+    // Warnings met reading the setup file (forward_options_from_setup); run_forward reports
+    // them, or with load.strict refuses to run.
+    std::vector<std::string> setup_warnings;
 };
 
 struct ForwardResult {
@@ -43,7 +46,7 @@ struct ForwardResult {
     std::string message;                // failure reason (time and last good state included)
     std::string states_path;            // <dir>/<name>_states.sto, written when ok
     std::string partial_path;           // <dir>/<name>_states.partial.sto: what a failed run kept
-    std::vector<std::string> warnings;  // one line each: unmatched columns, missing controls...
+    std::vector<std::string> warnings;  // one line each: setup, model and states files, controls
     Storage states;                     // what was written
     int steps = 0;                      // integrator steps taken
     long derivative_evaluations = 0;
@@ -63,6 +66,8 @@ void validate_forward_options(const ForwardOptions &options);
 // failure returns ok = false with the message, and the rows computed so far stay in
 // partial_path. Rows stream to partial_path, renamed to states_path on success, so an earlier
 // good result is never replaced by a failed run's.
+// A states-file column that names no state is a warning (with the closest state names); with
+// options.load.strict, unknown names in the setup, model and states files are errors.
 ForwardResult run_forward(const ForwardOptions &options);
 
 // Reads an OpenSim ForwardTool setup file into options (paths resolved against its folder).
