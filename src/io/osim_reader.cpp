@@ -215,7 +215,8 @@ const std::set<std::string> &contact_geometry_types() {
 bool is_function_type(const std::string &n) {
     return n == "Constant" || n == "LinearFunction" || n == "SimmSpline" ||
            n == "NaturalCubicSpline" || n == "PiecewiseLinearFunction" ||
-           n == "PolynomialFunction" || n == "Polynomial" || n == "MultiplierFunction";
+           n == "PolynomialFunction" || n == "Polynomial" || n == "MultiplierFunction" ||
+           n == "PiecewiseConstantFunction" || n == "Sine" || n == "StepFunction";
 }
 
 class Reader {
@@ -425,7 +426,7 @@ class Reader {
                 return make_linear(c[0], c[1]);
             }
             if (type == "SimmSpline" || type == "NaturalCubicSpline" ||
-                type == "PiecewiseLinearFunction") {
+                type == "PiecewiseLinearFunction" || type == "PiecewiseConstantFunction") {
                 const Element *xe = e->FirstChildElement("x");
                 const Element *ye = e->FirstChildElement("y");
                 if (!xe || !ye) fail(e, "needs both x and y");
@@ -435,6 +436,8 @@ class Reader {
                                 std::to_string(y.size()));
                 if (type == "PiecewiseLinearFunction")
                     return make_piecewise_linear(std::move(x), std::move(y));
+                if (type == "PiecewiseConstantFunction")
+                    return make_piecewise_constant(std::move(x), std::move(y));
                 return make_natural_cubic_spline(std::move(x), std::move(y));
             }
             if (type == "PolynomialFunction" || type == "Polynomial") {
@@ -442,6 +445,14 @@ class Reader {
                 if (!ce) fail(e, "needs coefficients");
                 return make_polynomial(numbers(e, ce));
             }
+            if (type == "Sine")
+                return make_sine(opt_number(e, "amplitude", 1.0), opt_number(e, "omega", 1.0),
+                                 opt_number(e, "phase", 0.0), opt_number(e, "offset", 0.0));
+            if (type == "StepFunction")
+                return make_step(opt_number(e, "transition_start_time", 0.99),
+                                 opt_number(e, "transition_end_time", 1.01),
+                                 opt_number(e, "start_value", 0.0),
+                                 opt_number(e, "end_value", 1.0));
             if (type == "MultiplierFunction") {
                 const Element *inner = function_child(e, "function");
                 if (!inner) fail(e, "needs a function to scale");
@@ -589,7 +600,7 @@ class Reader {
 
     // ---- coordinates and joints ----
 
-    CoordinateSpec coordinate(const Element *e) const {
+    CoordinateSpec coordinate(const Element *e) {
         CoordinateSpec c;
         c.name = attr_name(e);
         c.where = location(e);
@@ -605,7 +616,8 @@ class Reader {
         }
         c.clamped = opt_bool(e, "clamped", false);
         c.locked = opt_bool(e, "locked", false);
-        if (opt_bool(e, "prescribed", false)) fail(e, "prescribed coordinates are unsupported");
+        if (c.clamped) check_clamped_default(e, c);
+        read_prescribed(e, c);
         const std::string mt = lower(opt_text(e, "motion_type", "rotational"));
         if (mt == "translational") {
             c.motion = MotionType::Translational;
@@ -615,6 +627,30 @@ class Reader {
             c.motion = MotionType::Rotational;
         }
         return c;
+    }
+
+    // OpenSim refuses a clamped coordinate whose default value lies outside its range by more
+    // than sqrt(eps) (Coordinate::extendFinalizeFromProperties).
+    void check_clamped_default(const Element *e, const CoordinateSpec &c) const {
+        const double slack = 1.4901161193847656e-08;  // SimTK::SqrtEps
+        if (c.default_value > c.range_min - slack && c.default_value < c.range_max + slack) return;
+        fail(e, "clamped, but default_value " + fmt(c.default_value) + " is outside its range [" +
+                    fmt(c.range_min) + ", " + fmt(c.range_max) + "]");
+    }
+
+    // prescribed_function (of time) and the prescribed flag. As in OpenSim, the flag without a
+    // function prescribes nothing (recorded as a warning), and a locked coordinate is not
+    // prescribed (the lock takes precedence).
+    void read_prescribed(const Element *e, CoordinateSpec &c) {
+        const bool flag = opt_bool(e, "prescribed", false);
+        if (const Element *f = function_child(e, "prescribed_function"))
+            c.prescribed_function = function(f);
+        c.prescribed = flag && c.prescribed_function && !c.locked;
+        if (flag && !c.prescribed_function)
+            spec_.warnings.push_back(where(e) + ": Coordinate '" + c.name +
+                                     "': prescribed is true but there is no "
+                                     "prescribed_function; the coordinate is left free, as "
+                                     "OpenSim does");
     }
 
     static bool joint_type(const std::string &name, JointType &out) {

@@ -274,6 +274,102 @@ class Multiplier final : public Function {
     double scale_;
 };
 
+// Constant between knots: the left knot's value; outside, the end values.
+class PiecewiseConstant final : public Function {
+  public:
+    PiecewiseConstant(std::vector<double> x, std::vector<double> y)
+        : x_(std::move(x)), y_(std::move(y)) {
+        check_table("PiecewiseConstantFunction", x_, y_);
+    }
+
+    double value(double t) const override {
+        if (std::isnan(t)) return kNaN;
+        const std::size_t n = x_.size();
+        if (t < x_[0] || std::fabs(t - x_[0]) <= kAtEnd) return y_[0];
+        if (t > x_[n - 1] || std::fabs(t - x_[n - 1]) <= kAtEnd) return y_[n - 1];
+        return y_[find_interval(x_, t)];
+    }
+    double derivative(double t, int) const override { return std::isnan(t) ? kNaN : 0.0; }
+    std::string kind() const override { return "PiecewiseConstantFunction"; }
+
+  private:
+    std::vector<double> x_, y_;
+};
+
+class Sine final : public Function {
+  public:
+    Sine(double amplitude, double omega, double phase, double offset)
+        : amplitude_(amplitude), omega_(omega), phase_(phase), offset_(offset) {
+        if (!std::isfinite(amplitude) || !std::isfinite(omega) || !std::isfinite(phase) ||
+            !std::isfinite(offset))
+            throw Error("Sine: amplitude, omega, phase and offset must be finite");
+    }
+    double value(double x) const override {
+        return amplitude_ * std::sin(omega_ * x + phase_) + offset_;
+    }
+    // The n-th derivative of sin is sin shifted by n quarter turns.
+    double derivative(double x, int order) const override {
+        if (order < 1) return value(x);
+        const double arg = omega_ * x + phase_;
+        const double scale = amplitude_ * std::pow(omega_, order);
+        switch (order % 4) {
+            case 1:
+                return scale * std::cos(arg);
+            case 2:
+                return -scale * std::sin(arg);
+            case 3:
+                return -scale * std::cos(arg);
+            default:
+                return scale * std::sin(arg);
+        }
+    }
+    std::string kind() const override { return "Sine"; }
+
+  private:
+    double amplitude_, omega_, phase_, offset_;
+};
+
+class Step final : public Function {
+  public:
+    Step(double start, double end, double start_value, double end_value)
+        : start_(start), start_value_(start_value), rise_(end_value - start_value) {
+        if (!std::isfinite(start) || !std::isfinite(end) || !std::isfinite(start_value) ||
+            !std::isfinite(end_value))
+            throw Error("StepFunction: times and values must be finite");
+        if (start == end)
+            throw Error(
+                "StepFunction: transition_start_time and transition_end_time must "
+                "differ, both are " +
+                std::to_string(start));
+        inverse_span_ = 1.0 / (end - start);
+    }
+    double value(double x) const override {
+        if (std::isnan(x)) return kNaN;
+        const double u = fraction(x);
+        return start_value_ + rise_ * (u * u * u * (10 + u * (6 * u - 15)));
+    }
+    double derivative(double x, int order) const override {
+        if (std::isnan(x)) return kNaN;
+        if (order < 1) return value(x);
+        const double u = fraction(x);
+        if (u <= 0.0 || u >= 1.0) return 0.0;
+        const double k = inverse_span_;
+        if (order == 1) return rise_ * k * 30 * u * u * (u - 1) * (u - 1);
+        if (order == 2) return rise_ * k * k * 60 * u * (1 + u * (2 * u - 3));
+        if (order == 3) return rise_ * k * k * k * 60 * (1 + u * (6 * u - 6));
+        return 0.0;
+    }
+    std::string kind() const override { return "StepFunction"; }
+
+  private:
+    // How far x is through the transition, in [0, 1].
+    double fraction(double x) const {
+        const double u = (x - start_) * inverse_span_;
+        return u <= 0.0 ? 0.0 : u >= 1.0 ? 1.0 : u;
+    }
+    double start_, start_value_, rise_, inverse_span_ = 0;
+};
+
 }  // namespace
 
 FunctionPtr make_constant(double value) {
@@ -298,6 +394,18 @@ FunctionPtr make_polynomial(std::vector<double> coefficients) {
 
 FunctionPtr make_multiplier(FunctionPtr inner, double scale) {
     return std::make_shared<Multiplier>(std::move(inner), scale);
+}
+
+FunctionPtr make_piecewise_constant(std::vector<double> x, std::vector<double> y) {
+    return std::make_shared<PiecewiseConstant>(std::move(x), std::move(y));
+}
+
+FunctionPtr make_sine(double amplitude, double omega, double phase, double offset) {
+    return std::make_shared<Sine>(amplitude, omega, phase, offset);
+}
+
+FunctionPtr make_step(double start, double end, double start_value, double end_value) {
+    return std::make_shared<Step>(start, end, start_value, end_value);
 }
 
 }  // namespace sinew

@@ -1,6 +1,7 @@
 // Scalar functions of one variable as OpenSim's model files define them (Constant,
-// LinearFunction, SimmSpline, NaturalCubicSpline, PiecewiseLinearFunction, Polynomial,
-// MultiplierFunction), with their first and second derivatives. Immutable after construction.
+// LinearFunction, SimmSpline, NaturalCubicSpline, PiecewiseLinearFunction,
+// PiecewiseConstantFunction, Polynomial, MultiplierFunction, Sine, StepFunction), with their first
+// and second derivatives. Immutable after construction.
 #pragma once
 #include <memory>
 #include <string>
@@ -38,5 +39,16 @@ FunctionPtr make_piecewise_linear(std::vector<double> x, std::vector<double> y);
 FunctionPtr make_polynomial(std::vector<double> coefficients);
 // scale * inner(x).
 FunctionPtr make_multiplier(FunctionPtr inner, double scale);
+// Constant steps (OpenSim's PiecewiseConstantFunction): y[0] up to and at x[0], y[n-1] from
+// x[n-1] on, and between knots the value of the interval's left knot (OpenSim's bisection picks
+// the interval at an interior knot). Derivatives 0.
+FunctionPtr make_piecewise_constant(std::vector<double> x, std::vector<double> y);
+// amplitude * sin(omega x + phase) + offset (OpenSim's Sine).
+FunctionPtr make_sine(double amplitude, double omega, double phase, double offset);
+// OpenSim's StepFunction (Simbody's Function::Step): start_value until x = start, end_value from
+// x = end, between them start_value + (end_value - start_value) s(u) with u the fraction of the
+// way and s(u) = 10u^3 - 15u^4 + 6u^5 (continuous second derivative). start and end may come in
+// either order; they must differ (throws sinew::Error).
+FunctionPtr make_step(double start, double end, double start_value, double end_value);
 
 }  // namespace sinew

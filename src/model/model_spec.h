@@ -48,8 +48,13 @@ struct CoordinateSpec {
     double default_value = 0;
     double default_speed = 0;
     double range_min = -10, range_max = 10;  // OpenSim's Coordinate default range
+    // OpenSim's rules (docs/models.md): clamped refuses a default value outside the range and
+    // does not act during a simulation; locked holds the coordinate at default_value with speed
+    // 0; prescribed (with a prescribed_function of time, and not locked) makes q = f(t).
     bool clamped = false;
     bool locked = false;
+    bool prescribed = false;
+    FunctionPtr prescribed_function;
     // URDF <dynamics>: viscous damping (N m s/rad or N s/m) and Coulomb friction (N m or N) of
     // this coordinate's joint. Recorded by the URDF reader; the plant does not apply them yet.
     double damping = 0, friction = 0;

@@ -127,6 +127,7 @@ Status Instance::initial_states(double t0, double *x0) {
         state_.setTime(t0);
         plant_->system().realize(state_, SimTK::Stage::Instance);
         plant_->state_to_x(state_, x0);
+        plant_->apply_coordinate_motions(t0, x0);
         return Status::Ok;
     } catch (const std::exception &e) {
         return fail(Status::Error, e.what());

@@ -56,6 +56,42 @@ class CouplerResidual : public SimTK::Function {
     FunctionPtr f_;
 };
 
+// A joint's coordinates as functions of time (locked: constants), for a Motion on its
+// mobilizer: q = f(t), qdot = f'(t), qdotdot = f''(t). Only for mobilizers whose q are the
+// joint's coordinates in order with qdot = u (joint_takes_motion).
+class CoordinateMotion : public SimTK::Motion::Custom::Implementation {
+  public:
+    explicit CoordinateMotion(std::vector<FunctionPtr> q_of_time) : f_(std::move(q_of_time)) {}
+    Implementation *clone() const override { return new CoordinateMotion(*this); }
+    SimTK::Motion::Level getLevel(const SimTK::State &) const override {
+        return SimTK::Motion::Position;
+    }
+    void calcPrescribedPosition(const SimTK::State &s, int nq, Real *q) const override {
+        fill(s.getTime(), 0, nq, q);
+    }
+    void calcPrescribedPositionDot(const SimTK::State &s, int nq, Real *qdot) const override {
+        fill(s.getTime(), 1, nq, qdot);
+    }
+    void calcPrescribedPositionDotDot(const SimTK::State &s, int nq, Real *qdotdot) const override {
+        fill(s.getTime(), 2, nq, qdotdot);
+    }
+
+  private:
+    void fill(double t, int order, int nq, Real *out) const {
+        for (int i = 0; i < nq; ++i) {
+            const Function &f = *f_[static_cast<size_t>(i) < f_.size() ? i : 0];
+            out[i] = order == 0 ? f.value(t) : f.derivative(t, order);
+        }
+    }
+    std::vector<FunctionPtr> f_;
+};
+
+// Mobilizers whose q are their joint's coordinates, one each, with qdot = u.
+bool joint_takes_motion(JointType type) {
+    return type == JointType::Pin || type == JointType::Slider || type == JointType::Custom ||
+           type == JointType::Universal || type == JointType::Planar;
+}
+
 bool is_constant_zero(const TransformAxisSpec &axis) {
     if (!axis.function) return true;
     if (!axis.coordinates.empty()) return false;
@@ -243,15 +279,7 @@ void Plant::build_bodies_and_joints() {
             throw Error(where_text(spec_.coordinates[c].where) + "Coordinate '" +
                         spec_.coordinates[c].name + "' belongs to no joint");
 
-    // Locked coordinates are prescribed at their default value.
-    for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
-        const CoordinateSpec &cs = spec_.coordinates[c];
-        if (!cs.locked) continue;
-        SimTK::Constraint::PrescribedMotion(
-            matter_, new SimTK::Function::Constant(cs.default_value, 0), coord_mobility[c].first,
-            SimTK::MobilizerQIndex(coord_mobility[c].second));
-        ++num_constraints_;
-    }
+    build_coordinate_motions(coord_mobility);
     build_constraints(coord_mobility);
     if (spec_.gravity != Vec3d{0, 0, 0})
         gravity_index_ =
@@ -266,6 +294,53 @@ void Plant::build_bodies_and_joints() {
         const auto &mobod = matter_.getMobilizedBody(coord_mobility[c].first);
         coordinate_q_[c] = mobod.getFirstQIndex(s) + coord_mobility[c].second;
         coordinate_u_[c] = mobod.getFirstUIndex(s) + coord_mobility[c].second;
+    }
+}
+
+// Locked and prescribed coordinates (OpenSim: a PrescribedMotion constraint on the coordinate,
+// of a constant or of the prescribed function of time). A joint whose coordinates are all
+// locked or prescribed gets a Motion instead: Simbody then takes its mobilities out of the
+// dynamics, so a locked coordinate's rates are exactly 0 and a prescribed one's acceleration is
+// exactly f''(t). Each counts as one constraint equation.
+void Plant::build_coordinate_motions(
+    const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility) {
+    coordinate_motion_.assign(spec_.coordinates.size(), nullptr);
+    for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
+        const CoordinateSpec &cs = spec_.coordinates[c];
+        if (cs.locked)
+            coordinate_motion_[c] = make_constant(cs.default_value);
+        else if (cs.prescribed)
+            coordinate_motion_[c] = cs.prescribed_function;
+    }
+    for (const JointSpec &j : spec_.joints) {
+        bool all_driven = !j.coordinates.empty() && joint_takes_motion(j.type);
+        std::vector<FunctionPtr> functions;
+        for (int c : j.coordinates) {
+            all_driven = all_driven && coordinate_motion_[c] != nullptr;
+            functions.push_back(coordinate_motion_[c]);
+        }
+        if (all_driven) {
+            SimTK::MobilizedBody &mobod = matter_.updMobilizedBody(body_mobod_[j.child_body]);
+            SimTK::Motion::Custom(mobod, new CoordinateMotion(functions));
+            num_constraints_ += static_cast<int>(j.coordinates.size());
+            continue;
+        }
+        for (int c : j.coordinates) {
+            if (!coordinate_motion_[c]) continue;
+            SimTK::Constraint::PrescribedMotion(
+                matter_, new FunctionAdapter(coordinate_motion_[c], 1), coord_mobility[c].first,
+                SimTK::MobilizerQIndex(coord_mobility[c].second));
+            ++num_constraints_;
+        }
+    }
+}
+
+void Plant::apply_coordinate_motions(double t, double *x) const {
+    const int nc = num_coordinates();
+    for (int c = 0; c < nc; ++c) {
+        if (!coordinate_motion_[c]) continue;
+        x[c] = coordinate_motion_[c]->value(t);
+        x[nc + c] = coordinate_motion_[c]->derivative(t, 1);
     }
 }
 
@@ -416,8 +491,10 @@ void Plant::build_layout() {
     const int nu = default_state_.getNU();
     for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
         const CoordinateSpec &cs = spec_.coordinates[c];
-        default_state_.updQ()[coordinate_q_[c]] = cs.default_value;
-        default_state_.updU()[coordinate_u_[c]] = cs.default_speed;
+        const FunctionPtr &driver = coordinate_motion_[c];
+        default_state_.updQ()[coordinate_q_[c]] = driver ? driver->value(0.0) : cs.default_value;
+        default_state_.updU()[coordinate_u_[c]] =
+            driver ? driver->derivative(0.0, 1) : cs.default_speed;
     }
     // With Euler angles a Ball or Free mobilizer leaves its fourth rotation q unused, so nq may
     // exceed the number of coordinates; every coordinate still has its own q and u.

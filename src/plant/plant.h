@@ -94,6 +94,10 @@ class Plant {
     const std::vector<OutputSpec> &available_outputs() const { return available_outputs_; }
     bool output_feedthrough() const;
     int num_constraints() const { return num_constraints_; }
+    // The function of time a locked (constant) or prescribed coordinate follows; null if free.
+    const FunctionPtr &coordinate_motion(int c) const { return coordinate_motion_[c]; }
+    // Sets the values and speeds in x of the locked and prescribed coordinates to those at t.
+    void apply_coordinate_motions(double t, double *x) const;
 
     // Index of a state by name; accepts OpenSim 4.x paths (/jointset/J/C/value, .../speed,
     // /forceset/M/activation) as well as the 3.x names. -1 if absent.
@@ -199,6 +203,8 @@ class Plant {
     // Throws DiscardError naming the body whose joint makes the mass matrix singular.
     [[noreturn]] void throw_singular(int mobilized_body, double t) const;
     void build_bodies_and_joints();
+    void build_coordinate_motions(
+        const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
     void build_constraints(
         const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
     void build_muscles();
@@ -220,6 +226,7 @@ class Plant {
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate
+    std::vector<FunctionPtr> coordinate_motion_;         // by coordinate (null: free)
     std::vector<MuscleEntry> muscles_;
     std::vector<ActuatorEntry> actuators_;
     std::vector<char> input_is_excitation_;  // by input
