@@ -142,3 +142,60 @@ TEST(Function, Multiplier) {
     }
     EXPECT_EQ(f->kind(), "MultiplierFunction");
 }
+
+// OpenSim's PiecewiseConstantFunction: the left knot's value inside, the end values outside.
+TEST(Function, PiecewiseConstantHoldsTheLeftKnotsValue) {
+    auto f = make_piecewise_constant({0, 1, 2.5, 4}, {3, -1, 7, 2});
+    const struct {
+        double x, y;
+    } cases[] = {{-5, 3},   {0, 3},   {0.3, 3},  {0.999, 3}, {1.2, -1},
+                 {2.4, -1}, {2.6, 7}, {3.99, 7}, {4, 2},     {9, 2}};
+    for (const auto &c : cases) {
+        EXPECT_EQ(f->value(c.x), c.y) << c.x;
+        EXPECT_EQ(f->derivative(c.x, 1), 0.0) << c.x;
+        EXPECT_EQ(f->derivative(c.x, 2), 0.0) << c.x;
+    }
+    EXPECT_THROW(make_piecewise_constant({0, 1}, {1}), Error);
+    EXPECT_THROW(make_piecewise_constant({1, 0}, {1, 2}), Error);
+}
+
+// Sine: amplitude sin(omega x + phase) + offset, derivatives from the definition.
+TEST(Function, SineAgainstItsDefinition) {
+    const double a = 0.7, w = 3.1, p = 0.4, o = -0.25;
+    auto f = make_sine(a, w, p, o);
+    int compared = 0;
+    for (double x = -2; x <= 2; x += 0.1, ++compared) {
+        EXPECT_NEAR(f->value(x), a * std::sin(w * x + p) + o, 1e-15) << x;
+        EXPECT_NEAR(f->derivative(x, 1), a * w * std::cos(w * x + p), 1e-14) << x;
+        EXPECT_NEAR(f->derivative(x, 2), -a * w * w * std::sin(w * x + p), 1e-13) << x;
+        expect_derivatives_match_differences(*f, x, 1e-6);
+    }
+    EXPECT_GT(compared, 30);
+    EXPECT_THROW(make_sine(NAN, 1, 0, 0), Error);
+}
+
+// StepFunction: the quintic 10u^3 - 15u^4 + 6u^5 between the two times (Simbody's Step).
+TEST(Function, StepAgainstItsDefinition) {
+    const double t0 = 0.2, t1 = 0.7, y0 = -1, y1 = 3;
+    auto f = make_step(t0, t1, y0, y1);
+    EXPECT_EQ(f->value(-1), y0);
+    EXPECT_EQ(f->value(t0), y0);
+    EXPECT_EQ(f->value(t1), y1);
+    EXPECT_EQ(f->value(5), y1);
+    EXPECT_EQ(f->derivative(0.1, 1), 0.0);
+    EXPECT_EQ(f->derivative(0.9, 2), 0.0);
+    int compared = 0;
+    for (double x = 0.21; x < 0.7; x += 0.02, ++compared) {
+        const double u = (x - t0) / (t1 - t0);
+        const double s = 10 * u * u * u - 15 * u * u * u * u + 6 * u * u * u * u * u;
+        EXPECT_NEAR(f->value(x), y0 + (y1 - y0) * s, 1e-14) << x;
+        expect_derivatives_match_differences(*f, x, 1e-5);
+    }
+    EXPECT_GT(compared, 20);
+    EXPECT_NEAR(f->value(0.5 * (t0 + t1)), 0.5 * (y0 + y1), 1e-14);
+    // Times in either order: a step down in x.
+    auto down = make_step(1.0, 0.0, 0.0, 1.0);
+    EXPECT_EQ(down->value(1.5), 0.0);
+    EXPECT_EQ(down->value(-0.5), 1.0);
+    EXPECT_THROW(make_step(0.5, 0.5, 0, 1), Error);
+}

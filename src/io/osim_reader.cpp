@@ -634,8 +634,11 @@ class Reader {
     void check_clamped_default(const Element *e, const CoordinateSpec &c) const {
         const double slack = 1.4901161193847656e-08;  // SimTK::SqrtEps
         if (c.default_value > c.range_min - slack && c.default_value < c.range_max + slack) return;
-        fail(e, "clamped, but default_value " + fmt(c.default_value) + " is outside its range [" +
-                    fmt(c.range_min) + ", " + fmt(c.range_max) + "]");
+        std::ostringstream msg;
+        msg.precision(15);
+        msg << "clamped, but default_value " << c.default_value << " is outside its range ["
+            << c.range_min << ", " << c.range_max << "]";
+        fail(e, msg.str());
     }
 
     // prescribed_function (of time) and the prescribed flag. As in OpenSim, the flag without a
