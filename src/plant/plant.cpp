@@ -1,5 +1,6 @@
 #include "plant/plant.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -342,6 +343,33 @@ void Plant::apply_coordinate_motions(double t, double *x) const {
         x[c] = coordinate_motion_[c]->value(t);
         x[nc + c] = coordinate_motion_[c]->derivative(t, 1);
     }
+}
+
+std::string Plant::massless_motion(double t, const double *x) const {
+    SimTK::State s = default_state_;
+    s.setTime(t);
+    x_to_state(x, s);
+    system_.realize(s, SimTK::Stage::Position);
+    SimTK::Matrix mass;
+    matter_.calcM(s, mass);
+    double largest = 0;
+    for (int i = 0; i < mass.nrow(); ++i) largest = std::max(largest, mass(i, i));
+    std::string coordinates, bodies;
+    std::vector<int> named;
+    for (int c = 0; c < num_coordinates(); ++c) {
+        if (coordinate_motion_[c]) continue;  // held or driven: no mass needed
+        const double m = mass(coordinate_u_[c], coordinate_u_[c]);
+        if (m > 1e-13 * largest) continue;
+        coordinates += (coordinates.empty() ? "" : ", ") + spec_.coordinates[c].name;
+        const int body = spec_.joints[spec_.coordinates[c].joint].child_body;
+        if (std::find(named.begin(), named.end(), body) != named.end()) continue;
+        named.push_back(body);
+        bodies += (bodies.empty() ? "'" : ", '") + spec_.bodies[body].name + "'";
+    }
+    if (coordinates.empty()) return "";
+    return "the mass matrix is singular: no mass resists coordinate(s) " + coordinates +
+           " (massless bodies " + bodies +
+           ", with nothing of mass beyond them); such a model is for kinematics (sinew analyze)";
 }
 
 void Plant::build_constraints(

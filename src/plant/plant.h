@@ -96,6 +96,9 @@ class Plant {
     int num_constraints() const { return num_constraints_; }
     // The function of time a locked (constant) or prescribed coordinate follows; null if free.
     const FunctionPtr &coordinate_motion(int c) const { return coordinate_motion_[c]; }
+    // Why the dynamics are undefined at (t, x): the free coordinates whose mass-matrix diagonal
+    // is zero and the massless bodies their joints carry; empty if every coordinate has mass.
+    std::string massless_motion(double t, const double *x) const;
     // Sets the values and speeds in x of the locked and prescribed coordinates to those at t.
     void apply_coordinate_motions(double t, double *x) const;
 

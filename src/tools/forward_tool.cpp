@@ -132,6 +132,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (!(options.tolerance > 0)) throw Error("forward: integrator_error_tolerance must be > 0");
     if (instance.initial_states(t0, x.data()) != Status::Ok) throw Error(instance.message());
     if (!options.states_file.empty()) apply_states_file(options.states_file, *plant, t0, x.data());
+    const std::string massless = plant->massless_motion(t0, x.data());
+    if (!massless.empty()) throw Error("forward: " + options.model_file + ": " + massless);
 
     std::unique_ptr<ControlSetExcitations> controls;
     if (!options.controls_file.empty()) {
