@@ -417,6 +417,11 @@ void Plant::build_constraints(
                     throw Error(where_text(c.where) + "CoordinateCouplerConstraint '" + c.name +
                                 "': exactly one independent coordinate and a function are "
                                 "supported");
+                // f(q) - q has a zero Jacobian when f's slope is 1: a singular constraint.
+                if (c.independent_coordinates[0] == c.dependent_coordinate)
+                    throw Error(where_text(c.where) + "CoordinateCouplerConstraint '" + c.name +
+                                "': coordinate '" + spec_.coordinates[c.dependent_coordinate].name +
+                                "' is both the dependent and the independent coordinate");
                 SimTK::Array_<SimTK::MobilizedBodyIndex> bodies;
                 SimTK::Array_<SimTK::MobilizerQIndex> qs;
                 for (int q : {c.independent_coordinates[0], c.dependent_coordinate}) {
