@@ -798,8 +798,8 @@ TEST(BadInputs, ForwardFailureKeepsRows) {
     EXPECT_NE(r.message.find("last good state"), std::string::npos);
     EXPECT_EQ(sinew::read_storage(r.states_path).num_rows(), 11);
 
-    // A singular mass matrix: Simbody's error control would accept the NaN step; the tool
-    // stops at it, and the last good state is the initial one (no NaN row is written).
+    // A singular mass matrix (a massless bob): refused before the first step, naming the
+    // coordinate and the body; no file is written.
     std::string pend = read_text(source_path("models/pendulum.osim"));
     pend = mutate(mutate(pend, "<mass>1</mass>", "<mass>0</mass>"), "1e-6 1e-6 1e-6 0 0 0",
                   "0 0 0 0 0 0");
@@ -809,14 +809,17 @@ TEST(BadInputs, ForwardFailureKeepsRows) {
     o.results_directory = d + "/results";
     o.name = "massless";
     o.quiet = true;
-    r = sinew::run_forward(o);
-    ASSERT_FALSE(r.ok);
-    EXPECT_NE(r.message.find("non-finite theta"), std::string::npos) << r.message;
-    EXPECT_NE(r.message.find("last good state (t = 0.000000): theta = 1,"), std::string::npos)
-        << r.message;
-    disk = sinew::read_storage(r.states_path);
-    ASSERT_EQ(disk.num_rows(), 1);
-    EXPECT_EQ(disk.rows[0][1], 1.0);
+    try {
+        sinew::run_forward(o);
+        ADD_FAILURE() << "a massless pendulum was integrated";
+    } catch (const sinew::Error &e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("massless.osim: the mass matrix is singular"), std::string::npos)
+            << what;
+        EXPECT_NE(what.find("coordinate(s) theta (massless bodies 'bob'"), std::string::npos)
+            << what;
+    }
+    EXPECT_FALSE(std::ifstream(d + "/results/massless_states.sto").good());
 }
 
 }  // namespace
