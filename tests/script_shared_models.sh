@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
-# Every model of ../shared/reference/models/ through `sinew info` (states with their default
+# The first five models of ../shared/reference/models/ through `sinew info` (states with their default
 # values, inputs) and `sinew analyze` (muscle lengths and moment arms at the default pose).
 set -euo pipefail
 out=$SINEW_BINARY_DIR/test_tmp/shared_models_cli
 rm -rf "$out" && mkdir -p "$out"
 fail() { echo "FAILED: $*"; exit 1; }
 n=0
-for model in "$SINEW_REFERENCE_DIR"/models/*.osim; do
+# The five models it was written for; the rest of the collection: script_every_model.sh.
+for name in leg6dof9musc gait10dof18musc gait2392_millard2012muscle Tug_of_War_Millard \
+  double_pendulum; do
+  model=$SINEW_REFERENCE_DIR/models/$name.osim
   name=$(basename "$model" .osim)
   "$SINEW_BIN" info "$model" > "$out/$name.info" || fail "$name: info"
   grep -q "^states (" "$out/$name.info" || fail "$name: info lists no states"
