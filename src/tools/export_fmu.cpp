@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "io/io_text.h"
@@ -195,8 +196,7 @@ std::string model_description(const Plant &plant, const FmuLayout &layout,
       << "\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"false\""
       << " canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\""
       << " completedIntegratorStepNotNeeded=\"" << (plant.num_constraints() == 0 ? "true" : "false")
-      << "\">\n"
-      << "    <SourceFiles/>\n  </ModelExchange>\n";
+      << "\"/>\n";  // no SourceFiles: the schema wants one File or more when it is present
     o << "  <LogCategories>\n";
     for (const char *c :
          {"logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"})
@@ -287,6 +287,19 @@ std::string model_description(const Plant &plant, const FmuLayout &layout,
     return o.str();
 }
 
+// FMI 2.0 wants every ScalarVariable name unique (a state, input and output of one name
+// would be one variable to an importer).
+void require_unique_names(const FmuLayout &layout) {
+    std::map<std::string, size_t> seen;
+    for (size_t vr = 0; vr < layout.variables.size(); ++vr) {
+        auto [it, fresh] = seen.emplace(layout.variables[vr].name, vr);
+        if (!fresh)
+            throw Error("export-fmu: two variables are named '" + it->first +
+                        "' (value references " + std::to_string(it->second) + " and " +
+                        std::to_string(vr) + ")");
+    }
+}
+
 }  // namespace
 
 FmuLayout fmu_layout(const Plant &plant) {
@@ -327,6 +340,7 @@ FmuLayout fmu_layout(const Plant &plant) {
         }
         l.output_refs.push_back(ref);
     }
+    require_unique_names(l);
     return l;
 }
 
