@@ -7,6 +7,9 @@
 // Statuses: SINEW_WARNING -> fmi2Warning, DISCARD -> fmi2Discard (the state cannot be evaluated:
 // the importer should retry with a smaller step), ERROR -> fmi2Error, FATAL -> fmi2Fatal; each
 // with its message sent to the logger (errors always, warnings and discards when logging is on).
+// Every function first checks the call against the state machine (fmu2_states.h): a call out of
+// order is answered with fmi2Error and a logged message, and fmi2Error or fmi2Fatal moves the
+// instance into the standard's Error or Fatal state.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "fmu/fmi2_api.h"
+#include "fmu/fmu2_states.h"
 #include "io/model_reader.h"
 #include "model/error.h"
 #include "plant/instance.h"
@@ -32,14 +36,14 @@
 namespace {
 
 using sinew::FmuVariableKind;
-
-enum class Mode { Instantiated, Initialization, Event, Continuous, Terminated, Error };
+using sinew::fmu2::CallRule;
+namespace rules = sinew::fmu2::rules;
 
 struct Component {
     std::string name;
     fmi2CallbackFunctions callbacks{};
     bool logging = false;
-    Mode mode = Mode::Instantiated;
+    unsigned mode = sinew::fmu2::kInstantiated;  // one of fmu2::Mode
     std::shared_ptr<const sinew::Plant> plant;
     std::unique_ptr<sinew::Instance> instance;
     sinew::FmuLayout layout;
@@ -58,9 +62,11 @@ void log(const Component *c, fmi2Status status, const char *category, const std:
                         text.c_str());
 }
 
+// Logs and returns an error; the instance enters the standard's Error (or Fatal) state.
 fmi2Status fail(Component *c, fmi2Status status, const std::string &text) {
     log(c, status, status == fmi2Fatal ? "logStatusFatal" : "logStatusError", text);
-    if (status == fmi2Fatal) c->mode = Mode::Error;
+    if (c && status == fmi2Fatal) c->mode = sinew::fmu2::kFatal;
+    if (c && status == fmi2Error && c->mode != sinew::fmu2::kFatal) c->mode = sinew::fmu2::kError;
     return status;
 }
 
@@ -92,14 +98,19 @@ fmi2Status worst(fmi2Status a, fmi2Status b) {
     return a > b ? a : b;
 }
 
-bool usable(Component *c, const char *call) {
-    if (!c) return false;
-    if (c->mode == Mode::Error) {
-        log(c, fmi2Error, "logStatusError",
-            std::string(call) + ": the instance failed earlier; free it");
-        return false;
-    }
-    return true;
+// fmi2OK when the state machine allows the call in c's state; otherwise the logged answer:
+// fmi2Error for a call out of order, fmi2Fatal for every call after a fatal error.
+fmi2Status admit(Component *c, const CallRule &rule) {
+    if (!c) return fmi2Error;  // no instance, so no logger either
+    if (c->mode & rule.allowed) return fmi2OK;
+    if (c->mode == sinew::fmu2::kFatal)
+        return fail(c, fmi2Fatal,
+                    std::string(rule.function) +
+                        ": the instance failed fatally earlier; only fmi2FreeInstance is allowed");
+    return fail(c, fmi2Error,
+                std::string(rule.function) + ": not allowed in state '" +
+                    sinew::fmu2::mode_name(c->mode) +
+                    "' (allowed in: " + sinew::fmu2::mode_list(rule.allowed) + ")");
 }
 
 void invalidate(Component *c) {
@@ -164,16 +175,27 @@ bool check_count(Component *c, size_t given, size_t expected, const char *call) 
     return false;
 }
 
-fmi2Status no_variables_of_type(Component *c, size_t nvr, const char *call, const char *type) {
-    if (!usable(c, call)) return fmi2Error;
+fmi2Status no_variables_of_type(fmi2Component comp, size_t nvr, const CallRule &rule,
+                                const char *type) {
+    auto *c = static_cast<Component *>(comp);
+    if (fmi2Status st = admit(c, rule); st != fmi2OK) return st;
     if (nvr == 0) return fmi2OK;
-    return fail(c, fmi2Error, std::string(call) + ": this FMU has no " + type + " variables");
+    return fail(c, fmi2Error,
+                std::string(rule.function) + ": this FMU has no " + type + " variables");
 }
 
-fmi2Status unsupported(fmi2Component comp, const char *call) {
+fmi2Status unsupported(fmi2Component comp, const CallRule &rule) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, call)) return fmi2Error;
-    return fail(c, fmi2Error, std::string(call) + " is not supported by this FMU");
+    if (fmi2Status st = admit(c, rule); st != fmi2OK) return st;
+    return fail(c, fmi2Error, std::string(rule.function) + " is not supported by this FMU");
+}
+
+// The log categories of modelDescription.xml, which fmi2SetDebugLogging may name.
+bool known_category(const char *name) {
+    for (const char *known :
+         {"logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"})
+        if (name && std::strcmp(name, known) == 0) return true;
+    return false;
 }
 
 }  // namespace
@@ -187,10 +209,17 @@ SINEW_FMI_EXPORT const char *fmi2GetVersion(void) {
     return fmi2Version;
 }
 
-SINEW_FMI_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t,
-                                                const fmi2String[]) {
+SINEW_FMI_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn,
+                                                size_t nCategories, const fmi2String categories[]) {
     auto *c = static_cast<Component *>(comp);
-    if (!c) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kSetDebugLogging); st != fmi2OK) return st;
+    if (nCategories > 0 && !categories)
+        return fail(c, fmi2Error, "fmi2SetDebugLogging: null categories");
+    for (size_t i = 0; i < nCategories; ++i)
+        if (!known_category(categories[i]))
+            return fail(c, fmi2Error,
+                        std::string("fmi2SetDebugLogging: unknown log category '") +
+                            (categories[i] ? categories[i] : "(null)") + "'");
     c->logging = loggingOn != fmi2False;
     return fmi2OK;
 }
@@ -253,15 +282,14 @@ SINEW_FMI_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type
 }
 
 SINEW_FMI_EXPORT void fmi2FreeInstance(fmi2Component comp) {
-    delete static_cast<Component *>(comp);
+    auto *c = static_cast<Component *>(comp);
+    if (admit(c, rules::kFreeInstance) == fmi2OK) delete c;
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean, fmi2Real,
                                                 fmi2Real startTime, fmi2Boolean, fmi2Real) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2SetupExperiment")) return fmi2Error;
-    if (c->mode != Mode::Instantiated)
-        return fail(c, fmi2Error, "fmi2SetupExperiment: only allowed before initialization");
+    if (fmi2Status st = admit(c, rules::kSetupExperiment); st != fmi2OK) return st;
     if (!std::isfinite(startTime))
         return fail(c, fmi2Error, "fmi2SetupExperiment: start time is not finite");
     c->time = startTime;
@@ -271,33 +299,29 @@ SINEW_FMI_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean,
 
 SINEW_FMI_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component comp) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2EnterInitializationMode")) return fmi2Error;
-    if (c->mode != Mode::Instantiated)
-        return fail(c, fmi2Error, "fmi2EnterInitializationMode: not in the instantiated state");
-    c->mode = Mode::Initialization;
+    if (fmi2Status st = admit(c, rules::kEnterInitializationMode); st != fmi2OK) return st;
+    c->mode = sinew::fmu2::kInitialization;
     return fmi2OK;
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2ExitInitializationMode")) return fmi2Error;
-    if (c->mode != Mode::Initialization)
-        return fail(c, fmi2Error, "fmi2ExitInitializationMode: not in initialization mode");
-    c->mode = Mode::Event;
+    if (fmi2Status st = admit(c, rules::kExitInitializationMode); st != fmi2OK) return st;
+    c->mode = sinew::fmu2::kEvent;
     return fmi2OK;
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2Terminate(fmi2Component comp) {
     auto *c = static_cast<Component *>(comp);
-    if (!c) return fmi2Error;
-    c->mode = Mode::Terminated;
+    if (fmi2Status st = admit(c, rules::kTerminate); st != fmi2OK) return st;
+    c->mode = sinew::fmu2::kTerminated;
     return fmi2OK;
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2Reset(fmi2Component comp) {
     auto *c = static_cast<Component *>(comp);
-    if (!c || !c->instance) return fmi2Error;
-    c->mode = Mode::Instantiated;
+    if (fmi2Status st = admit(c, rules::kReset); st != fmi2OK) return st;
+    c->mode = sinew::fmu2::kInstantiated;
     c->time = 0;
     std::fill(c->u.begin(), c->u.end(), 0.0);
     invalidate(c);
@@ -310,7 +334,7 @@ SINEW_FMI_EXPORT fmi2Status fmi2Reset(fmi2Component comp) {
 SINEW_FMI_EXPORT fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[],
                                         size_t nvr, fmi2Real value[]) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2GetReal")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kGetReal); st != fmi2OK) return st;
     if (nvr > 0 && (!vr || !value)) return fail(c, fmi2Error, "fmi2GetReal: null argument");
     fmi2Status status = fmi2OK;
     const auto &vars = c->layout.variables;
@@ -344,10 +368,10 @@ SINEW_FMI_EXPORT fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueRefer
 SINEW_FMI_EXPORT fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[],
                                         size_t nvr, const fmi2Real value[]) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2SetReal")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kSetReal); st != fmi2OK) return st;
     if (nvr > 0 && (!vr || !value)) return fail(c, fmi2Error, "fmi2SetReal: null argument");
     const auto &vars = c->layout.variables;
-    const bool before_init = c->mode == Mode::Instantiated || c->mode == Mode::Initialization;
+    const bool before_init = c->mode & (sinew::fmu2::kInstantiated | sinew::fmu2::kInitialization);
     for (size_t i = 0; i < nvr; ++i) {
         if (vr[i] >= vars.size())
             return fail(c, fmi2Error,
@@ -370,73 +394,69 @@ SINEW_FMI_EXPORT fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueRefer
 
 SINEW_FMI_EXPORT fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference[],
                                            size_t nvr, fmi2Integer[]) {
-    return no_variables_of_type(static_cast<Component *>(comp), nvr, "fmi2GetInteger", "Integer");
+    return no_variables_of_type(comp, nvr, rules::kGetInteger, "Integer");
 }
 SINEW_FMI_EXPORT fmi2Status fmi2GetBoolean(fmi2Component comp, const fmi2ValueReference[],
                                            size_t nvr, fmi2Boolean[]) {
-    return no_variables_of_type(static_cast<Component *>(comp), nvr, "fmi2GetBoolean", "Boolean");
+    return no_variables_of_type(comp, nvr, rules::kGetBoolean, "Boolean");
 }
 SINEW_FMI_EXPORT fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference[],
                                           size_t nvr, fmi2String[]) {
-    return no_variables_of_type(static_cast<Component *>(comp), nvr, "fmi2GetString", "String");
+    return no_variables_of_type(comp, nvr, rules::kGetString, "String");
 }
 SINEW_FMI_EXPORT fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference[],
                                            size_t nvr, const fmi2Integer[]) {
-    return no_variables_of_type(static_cast<Component *>(comp), nvr, "fmi2SetInteger", "Integer");
+    return no_variables_of_type(comp, nvr, rules::kSetInteger, "Integer");
 }
 SINEW_FMI_EXPORT fmi2Status fmi2SetBoolean(fmi2Component comp, const fmi2ValueReference[],
                                            size_t nvr, const fmi2Boolean[]) {
-    return no_variables_of_type(static_cast<Component *>(comp), nvr, "fmi2SetBoolean", "Boolean");
+    return no_variables_of_type(comp, nvr, rules::kSetBoolean, "Boolean");
 }
 SINEW_FMI_EXPORT fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference[],
                                           size_t nvr, const fmi2String[]) {
-    return no_variables_of_type(static_cast<Component *>(comp), nvr, "fmi2SetString", "String");
+    return no_variables_of_type(comp, nvr, rules::kSetString, "String");
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *) {
-    return unsupported(c, "fmi2GetFMUstate");
+    return unsupported(c, rules::kGetFMUstate);
 }
 SINEW_FMI_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate) {
-    return unsupported(c, "fmi2SetFMUstate");
+    return unsupported(c, rules::kSetFMUstate);
 }
 SINEW_FMI_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *) {
-    return unsupported(c, "fmi2FreeFMUstate");
+    return unsupported(c, rules::kFreeFMUstate);
 }
 SINEW_FMI_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate, size_t *) {
-    return unsupported(c, "fmi2SerializedFMUstateSize");
+    return unsupported(c, rules::kSerializedFMUstateSize);
 }
 SINEW_FMI_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate, fmi2Byte[],
                                                   size_t) {
-    return unsupported(c, "fmi2SerializeFMUstate");
+    return unsupported(c, rules::kSerializeFMUstate);
 }
 SINEW_FMI_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte[], size_t,
                                                     fmi2FMUstate *) {
-    return unsupported(c, "fmi2DeSerializeFMUstate");
+    return unsupported(c, rules::kDeSerializeFMUstate);
 }
 SINEW_FMI_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c,
                                                          const fmi2ValueReference[], size_t,
                                                          const fmi2ValueReference[], size_t,
                                                          const fmi2Real[], fmi2Real[]) {
-    return unsupported(c, "fmi2GetDirectionalDerivative");
+    return unsupported(c, rules::kGetDirectionalDerivative);
 }
 
 // ---- Model Exchange --------------------------------------------------------------------
 
 SINEW_FMI_EXPORT fmi2Status fmi2EnterEventMode(fmi2Component comp) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2EnterEventMode")) return fmi2Error;
-    if (c->mode != Mode::Continuous && c->mode != Mode::Event)
-        return fail(c, fmi2Error, "fmi2EnterEventMode: not in continuous-time mode");
-    c->mode = Mode::Event;
+    if (fmi2Status st = admit(c, rules::kEnterEventMode); st != fmi2OK) return st;
+    c->mode = sinew::fmu2::kEvent;
     return fmi2OK;
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component comp, fmi2EventInfo *info) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2NewDiscreteStates")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kNewDiscreteStates); st != fmi2OK) return st;
     if (!info) return fail(c, fmi2Error, "fmi2NewDiscreteStates: null event info");
-    if (c->mode != Mode::Event)
-        return fail(c, fmi2Error, "fmi2NewDiscreteStates: not in event mode");
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
@@ -449,10 +469,8 @@ SINEW_FMI_EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component comp, fmi2EventI
 
 SINEW_FMI_EXPORT fmi2Status fmi2EnterContinuousTimeMode(fmi2Component comp) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2EnterContinuousTimeMode")) return fmi2Error;
-    if (c->mode != Mode::Event)
-        return fail(c, fmi2Error, "fmi2EnterContinuousTimeMode: not in event mode");
-    c->mode = Mode::Continuous;
+    if (fmi2Status st = admit(c, rules::kEnterContinuousTimeMode); st != fmi2OK) return st;
+    c->mode = sinew::fmu2::kContinuous;
     return fmi2OK;
 }
 
@@ -460,9 +478,11 @@ SINEW_FMI_EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component comp, fmi2
                                                         fmi2Boolean *enterEventMode,
                                                         fmi2Boolean *terminateSimulation) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2CompletedIntegratorStep")) return fmi2Error;
-    if (enterEventMode) *enterEventMode = fmi2False;
-    if (terminateSimulation) *terminateSimulation = fmi2False;
+    if (fmi2Status st = admit(c, rules::kCompletedIntegratorStep); st != fmi2OK) return st;
+    if (!enterEventMode || !terminateSimulation)
+        return fail(c, fmi2Error, "fmi2CompletedIntegratorStep: null output argument");
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
     if (c->plant->num_constraints() == 0) return fmi2OK;
     // Constrained models: move x back onto the constraint manifold at each step; if that moved
     // it, ask for an event so the importer reads the states again.
@@ -473,14 +493,14 @@ SINEW_FMI_EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component comp, fmi2
     if (c->x_before != c->x) {
         invalidate(c);
         c->project_pending = true;
-        if (enterEventMode) *enterEventMode = fmi2True;
+        *enterEventMode = fmi2True;
     }
     return st;
 }
 
 SINEW_FMI_EXPORT fmi2Status fmi2SetTime(fmi2Component comp, fmi2Real time) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2SetTime")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kSetTime); st != fmi2OK) return st;
     if (!std::isfinite(time)) return fail(c, fmi2Error, "fmi2SetTime: time is not finite");
     if (time != c->time) invalidate(c);
     c->time = time;
@@ -490,7 +510,7 @@ SINEW_FMI_EXPORT fmi2Status fmi2SetTime(fmi2Component comp, fmi2Real time) {
 SINEW_FMI_EXPORT fmi2Status fmi2SetContinuousStates(fmi2Component comp, const fmi2Real x[],
                                                     size_t nx) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2SetContinuousStates")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kSetContinuousStates); st != fmi2OK) return st;
     if (!check_count(c, nx, c->x.size(), "fmi2SetContinuousStates")) return fmi2Error;
     if (nx > 0 && !x) return fail(c, fmi2Error, "fmi2SetContinuousStates: null x");
     std::copy(x, x + nx, c->x.begin());
@@ -500,7 +520,7 @@ SINEW_FMI_EXPORT fmi2Status fmi2SetContinuousStates(fmi2Component comp, const fm
 
 SINEW_FMI_EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component comp, fmi2Real x[], size_t nx) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2GetContinuousStates")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kGetContinuousStates); st != fmi2OK) return st;
     if (!check_count(c, nx, c->x.size(), "fmi2GetContinuousStates")) return fmi2Error;
     if (nx > 0 && !x) return fail(c, fmi2Error, "fmi2GetContinuousStates: null x");
     std::copy(c->x.begin(), c->x.end(), x);
@@ -509,7 +529,7 @@ SINEW_FMI_EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component comp, fmi2Real
 
 SINEW_FMI_EXPORT fmi2Status fmi2GetDerivatives(fmi2Component comp, fmi2Real xdot[], size_t nx) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2GetDerivatives")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kGetDerivatives); st != fmi2OK) return st;
     if (!check_count(c, nx, c->x.size(), "fmi2GetDerivatives")) return fmi2Error;
     if (nx > 0 && !xdot) return fail(c, fmi2Error, "fmi2GetDerivatives: null xdot");
     fmi2Status st = ensure_derivatives(c);
@@ -519,7 +539,7 @@ SINEW_FMI_EXPORT fmi2Status fmi2GetDerivatives(fmi2Component comp, fmi2Real xdot
 
 SINEW_FMI_EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component comp, fmi2Real[], size_t ni) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2GetEventIndicators")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kGetEventIndicators); st != fmi2OK) return st;
     if (!check_count(c, ni, 0, "fmi2GetEventIndicators")) return fmi2Error;
     return fmi2OK;
 }
@@ -527,7 +547,7 @@ SINEW_FMI_EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component comp, fmi2Real[
 SINEW_FMI_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component comp, fmi2Real x[],
                                                               size_t nx) {
     auto *c = static_cast<Component *>(comp);
-    if (!usable(c, "fmi2GetNominalsOfContinuousStates")) return fmi2Error;
+    if (fmi2Status st = admit(c, rules::kGetNominalsOfContinuousStates); st != fmi2OK) return st;
     if (!check_count(c, nx, c->x.size(), "fmi2GetNominalsOfContinuousStates")) return fmi2Error;
     if (nx > 0 && !x) return fail(c, fmi2Error, "fmi2GetNominalsOfContinuousStates: null x");
     std::fill(x, x + nx, 1.0);

@@ -259,13 +259,15 @@ class Simulation {
     }
     ~Simulation() {
         if (c_) {
-            bin_.terminate(c_);
+            // fmi2Terminate is allowed only in event and continuous-time mode.
+            if (running_ && !failed_) bin_.terminate(c_);
             bin_.free_instance(c_);
         }
     }
 
     void check(fmi2Status s, const char *call) {
         if (s == fmi2Warning) ++warnings_;
+        failed_ = failed_ || s > fmi2Discard;
         if (s > fmi2Discard) throw ImportError(std::string(call) + " failed: " + sink_.last_error);
     }
 
@@ -282,6 +284,7 @@ class Simulation {
         check(bin_.enter_initialization_mode(c_), "fmi2EnterInitializationMode");
         set_inputs(t0);
         check(bin_.exit_initialization_mode(c_), "fmi2ExitInitializationMode");
+        running_ = true;
         settle_event();
         check(bin_.enter_continuous_time_mode(c_), "fmi2EnterContinuousTimeMode");
         std::vector<double> x(n_);
@@ -337,6 +340,7 @@ class Simulation {
     LogSink sink_;
     fmi2CallbackFunctions callbacks_{};
     fmi2Component c_ = nullptr;
+    bool running_ = false, failed_ = false;  // past initialization; a call failed
     size_t n_ = 0;
     std::vector<fmi2ValueReference> input_vr_;
     std::vector<std::function<double(double)>> input_fn_;
