@@ -8,6 +8,12 @@
 #ifndef SINEW_FMI2_API_H
 #define SINEW_FMI2_API_H
 
+#if defined(SINEW_FMI2_STANDARD_HEADERS)
+/* The standard's own headers instead (tests/script_fmu_headers.sh compiles fmu2.cpp so, to
+ * check every definition against the standard's declaration of it). */
+#include "fmi2Functions.h"
+#else
+
 #include <stddef.h>
 
 #ifdef __cplusplus
@@ -117,4 +123,5 @@ typedef fmi2Status fmi2GetNominalsOfContinuousStatesTYPE(fmi2Component, fmi2Real
 }
 #endif
 
+#endif /* SINEW_FMI2_STANDARD_HEADERS */
 #endif /* SINEW_FMI2_API_H */
