@@ -8,14 +8,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-# Debian's Simbody 3.7 was built without NDEBUG, and StateImpl.h changes the layout of
-# CacheEntryInfo with NDEBUG (fixed only in Simbody 3.8, simbody#738). Every translation unit
-# that sees a Simbody header must therefore be compiled without -DNDEBUG: strip it from the
-# configurations that add it. Our own checks use SINEW_ASSERT, not assert().
-foreach(flags_var CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_MINSIZEREL
-                  CMAKE_C_FLAGS_RELEASE CMAKE_C_FLAGS_RELWITHDEBINFO CMAKE_C_FLAGS_MINSIZEREL)
-  string(REGEX REPLACE "(^| )[-/]DNDEBUG( |$)" " " ${flags_var} "${${flags_var}}")
-endforeach()
 
 option(SINEW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SINEW_BUILD_TESTS "Build the test suite" ON)
@@ -40,6 +32,51 @@ if(SINEW_FUZZ)
 endif()
 
 find_package(Simbody REQUIRED)
+
+# Simbody 3.7's StateImpl.h changes the layout of CacheEntryInfo with NDEBUG (fixed only in
+# Simbody 3.8, simbody#738), so every translation unit that sees a Simbody header must be
+# compiled as the Simbody found was: Debian's was built without NDEBUG, a Release build from
+# source with it. Only a library built without NDEBUG exports
+# CacheEntryInfo::recordPrerequisiteVersions. Our own checks use SINEW_ASSERT, not assert().
+# src/plant/simbody_build.cpp checks the library loaded at run time against this choice.
+set(SINEW_SIMBODY_NDEBUG AUTO CACHE STRING
+  "Whether the Simbody found was built with NDEBUG: AUTO (detect with nm), ON or OFF")
+set(simbody_debug_symbol "_ZN5SimTK14CacheEntryInfo26recordPrerequisiteVersionsERKNS_9StateImplE")
+if(SINEW_SIMBODY_NDEBUG STREQUAL "AUTO")
+  get_target_property(simtk_common_file SimTKcommon LOCATION)
+  execute_process(COMMAND ${CMAKE_NM} -D --defined-only ${simtk_common_file}
+    OUTPUT_VARIABLE simtk_common_symbols RESULT_VARIABLE nm_result ERROR_QUIET)
+  if(NOT nm_result EQUAL 0)
+    message(FATAL_ERROR "cannot list the symbols of ${simtk_common_file} with '${CMAKE_NM}'; "
+      "set -DSINEW_SIMBODY_NDEBUG=ON or OFF (whether that Simbody was built with NDEBUG)")
+  endif()
+  string(FIND "${simtk_common_symbols}" "${simbody_debug_symbol}" debug_symbol_at)
+  if(debug_symbol_at EQUAL -1)
+    set(simbody_ndebug ON)
+  else()
+    set(simbody_ndebug OFF)
+  endif()
+  set(simbody_ndebug_source "detected in ${simtk_common_file}")
+else()
+  set(simbody_ndebug ${SINEW_SIMBODY_NDEBUG})
+  set(simbody_ndebug_source "given as SINEW_SIMBODY_NDEBUG")
+endif()
+if(simbody_ndebug)
+  message(STATUS "Simbody was built with NDEBUG (${simbody_ndebug_source}): compiling with -DNDEBUG")
+  add_compile_definitions(NDEBUG)
+  set(SINEW_SIMBODY_NDEBUG_VALUE 1)
+else()
+  message(STATUS "Simbody was built without NDEBUG (${simbody_ndebug_source}): "
+    "compiling without NDEBUG")
+  foreach(flags_var CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO
+          CMAKE_CXX_FLAGS_MINSIZEREL CMAKE_C_FLAGS_RELEASE CMAKE_C_FLAGS_RELWITHDEBINFO
+          CMAKE_C_FLAGS_MINSIZEREL)
+    string(REGEX REPLACE "(^| )[-/]DNDEBUG( |$)" " " ${flags_var} "${${flags_var}}")
+  endforeach()
+  set(SINEW_SIMBODY_NDEBUG_VALUE 0)
+endif()
+set_source_files_properties(src/plant/simbody_build.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SINEW_SIMBODY_NDEBUG=${SINEW_SIMBODY_NDEBUG_VALUE}")
 find_package(tinyxml2 REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial)
 find_package(Threads REQUIRED)

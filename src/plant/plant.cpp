@@ -6,6 +6,7 @@
 #include "model/error.h"
 #include "muscle/smooth_curves.h"
 #include "plant/muscle_force.h"
+#include "plant/simbody_build.h"
 #include "plant/spec_geometry.h"
 
 namespace sinew {
@@ -102,6 +103,7 @@ bool custom_joint_is_pin(const JointSpec &j, Vec3 &axis, Vec3 &translation) {
 // ---- Plant ----------------------------------------------------------------------------------
 
 std::shared_ptr<const Plant> Plant::build(const ModelSpec &spec, const LoadOptions &options) {
+    require_matching_simbody();  // before any Simbody object: a mismatched one crashes
     std::shared_ptr<Plant> plant(new Plant(spec, options));
     return plant;
 }
