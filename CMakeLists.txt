@@ -84,6 +84,18 @@ find_package(urdfdom REQUIRED)  # URDF reader (liburdfdom-dev)
 
 set(SINEW_WARNINGS -Wall -Wextra -Wpedantic)
 
+# include/sinew/sinew.h states the version for hosts (SINEW_VERSION_MAJOR/MINOR/PATCH): it must
+# be the project's.
+foreach(part MAJOR MINOR PATCH)
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/sinew/sinew.h version_line
+       REGEX "^#define SINEW_VERSION_${part} [0-9]+$")
+  string(REGEX REPLACE ".* " "" header_version "${version_line}")
+  if(NOT header_version STREQUAL "${PROJECT_VERSION_${part}}")
+    message(FATAL_ERROR "include/sinew/sinew.h has SINEW_VERSION_${part} '${header_version}', "
+      "the project's version is ${PROJECT_VERSION}: update the header")
+  endif()
+endforeach()
+
 # The core, one static PIC library per module (a folder is one idea), in dependency order:
 # model <- io, muscle, path <- plant <- tools. sinew_core bundles them for tools and tests.
 set(SINEW_MODULES model io muscle path plant tools)

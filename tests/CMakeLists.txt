@@ -28,7 +28,7 @@ endforeach()
 
 # Tests that drive the C ABI as a host does (the catalogue of bad inputs, threads) compile its
 # source in beside the core, rather than linking libsinew.so next to the static core.
-foreach(name test_bad_inputs test_threads test_hot_path)
+foreach(name test_bad_inputs test_threads test_hot_path test_abi_edges)
   if(TARGET ${name})
     target_sources(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src/abi/sinew_abi.cpp)
   endif()

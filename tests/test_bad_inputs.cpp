@@ -728,9 +728,8 @@ TEST(BadInputs, ErrorWritesNothingWarningWrites) {
     EXPECT_EQ(clamped, at_one);
 }
 
-// Freeing the model before its instances is safe: an instance keeps the plant alive. (A call
-// on a freed instance or model is undefined behaviour and not detectable in general; the ABI
-// detects only null pointers and wrong-order calls.)
+// Freeing the model before its instances is safe: an instance keeps the plant alive. (Calls on
+// freed handles: tests/test_abi_edges.cpp.)
 TEST(BadInputs, ModelFreedBeforeInstance) {
     sinew_model *m = nullptr;
     char err[512] = "";

@@ -9,6 +9,12 @@
  * - Errors of a load go into the caller's buffer; errors of an instance call are kept on the
  *   instance and read with sinew_last_error.
  * - Pointers are non-null unless stated "nullable". Vectors have the sizes given by the counts.
+ * - Handles are checked against the library's set of live handles before use: a call on a freed
+ *   (or never returned) instance returns SINEW_FATAL, on such a model -1, null or SINEW_ERROR as
+ *   for a null model, and freeing twice does nothing. (A freed address that a later load or
+ *   sinew_instance_new happens to reuse is that new object's handle.)
+ * - SINEW_FATAL is latched: once an instance call returns it, every later call on that instance
+ *   returns SINEW_FATAL and sinew_last_error keeps the first fatal message; free it.
  * - sinew_derivatives and sinew_outputs allocate nothing of Sinew's own after the instance's
  *   first call; Simbody 3.7's realize allocates small temporaries of its own in them (two
  *   vectors per evaluation, more with constraints; tests/test_hot_path.cpp counts both).
@@ -24,6 +30,11 @@
 #define SINEW_API
 #endif
 
+/* The version of this header; CMakeLists.txt checks it against the project's version. */
+#define SINEW_VERSION_MAJOR 0
+#define SINEW_VERSION_MINOR 1
+#define SINEW_VERSION_PATCH 0
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -37,11 +48,16 @@ typedef enum {
     SINEW_DISCARD =
         2,           /* this x cannot be evaluated: retry with a smaller step; outputs untouched */
     SINEW_ERROR = 3, /* the call failed; the instance can still be used */
-    SINEW_FATAL = 4  /* the instance (or model) is unusable and must be freed */
+    SINEW_FATAL = 4  /* the instance is unusable (or not live): free it; latched */
 } sinew_status;
 
 /* Version of the library, e.g. "0.1.0". Never null. */
 SINEW_API const char *sinew_version(void);
+
+/* 1 if the loaded library serves a host built against version major.minor of this header (the
+ * same major version, and a minor version no newer than the library's), else 0. A host checks
+ * with sinew_check_version(SINEW_VERSION_MAJOR, SINEW_VERSION_MINOR). */
+SINEW_API int sinew_check_version(int major, int minor);
 
 /* Short name of a status ("OK", "WARNING", ...). Never null. */
 SINEW_API const char *sinew_status_name(sinew_status status);
@@ -52,13 +68,39 @@ SINEW_API const char *sinew_status_name(sinew_status status);
  * of size n) holds a message naming the file, element and value. */
 SINEW_API sinew_status sinew_model_load(const char *path, sinew_model **out, char *err, size_t n);
 
-/* Loads a model with options, a string of "key=value" pairs separated by ';' (nullable):
- *   muscles=on|off            leave muscles out (skeleton only); default on
- *   thelen=modern|deprecated  build Thelen2003Muscle in OpenSim's 2.x form; default modern
- *   gravity=gx,gy,gz          override the file's gravity (m/s^2)
- *   outputs=LIST              output selection, comma separated: "states" (default), "activations",
- *                             "fiber_lengths", "muscle_forces", "coordinates", "speeds", or any
- *                             name returned by sinew_available_output_name. */
+/* Loads a model with options, a string of "key=value" pairs separated by ';' (nullable); an
+ * unknown key or value is an ERROR naming it:
+ *   muscles=on|off              on: the muscles (default); off: the skeleton only
+ *   thelen=modern|deprecated    Thelen2003Muscle as OpenSim 4 builds it (default) or in OpenSim's
+ *                               2.x form (Thelen2003Muscle_Deprecated)
+ *   gravity=gx,gy,gz            override the file's gravity (m/s^2)
+ *   external_force=BODY[@x,y,z][@ground|@body][@torque]
+ *                               three force inputs on BODY (with @torque three torque inputs
+ *                               too), applied at the point x,y,z in BODY's frame (default its
+ *                               origin), in ground (default) or body axes; inputs after the
+ *                               actuators', named "BODY.force_x" ... "BODY.torque_z" (a second
+ *                               load on one body "BODY_2.force_x" ...); may be given repeatedly
+ *   cylinder_wrap=opensim|geodesic   OpenSim's cylinder wrapping (default) or exact geodesics
+ *   ellipsoid_wrap=opensim|geodesic  OpenSim's ellipsoid wrapping (default) or exact geodesics
+ *   dynamics=sinew|simbody      unconstrained trees: Sinew's own articulated-body pass (default)
+ *                               or Simbody's realize(Acceleration); they agree to rounding
+ *   kinematics=sinew|simbody    with dynamics=sinew, trees of pins, sliders and welds: Sinew's
+ *                               own kinematics (default) or Simbody's Position/Velocity stages
+ *   outputs=LIST                the outputs, comma separated groups and names, in that order:
+ *                                 states (default)  every state
+ *                                 coordinates       the generalized coordinates q
+ *                                 speeds            the generalized speeds u
+ *                                 activations       every "<muscle>.activation" state
+ *                                 fiber_lengths     every "<muscle>.fiber_length" state
+ *                                 muscle_forces     every "<muscle>.tendon_force"
+ *                                 excitations       every "<muscle>.excitation" (feedthrough)
+ *                                 accelerations     every "<coordinate>.acceleration"
+ *                               or any name of sinew_available_output_name: a state;
+ *                               "<coordinate>.acceleration"; "<muscle>." followed by excitation,
+ *                               tendon_force, fiber_velocity, normalized_fiber_length,
+ *                               pennation_angle, tendon_length, active_fiber_force,
+ *                               passive_fiber_force, length or lengthening_speed;
+ *                               "<actuator>.control"; "<marker>.x", ".y", ".z" (ground frame). */
 SINEW_API sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_model **out,
                                            char *err, size_t n);
 

@@ -1,10 +1,14 @@
-// The flat C ABI over the core. Every entry point checks its arguments and the instance's
-// lifecycle, catches every exception, and reports through a status and a message.
+// The flat C ABI over the core. Every entry point checks that its handle is live (the handle
+// registry), its arguments and the instance's lifecycle, catches every exception, and reports
+// through a status and a message. A FATAL status is latched on the instance.
 #include <atomic>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <string>
 
+#include "abi/abi_internal.h"
+#include "abi/handle_registry.h"
 #include "io/model_reader.h"
 #include "model/error.h"
 #include "plant/instance.h"
@@ -13,10 +17,6 @@
 #include "sinew/sinew.h"
 
 namespace {
-
-constexpr unsigned kModelMagic = 0x5157e1a1u;
-constexpr unsigned kInstanceMagic = 0x5157e1b2u;
-constexpr unsigned kFreedMagic = 0xdeadbeefu;
 
 void copy_message(const std::string &text, char *err, size_t n) {
     if (!err || n == 0) return;
@@ -32,7 +32,6 @@ sinew_status to_c(sinew::Status s) {
 }  // namespace
 
 struct sinew_model {
-    unsigned magic = kModelMagic;
     std::shared_ptr<const sinew::Plant> plant;
     // Whether an instance is using `plant` (the model itself only reads it: names and sizes).
     // Shared with that instance, so either may be freed first.
@@ -40,7 +39,6 @@ struct sinew_model {
 };
 
 struct sinew_instance {
-    unsigned magic = kInstanceMagic;
     std::unique_ptr<sinew::Instance> instance;
     // Set when the instance runs on its model's own plant: handed back when it is freed.
     std::shared_ptr<std::atomic<bool>> borrowed_plant;
@@ -50,15 +48,24 @@ struct sinew_instance {
     }
     std::string message;  // used for lifecycle errors before/without an Instance
     bool initialized = false;
+    bool fatal = false;  // latched: every later call returns SINEW_FATAL, message kept
 };
 
 namespace {
 
+using sinew::abi::live_instances;
+using sinew::abi::live_models;
+
 bool valid(const sinew_model *m) {
-    return m && m->magic == kModelMagic;
+    return live_models().live(m);
 }
 bool valid(const sinew_instance *s) {
-    return s && s->magic == kInstanceMagic;
+    return live_instances().live(s);
+}
+
+// Whether an instance call may go on: the handle is live and no FATAL is latched on it.
+bool usable(const sinew_instance *s) {
+    return valid(s) && !s->fatal;
 }
 
 sinew_status instance_error(sinew_instance *s, sinew_status status, const std::string &text) {
@@ -68,7 +75,7 @@ sinew_status instance_error(sinew_instance *s, sinew_status status, const std::s
 
 // Common checks for the evaluation calls.
 sinew_status check_ready(sinew_instance *s, const void *x, const void *out, const char *call) {
-    if (!valid(s)) return SINEW_FATAL;
+    if (!usable(s)) return SINEW_FATAL;
     if (!x || !out)
         return instance_error(s, SINEW_ERROR, std::string(call) + ": null vector argument");
     if (!s->initialized)
@@ -83,14 +90,14 @@ sinew_status run(sinew_instance *s, F &&call) {
     try {
         s->message.clear();
         sinew::Status st = call();
+        if (st == sinew::Status::Fatal) return sinew::abi::latch_fatal(s, s->instance->message());
         if (st != sinew::Status::Ok) s->message = s->instance->message();
         return to_c(st);
     } catch (const std::exception &e) {
         s->message = e.what();
         return SINEW_ERROR;
     } catch (...) {
-        s->message = "unknown error";
-        return SINEW_FATAL;
+        return sinew::abi::latch_fatal(s, "unknown error");
     }
 }
 
@@ -104,10 +111,22 @@ sinew_status project(sinew_instance *s, double t, double *x, double position_tol
 }
 }  // namespace
 
+namespace sinew::abi {
+sinew_status latch_fatal(sinew_instance *s, const std::string &message) {
+    s->fatal = true;
+    s->message = message;
+    return SINEW_FATAL;
+}
+}  // namespace sinew::abi
+
 extern "C" {
 
 const char *sinew_version(void) {
     return SINEW_VERSION_STRING;
+}
+
+int sinew_check_version(int major, int minor) {
+    return major == SINEW_VERSION_MAJOR && minor >= 0 && minor <= SINEW_VERSION_MINOR ? 1 : 0;
 }
 
 const char *sinew_status_name(sinew_status status) {
@@ -140,14 +159,10 @@ sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_mo
     try {
         sinew::LoadOptions opts = sinew::parse_load_options(options ? options : "");
         sinew::ModelSpec spec = sinew::read_model_file(path);
-        auto model = new sinew_model;
-        try {
-            model->plant = sinew::Plant::build(spec, opts);
-        } catch (...) {
-            delete model;
-            throw;
-        }
-        *out = model;
+        auto model = std::make_unique<sinew_model>();  // freed if building throws
+        model->plant = sinew::Plant::build(spec, opts);
+        live_models().add(model.get());
+        *out = model.release();
         copy_message("", err, n);
         return SINEW_OK;
     } catch (const std::exception &e) {
@@ -160,9 +175,7 @@ sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_mo
 }
 
 void sinew_model_free(sinew_model *m) {
-    if (!valid(m)) return;
-    m->magic = kFreedMagic;
-    delete m;
+    if (live_models().remove(m)) delete m;  // a second free finds nothing to remove
 }
 
 int sinew_num_states(const sinew_model *m) {
@@ -239,6 +252,7 @@ sinew_status sinew_instance_new(const sinew_model *m, sinew_instance **out) {
             s->instance = std::make_unique<sinew::Instance>(
                 sinew::Plant::build(m->plant->spec(), m->plant->options()));
         }
+        live_instances().add(s.get());
         *out = s.release();
         return SINEW_OK;
     } catch (...) {
@@ -247,9 +261,7 @@ sinew_status sinew_instance_new(const sinew_model *m, sinew_instance **out) {
 }
 
 void sinew_instance_free(sinew_instance *s) {
-    if (!valid(s)) return;
-    s->magic = kFreedMagic;
-    delete s;
+    if (live_instances().remove(s)) delete s;  // a second free finds nothing to remove
 }
 
 const char *sinew_last_error(const sinew_instance *s) {
@@ -259,7 +271,7 @@ const char *sinew_last_error(const sinew_instance *s) {
 }
 
 sinew_status sinew_initial_states(sinew_instance *s, double t0, double *x0) {
-    if (!valid(s)) return SINEW_FATAL;
+    if (!usable(s)) return SINEW_FATAL;
     if (!x0) return instance_error(s, SINEW_ERROR, "sinew_initial_states: null x0");
     sinew_status st = run(s, [&] { return s->instance->initial_states(t0, x0); });
     if (st == SINEW_OK) s->initialized = true;
