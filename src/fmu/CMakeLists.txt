@@ -1,4 +1,5 @@
-# The FMI 2.0 Model Exchange binary: src/fmu/*.cpp over the statically linked core, as a module
+# The FMI 2.0 Model Exchange binary: src/fmu/*.cpp, a client of the C ABI (src/abi compiled in,
+# not libsinew.so) over the statically linked core, as a module
 # (sinew_fmu.so, no "lib" prefix) placed beside the sinew executable, where `sinew export-fmu`
 # finds it and copies it into each FMU as binaries/linux64/<modelIdentifier>.so. It exports the
 # fmi2* functions only (a version script hides the core), and depends on system shared
@@ -7,7 +8,7 @@
 # Also: sinew-export-fmu, the exporter as its own executable (the same code as
 # `sinew export-fmu`), useful before and besides the CLI wiring.
 file(GLOB SINEW_FMU_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(sinew_fmu MODULE ${SINEW_FMU_SOURCES})
+add_library(sinew_fmu MODULE ${SINEW_FMU_SOURCES} ${SINEW_ABI_SOURCES})
 target_link_libraries(sinew_fmu PRIVATE sinew_core)
 target_compile_options(sinew_fmu PRIVATE ${SINEW_WARNINGS})
 target_link_options(sinew_fmu PRIVATE

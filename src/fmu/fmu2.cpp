@@ -1,5 +1,6 @@
-// The FMI 2.0 Model Exchange functions over the core: one fmi2Component is one sinew::Instance
-// of the model found in the FMU's resources. Built as the module sinew_fmu.so, which
+// The FMI 2.0 Model Exchange functions over the C ABI (include/sinew/sinew.h): one fmi2Component
+// is one sinew_instance of the model found in the FMU's resources, loaded with
+// sinew_model_load_ex (so its messages are the ABI's). Built as the module sinew_fmu.so, which
 // `sinew export-fmu` copies into every FMU as binaries/linux64/<modelIdentifier>.so.
 //
 // Value references follow fmu_layout() (src/tools/export_fmu.h): x, der(x), u, other outputs.
@@ -24,11 +25,8 @@
 
 #include "fmu/fmi2_api.h"
 #include "fmu/fmu2_states.h"
-#include "io/model_reader.h"
 #include "model/error.h"
-#include "plant/instance.h"
-#include "plant/load_options.h"
-#include "plant/plant.h"
+#include "sinew/sinew.h"
 #include "tools/export_fmu.h"
 
 #define SINEW_FMI_EXPORT extern "C" __attribute__((visibility("default")))
@@ -44,14 +42,23 @@ struct Component {
     fmi2CallbackFunctions callbacks{};
     bool logging = false;
     unsigned mode = sinew::fmu2::kInstantiated;  // one of fmu2::Mode
-    std::shared_ptr<const sinew::Plant> plant;
-    std::unique_ptr<sinew::Instance> instance;
+    sinew_model *model = nullptr;
+    sinew_instance *instance = nullptr;
+    bool constrained = false;  // sinew_project has work to do
     sinew::FmuLayout layout;
     double time = 0;
     std::vector<double> x, u, xdot, y;
     std::vector<double> x_before;  // for the projection check of constrained models
     bool xdot_valid = false, y_valid = false;
     bool project_pending = false;  // x changed by a projection: tell the importer at the event
+
+    Component() = default;
+    Component(const Component &) = delete;
+    Component &operator=(const Component &) = delete;
+    ~Component() {
+        sinew_instance_free(instance);
+        sinew_model_free(model);
+    }
 };
 
 void log(const Component *c, fmi2Status status, const char *category, const std::string &text) {
@@ -71,26 +78,23 @@ fmi2Status fail(Component *c, fmi2Status status, const std::string &text) {
 }
 
 // The status of a core call, logged when it is not OK.
-fmi2Status report(Component *c, sinew::Status s, const char *call) {
+fmi2Status report(Component *c, sinew_status s, const char *call) {
+    const std::string text = std::string(call) + ": " + sinew_last_error(c->instance);
     switch (s) {
-        case sinew::Status::Ok:
+        case SINEW_OK:
             return fmi2OK;
-        case sinew::Status::Warning:
-            if (c->logging)
-                log(c, fmi2Warning, "logStatusWarning",
-                    std::string(call) + ": " + c->instance->message());
+        case SINEW_WARNING:
+            if (c->logging) log(c, fmi2Warning, "logStatusWarning", text);
             return fmi2Warning;
-        case sinew::Status::Discard:
-            if (c->logging)
-                log(c, fmi2Discard, "logStatusDiscard",
-                    std::string(call) + ": " + c->instance->message());
+        case SINEW_DISCARD:
+            if (c->logging) log(c, fmi2Discard, "logStatusDiscard", text);
             return fmi2Discard;
-        case sinew::Status::Error:
-            return fail(c, fmi2Error, std::string(call) + ": " + c->instance->message());
-        case sinew::Status::Fatal:
-            return fail(c, fmi2Fatal, std::string(call) + ": " + c->instance->message());
+        case SINEW_ERROR:
+            return fail(c, fmi2Error, text);
+        case SINEW_FATAL:
+            return fail(c, fmi2Fatal, text);
     }
-    return fmi2Error;
+    return fail(c, fmi2Error, text);
 }
 
 // The worst of two statuses (OK < Warning < Discard < Error < Fatal).
@@ -120,7 +124,7 @@ void invalidate(Component *c) {
 fmi2Status ensure_derivatives(Component *c) {
     if (c->xdot_valid) return fmi2OK;
     fmi2Status st =
-        report(c, c->instance->derivatives(c->time, c->x.data(), c->u.data(), c->xdot.data()),
+        report(c, sinew_derivatives(c->instance, c->time, c->x.data(), c->u.data(), c->xdot.data()),
                "fmi2GetDerivatives");
     c->xdot_valid = st <= fmi2Warning;
     return st;
@@ -128,8 +132,9 @@ fmi2Status ensure_derivatives(Component *c) {
 
 fmi2Status ensure_outputs(Component *c) {
     if (c->y_valid || c->layout.num_outputs == 0) return fmi2OK;
-    fmi2Status st = report(c, c->instance->outputs(c->time, c->x.data(), c->u.data(), c->y.data()),
-                           "fmi2GetReal(outputs)");
+    fmi2Status st =
+        report(c, sinew_outputs(c->instance, c->time, c->x.data(), c->u.data(), c->y.data()),
+               "fmi2GetReal(outputs)");
     c->y_valid = st <= fmi2Warning;
     return st;
 }
@@ -165,6 +170,19 @@ std::string file_bytes(const std::string &path) {
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
+}
+
+// The names fmu_layout needs, from the ABI: an output is a state when a state has its name.
+sinew::FmuModelNames model_names(const sinew_model *m) {
+    sinew::FmuModelNames names;
+    for (int i = 0; i < sinew_num_states(m); ++i) names.states.push_back(sinew_state_name(m, i));
+    for (int i = 0; i < sinew_num_inputs(m); ++i) names.inputs.push_back(sinew_input_name(m, i));
+    for (int k = 0; k < sinew_num_outputs(m); ++k) {
+        names.outputs.push_back(sinew_output_name(m, k));
+        names.output_state.push_back(sinew_state_index(m, names.outputs.back().c_str()));
+    }
+    names.output_feedthrough = sinew_output_feedthrough(m) == 1;
+    return names;
 }
 
 bool check_count(Component *c, size_t given, size_t expected, const char *call) {
@@ -248,9 +266,12 @@ SINEW_FMI_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type
         const sinew::FmuConfig config =
             sinew::read_fmu_config(resources + "/" + sinew::kFmuConfigFile);
         const std::string model_path = resources + "/" + config.model_file;
-        // The model loads as sinew_model_load would load it, with the same messages.
-        sinew::LoadOptions options = sinew::parse_load_options(config.load_options);
-        c->plant = sinew::Plant::build(sinew::read_model_file(model_path), options);
+        char err[4096] = "";
+        if (sinew_model_load_ex(model_path.c_str(), config.load_options.c_str(), &c->model, err,
+                                sizeof err) != SINEW_OK) {
+            log(c.get(), fmi2Error, "logStatusError", err);
+            return nullptr;
+        }
         const std::string guid = sinew::fmu_guid(file_bytes(model_path), config.load_options);
         if (!fmuGUID || guid != fmuGUID) {
             log(c.get(), fmi2Error, "logStatusError",
@@ -259,16 +280,20 @@ SINEW_FMI_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type
                     guid + " (modelDescription.xml and resources/ do not belong together)");
             return nullptr;
         }
-        c->layout = sinew::fmu_layout(*c->plant);
-        c->instance = std::make_unique<sinew::Instance>(c->plant);
+        c->layout = sinew::fmu_layout(model_names(c->model));
+        c->constrained = sinew_num_constraints(c->model) > 0;
+        if (sinew_instance_new(c->model, &c->instance) != SINEW_OK) {
+            log(c.get(), fmi2Error, "logStatusError", "fmi2Instantiate: no instance of the model");
+            return nullptr;
+        }
         c->x.assign(c->layout.num_states, 0.0);
         c->xdot.assign(c->layout.num_states, 0.0);
         c->x_before.assign(c->layout.num_states, 0.0);
         c->u.assign(c->layout.num_inputs, 0.0);  // the inputs' start values
         c->y.assign(c->layout.num_outputs, 0.0);
-        if (c->instance->initial_states(0.0, c->x.data()) != sinew::Status::Ok) {
+        if (sinew_initial_states(c->instance, 0.0, c->x.data()) != SINEW_OK) {
             log(c.get(), fmi2Error, "logStatusError",
-                "fmi2Instantiate: initial states: " + c->instance->message());
+                std::string("fmi2Instantiate: initial states: ") + sinew_last_error(c->instance));
             return nullptr;
         }
         return c.release();
@@ -326,8 +351,9 @@ SINEW_FMI_EXPORT fmi2Status fmi2Reset(fmi2Component comp) {
     std::fill(c->u.begin(), c->u.end(), 0.0);
     invalidate(c);
     c->project_pending = false;
-    if (c->instance->initial_states(0.0, c->x.data()) != sinew::Status::Ok)
-        return fail(c, fmi2Error, "fmi2Reset: initial states: " + c->instance->message());
+    if (sinew_initial_states(c->instance, 0.0, c->x.data()) != SINEW_OK)
+        return fail(c, fmi2Error,
+                    std::string("fmi2Reset: initial states: ") + sinew_last_error(c->instance));
     return fmi2OK;
 }
 
@@ -483,12 +509,12 @@ SINEW_FMI_EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component comp, fmi2
         return fail(c, fmi2Error, "fmi2CompletedIntegratorStep: null output argument");
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
-    if (c->plant->num_constraints() == 0) return fmi2OK;
+    if (!c->constrained) return fmi2OK;
     // Constrained models: move x back onto the constraint manifold at each step; if that moved
     // it, ask for an event so the importer reads the states again.
     std::copy(c->x.begin(), c->x.end(), c->x_before.begin());
-    fmi2Status st =
-        report(c, c->instance->project(c->time, c->x.data(), 1e-10), "fmi2CompletedIntegratorStep");
+    fmi2Status st = report(c, sinew_project(c->instance, c->time, c->x.data(), 1e-10),
+                           "fmi2CompletedIntegratorStep");
     if (st > fmi2Warning) return st;
     if (c->x_before != c->x) {
         invalidate(c);

@@ -302,33 +302,33 @@ void require_unique_names(const FmuLayout &layout) {
 
 }  // namespace
 
-FmuLayout fmu_layout(const Plant &plant) {
+FmuLayout fmu_layout(const FmuModelNames &names) {
     FmuLayout l;
-    l.num_states = plant.num_states();
-    l.num_inputs = plant.num_inputs();
-    l.num_outputs = static_cast<int>(plant.outputs().size());
-    l.output_feedthrough = plant.output_feedthrough();
+    l.num_states = static_cast<int>(names.states.size());
+    l.num_inputs = static_cast<int>(names.inputs.size());
+    l.num_outputs = static_cast<int>(names.outputs.size());
+    l.output_feedthrough = names.output_feedthrough;
     for (int i = 0; i < l.num_states; ++i)
-        l.variables.push_back({plant.state_names()[i], FmuVariableKind::State, i, false});
+        l.variables.push_back({names.states[i], FmuVariableKind::State, i, false});
     for (int i = 0; i < l.num_states; ++i)
         l.variables.push_back(
-            {"der(" + plant.state_names()[i] + ")", FmuVariableKind::Derivative, i, false});
+            {"der(" + names.states[i] + ")", FmuVariableKind::Derivative, i, false});
     for (int i = 0; i < l.num_inputs; ++i)
-        l.variables.push_back({plant.input_names()[i], FmuVariableKind::Input, i, false});
+        l.variables.push_back({names.inputs[i], FmuVariableKind::Input, i, false});
     for (int k = 0; k < l.num_outputs; ++k) {
-        const OutputSpec &o = plant.outputs()[k];
-        if (o.kind == OutputKind::State) {
-            l.variables[o.index].is_output = true;
-            l.output_refs.push_back(static_cast<unsigned>(o.index));
+        const std::string &name = names.outputs[k];
+        if (const int state = names.output_state[k]; state >= 0) {
+            l.variables[state].is_output = true;
+            l.output_refs.push_back(static_cast<unsigned>(state));
             continue;
         }
         // A name selected twice is one variable.
         unsigned ref = 0;
         bool found = false;
         for (size_t vr = 0; vr < l.variables.size() && !found; ++vr) {
-            if (l.variables[vr].name == o.name) {
+            if (l.variables[vr].name == name) {
                 if (l.variables[vr].kind != FmuVariableKind::Output)
-                    throw Error("export-fmu: output '" + o.name +
+                    throw Error("export-fmu: output '" + name +
                                 "' has the name of another variable");
                 ref = static_cast<unsigned>(vr);
                 found = true;
@@ -336,12 +336,24 @@ FmuLayout fmu_layout(const Plant &plant) {
         }
         if (!found) {
             ref = static_cast<unsigned>(l.variables.size());
-            l.variables.push_back({o.name, FmuVariableKind::Output, k, false});
+            l.variables.push_back({name, FmuVariableKind::Output, k, false});
         }
         l.output_refs.push_back(ref);
     }
     require_unique_names(l);
     return l;
+}
+
+FmuLayout fmu_layout(const Plant &plant) {
+    FmuModelNames names;
+    names.states = plant.state_names();
+    names.inputs = plant.input_names();
+    for (const OutputSpec &o : plant.outputs()) {
+        names.outputs.push_back(o.name);
+        names.output_state.push_back(o.kind == OutputKind::State ? o.index : -1);
+    }
+    names.output_feedthrough = plant.output_feedthrough();
+    return fmu_layout(names);
 }
 
 std::string fmu_guid(const std::string &model_bytes, const std::string &load_options) {

@@ -42,6 +42,14 @@ struct FmuLayout {
     bool output_feedthrough = false;
 };
 
+// What the layout depends on: the model's names, as the C ABI gives them.
+struct FmuModelNames {
+    std::vector<std::string> states, inputs, outputs;  // the selected outputs, in order
+    std::vector<int> output_state;                     // the state an output is, else -1
+    bool output_feedthrough = false;
+};
+
+FmuLayout fmu_layout(const FmuModelNames &names);
 FmuLayout fmu_layout(const Plant &plant);
 
 // "{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}" from a 128-bit FNV-1a hash of the model file's bytes,
