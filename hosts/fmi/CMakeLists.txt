@@ -6,6 +6,21 @@ target_include_directories(sinew_fmihost PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(sinew_fmihost PUBLIC tinyxml2::tinyxml2 ${CMAKE_DL_LIBS})
 target_compile_options(sinew_fmihost PRIVATE ${SINEW_WARNINGS})
+# The FMI types and function types from the standard's own headers when the reference collection
+# has them (then a mistake in Sinew's src/fmu/fmi2_api.h cannot hide behind the importer), else
+# from Sinew's header, written from the standard.
+if(DEFINED SINEW_REFERENCE_DIR)
+  set(fmi2_headers ${SINEW_REFERENCE_DIR}/fmi2/headers)
+else()
+  set(fmi2_headers ${CMAKE_SOURCE_DIR}/../shared/reference/fmi2/headers)
+endif()
+if(EXISTS ${fmi2_headers}/fmi2FunctionTypes.h)
+  message(STATUS "FMI importer: the standard's headers in ${fmi2_headers}")
+  target_include_directories(sinew_fmihost PUBLIC ${fmi2_headers})
+  target_compile_definitions(sinew_fmihost PUBLIC SINEW_FMI2_STANDARD_HEADERS)
+else()
+  message(STATUS "FMI importer: Sinew's src/fmu/fmi2_api.h (no standard headers in ${fmi2_headers})")
+endif()
 
 add_executable(sinew_fmi_run ${CMAKE_CURRENT_SOURCE_DIR}/tools/fmi_run_main.cpp)
 set_target_properties(sinew_fmi_run PROPERTIES OUTPUT_NAME sinew-fmi-run

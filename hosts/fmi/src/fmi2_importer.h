@@ -9,7 +9,11 @@
 #include <string>
 #include <vector>
 
+#if defined(SINEW_FMI2_STANDARD_HEADERS)
+#include "fmi2FunctionTypes.h"  // the standard's own, when the build found them
+#else
 #include "fmu/fmi2_api.h"
+#endif
 
 namespace fmihost {
 
