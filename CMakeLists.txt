@@ -77,6 +77,7 @@ else()
 endif()
 set_source_files_properties(src/plant/simbody_build.cpp PROPERTIES
   COMPILE_DEFINITIONS "SINEW_SIMBODY_NDEBUG=${SINEW_SIMBODY_NDEBUG_VALUE}")
+file(WRITE ${CMAKE_BINARY_DIR}/sinew_simbody_ndebug.txt "${SINEW_SIMBODY_NDEBUG_VALUE}\n")
 find_package(tinyxml2 REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial)
 find_package(Threads REQUIRED)

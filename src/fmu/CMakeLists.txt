@@ -31,10 +31,11 @@ if(TARGET sinew_cli)
 endif()
 
 # The compiler and flags that compile fmu2.cpp, one per line, for tests/script_fmu_headers.sh,
-# which compiles it again (syntax only) against the FMI standard's own headers.
+# which compiles it again (syntax only) against the FMI standard's own headers, and
+# tests/script_simbody_mismatch.sh (which also links libSimTKcommon from the -L folder).
 # (/usr/include is left out: as a -I folder it breaks libstdc++'s #include_next.)
 set(fmu_includes "$<TARGET_PROPERTY:sinew_plant,INTERFACE_INCLUDE_DIRECTORIES>")
 set(fmu_includes "$<FILTER:$<REMOVE_DUPLICATES:${fmu_includes}>,EXCLUDE,^/usr/include/?$>")
 set(fmu_defines "$<REMOVE_DUPLICATES:$<TARGET_PROPERTY:sinew_plant,INTERFACE_COMPILE_DEFINITIONS>>")
 file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/sinew_fmu_syntax_flags.txt CONTENT
-  "${CMAKE_CXX_COMPILER}\n-std=c++17\n-I$<JOIN:${fmu_includes},\n-I>\n-D$<JOIN:${fmu_defines},\n-D>\n")
+  "${CMAKE_CXX_COMPILER}\n-std=c++17\n-I$<JOIN:${fmu_includes},\n-I>\n-D$<JOIN:${fmu_defines},\n-D>\n-L${Simbody_LIB_DIR}\n")
