@@ -5,7 +5,9 @@ packages=(build-essential cmake pkg-config libsimbody-dev libsundials-dev libeig
           liburdfdom-dev libtinyxml2-dev libgtest-dev python3 python3-matplotlib python3-numpy
           python3-scipy clang libclang-rt-14-dev  # clang + its runtimes: libFuzzer
           python3-pip python3-setuptools python3-wheel python3-venv  # pip install ./python, offline
-          octave octave-dev scilab-cli scilab-full-bin)  # hosts: MEX (mkoctfile), Xcos block
+          octave octave-dev scilab-cli scilab-full-bin  # hosts: MEX (mkoctfile), Xcos block
+          libxml2-utils  # xmllint: the FMU description against the FMI schema
+          locales)  # localedef: the decimal-comma locale test
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
