@@ -1,9 +1,12 @@
 find_package(GTest REQUIRED)
 
-# Reference data lives beside the project (../shared/reference); CI has it there too.
+# Reference data lives beside the project (../shared/reference); CI has it there too. This is the
+# default: $SINEW_REFERENCE_DIR overrides it when the tests run. Tests that need it and do not
+# find it exit 77, which CTest reports as SKIPPED (SKIP_RETURN_CODE below).
 set(SINEW_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH "OpenSim reference data")
 
-# Every tests/test_*.cpp is one GoogleTest program, registered as one CTest test.
+# Every tests/test_*.cpp is one GoogleTest program, registered as one CTest test; its main() is
+# test_support.cpp's (GoogleTest's, plus exit 77 when tests skipped for want of the reference).
 file(GLOB SINEW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(FILTER SINEW_TEST_SOURCES EXCLUDE REGEX "test_support.cpp$")
 foreach(src ${SINEW_TEST_SOURCES})
@@ -16,7 +19,7 @@ foreach(src ${SINEW_TEST_SOURCES})
       set(link sinew_${module})
     endif()
   endforeach()
-  target_link_libraries(${name} PRIVATE ${link} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${link} GTest::gtest)
   target_compile_options(${name} PRIVATE ${SINEW_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -47,5 +50,10 @@ foreach(script ${SINEW_SCRIPT_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${script})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "SINEW_BIN=$<TARGET_FILE:sinew_cli>;SINEW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SINEW_BINARY_DIR=${CMAKE_BINARY_DIR};SINEW_REFERENCE_DIR=${SINEW_REFERENCE_DIR}")
+    "SINEW_BIN=$<TARGET_FILE:sinew_cli>;SINEW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SINEW_BINARY_DIR=${CMAKE_BINARY_DIR};SINEW_REFERENCE_DEFAULT=${SINEW_REFERENCE_DIR}")
 endforeach()
+
+# Exit code 77 is CTest's SKIPPED, for every test here: a program or script that lacks what it
+# needs (the reference collection, Octave, Scilab) says so in one line and exits 77.
+get_property(SINEW_ALL_TESTS DIRECTORY PROPERTY TESTS)
+set_tests_properties(${SINEW_ALL_TESTS} PROPERTIES SKIP_RETURN_CODE 77)

@@ -3,15 +3,56 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <mutex>
+#include <set>
 
 namespace sinew::test {
+
+namespace {
+
+// The reference files that tests of this program asked for and did not find.
+struct MissingReferences {
+    std::mutex mutex;
+    std::set<std::string> files;
+};
+
+MissingReferences &missing_references() {
+    static MissingReferences m;
+    return m;
+}
+
+}  // namespace
 
 std::string source_path(const std::string &relative) {
     return std::string(SINEW_SOURCE_DIR) + "/" + relative;
 }
 
+std::string data_path(const std::string &relative) {
+    return source_path("tests/data/" + relative);
+}
+
+std::string reference_dir() {
+    const char *env = std::getenv("SINEW_REFERENCE_DIR");
+    return env != nullptr && *env != '\0' ? std::string(env) : std::string(SINEW_REFERENCE_DIR);
+}
+
 std::string reference_path(const std::string &relative) {
-    return std::string(SINEW_REFERENCE_DIR) + "/" + relative;
+    return reference_dir() + "/" + relative;
+}
+
+std::string missing_reference(std::initializer_list<std::string> relative) {
+    std::string missing;
+    for (const std::string &file : relative) {
+        if (std::filesystem::exists(reference_path(file))) continue;
+        missing += (missing.empty() ? "" : ", ") + file;
+        MissingReferences &m = missing_references();
+        std::lock_guard<std::mutex> lock(m.mutex);
+        m.files.insert(file);
+    }
+    if (missing.empty()) return "";
+    return "needs " + missing + " from the reference collection " + reference_dir() +
+           " (set SINEW_REFERENCE_DIR)";
 }
 
 std::string scratch_dir(const std::string &name) {
@@ -31,3 +72,19 @@ std::string write_scratch_file(const std::string &dir, const std::string &name,
 }
 
 }  // namespace sinew::test
+
+// The test programs' main: GoogleTest's, except that a program which passed but skipped tests
+// for want of the reference collection exits 77, which CTest reports as SKIPPED.
+int main(int argc, char **argv) {
+    testing::InitGoogleTest(&argc, argv);
+    const int status = RUN_ALL_TESTS();
+    auto &m = sinew::test::missing_references();
+    if (status != 0 || m.files.empty()) return status;
+    const testing::UnitTest &u = *testing::UnitTest::GetInstance();
+    std::string files;
+    for (const std::string &f : m.files) files += (files.empty() ? "" : ", ") + f;
+    std::cout << "SKIPPED " << u.skipped_test_count() << " of " << u.total_test_count()
+              << " tests: they need " << files << " from the reference collection "
+              << sinew::test::reference_dir() << " (set SINEW_REFERENCE_DIR)\n";
+    return 77;
+}

@@ -1,0 +1,15 @@
+# Sourced by the script tests (tests/script_*.sh): where the reference collection is, and the
+# skip that CTest reports as SKIPPED (exit 77, SKIP_RETURN_CODE in tests/CMakeLists.txt).
+# $SINEW_REFERENCE_DIR, when set, overrides the build's default ($SINEW_REFERENCE_DEFAULT).
+SINEW_REFERENCE_DIR=${SINEW_REFERENCE_DIR:-${SINEW_REFERENCE_DEFAULT:-$SINEW_SOURCE_DIR/../shared/reference}}
+export SINEW_REFERENCE_DIR
+
+# require_reference FILE...: exits 77 with one line naming the files missing from the collection.
+require_reference() {
+  local missing=() f
+  for f in "$@"; do [ -e "$SINEW_REFERENCE_DIR/$f" ] || missing+=("$f"); done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "SKIPPED $(basename "$0" .sh): needs ${missing[*]} from the reference collection" \
+    "$SINEW_REFERENCE_DIR (set SINEW_REFERENCE_DIR)"
+  exit 77
+}
