@@ -5,10 +5,11 @@
 # report times: RMS < 1e-4 deg on both joints. Then the failures: a bad resource location, a
 # missing model file (the loader's own message, as the C ABI reports it), a changed model (GUID).
 set -euo pipefail
+source "$(dirname "$0")/test_support.sh"
 work=$SINEW_BINARY_DIR/test_tmp/fmu
 rm -rf "$work" && mkdir -p "$work/elsewhere"
 model=$SINEW_SOURCE_DIR/models/arm26.osim
-controls=$SINEW_REFERENCE_DIR/opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml
+controls=$SINEW_SOURCE_DIR/tests/data/opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml
 run=$SINEW_BINARY_DIR/sinew-fmi-run
 fail() { echo "FAILED: $*"; exit 1; }
 

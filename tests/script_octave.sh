@@ -5,13 +5,14 @@
 # test_arm26_open_loop.m (ode45 and ode15s at 1e-10 against `sinew forward --tolerance 1e-10`,
 # RMS < 1e-4 deg on both joints) and test_pole_closed_loop.m (arm26 balancing a pole under a
 # PID with random disturbances and projection; the pole stays within 10 deg of vertical).
-# Needs octave and octave-dev (mkoctfile); without them the test says so and exits 0 (set
-# SINEW_REQUIRE_OCTAVE=1 to fail instead).
+# Needs octave and octave-dev (mkoctfile); without them the test says so and exits 77, CTest's
+# SKIPPED (set SINEW_REQUIRE_OCTAVE=1 to fail instead). The controls come from tests/data/,
+# which mirrors the reference collection's layout.
 set -euo pipefail
 skip() {
-  echo "SKIP script_octave: $*"
+  echo "SKIPPED script_octave: $*"
   if [ "${SINEW_REQUIRE_OCTAVE:-0}" = 1 ]; then exit 1; fi
-  exit 0
+  exit 77
 }
 command -v octave-cli > /dev/null || skip "octave-cli not found (apt-get install octave octave-dev)"
 command -v mkoctfile > /dev/null || skip "mkoctfile not found (apt-get install octave-dev)"
@@ -20,6 +21,7 @@ if [ "${SINEW_SANITIZED:-0}" = 1 ]; then skip "not run with a sanitized libsinew
 tmp=$SINEW_BINARY_DIR/test_tmp/octave
 mkdir -p "$tmp"
 "$SINEW_SOURCE_DIR/sfunction/make_sinew_mex.sh" "$SINEW_BINARY_DIR" "$tmp"
+SINEW_REFERENCE_DIR=$SINEW_SOURCE_DIR/tests/data
 controls=$SINEW_REFERENCE_DIR/opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml
 "$SINEW_BIN" forward --model "$SINEW_SOURCE_DIR/models/arm26.osim" --controls "$controls" \
   --tolerance 1e-10 --results-dir "$tmp" --name forward --quiet --equilibrate off \

@@ -3,6 +3,8 @@
 # Debian's python3-numpy and python3-scipy install into /usr/bin/python3, and a python3 earlier
 # on PATH (pyenv, a venv) may not see them.
 set -euo pipefail
+# The test reads the controls from $SINEW_REFERENCE_DIR: tests/data/ mirrors the collection's layout.
+export SINEW_REFERENCE_DIR=$SINEW_SOURCE_DIR/tests/data
 py=/usr/bin/python3
 "$py" -c 'import numpy, scipy' || { echo "need python3-numpy and python3-scipy for $py"; exit 1; }
 export SINEW_LIBRARY=$SINEW_BINARY_DIR/libsinew.so

@@ -13,12 +13,13 @@
 # each run is under `timeout`, and a run that times out is accepted only when its result file
 # ends with the "# complete" line its script writes last; the results are checked here.
 # Needs scilab-cli and scilab-full-bin (Xcos' simulator libraries) and scilab-include; without
-# them the test says so and exits 0 (set SINEW_REQUIRE_SCILAB=1 to fail instead).
+# them the test says so and exits 77, CTest's SKIPPED (set SINEW_REQUIRE_SCILAB=1 to fail
+# instead). The controls come from tests/data/, which mirrors the reference collection's layout.
 set -euo pipefail
 skip() {
-  echo "SKIP script_scilab: $*"
+  echo "SKIPPED script_scilab: $*"
   if [ "${SINEW_REQUIRE_SCILAB:-0}" = 1 ]; then exit 1; fi
-  exit 0
+  exit 77
 }
 command -v scilab-cli > /dev/null || skip "scilab-cli not found (apt-get install scilab-cli scilab-full-bin)"
 [ -f /usr/include/scilab/scicos_block4.h ] || skip "scicos_block4.h not found (apt-get install scilab-include)"
@@ -29,6 +30,7 @@ tmp=$SINEW_BINARY_DIR/test_tmp/scilab
 mkdir -p "$tmp"
 rm -f "$tmp"/*.txt
 "$SINEW_SOURCE_DIR/sfunction/make_sinew_scicos.sh" "$SINEW_BINARY_DIR" "$tmp"
+SINEW_REFERENCE_DIR=$SINEW_SOURCE_DIR/tests/data
 export SINEW_SOURCE_DIR SINEW_REFERENCE_DIR SINEW_SCICOS_DIR=$tmp
 controls=$SINEW_REFERENCE_DIR/opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml
 "$SINEW_BIN" forward --model "$SINEW_SOURCE_DIR/models/arm26.osim" --controls "$controls" \

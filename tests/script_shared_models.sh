@@ -2,6 +2,8 @@
 # Every model of ../shared/reference/models/ through `sinew info` (states with their default
 # values, inputs) and `sinew analyze` (muscle lengths and moment arms at the default pose).
 set -euo pipefail
+source "$(dirname "$0")/test_support.sh"
+require_reference models
 out=$SINEW_BINARY_DIR/test_tmp/shared_models_cli
 rm -rf "$out" && mkdir -p "$out"
 fail() { echo "FAILED: $*"; exit 1; }

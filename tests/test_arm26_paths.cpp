@@ -82,7 +82,7 @@ std::vector<Transform> poses(const ModelSpec &m, const std::vector<double> &q) {
 }
 
 TEST(Arm26Paths, AllMusclesOverTheElbowRange) {
-    ModelSpec m = sinew::read_osim_file(sinew::test::reference_path("arm26.osim"));
+    ModelSpec m = sinew::read_osim_file(sinew::test::source_path("models/arm26.osim"));
     const int elbow = m.find_coordinate("r_elbow_flex");
     const int shoulder = m.find_coordinate("r_shoulder_elev");
     ASSERT_GE(elbow, 0);
@@ -135,7 +135,7 @@ TEST(Arm26Paths, AllMusclesOverTheElbowRange) {
 }
 
 TEST(Arm26Paths, BrachialisMatchesHandBuiltNumbers) {
-    ModelSpec m = sinew::read_osim_file(sinew::test::reference_path("arm26.osim"));
+    ModelSpec m = sinew::read_osim_file(sinew::test::source_path("models/arm26.osim"));
     const int bra = m.find_force("BRA");
     ASSERT_GE(bra, 0);
     GeometryPath path(m, m.forces[bra]);

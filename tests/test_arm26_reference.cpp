@@ -44,7 +44,7 @@ ForwardResult run_setup(const std::string &setup, const std::string &load_option
 
 void expect_matches(const Storage &ours, const std::string &reference_file, const Tolerances &tol,
                     const char *what) {
-    Storage ref = read_storage(test::reference_path(reference_file));
+    Storage ref = read_storage(test::data_path(reference_file));
     StorageComparison c = compare_storages(ref, ours);
     ASSERT_GT(c.rows, 100) << what << ": nothing compared";
     ASSERT_EQ(c.columns.size(), 16u) << what << ": columns compared";
@@ -70,6 +70,7 @@ void expect_matches(const Storage &ours, const std::string &reference_file, cons
 }  // namespace
 
 TEST(Arm26Reference, OpenSim2xThelenMatchesForwardTestStandard) {
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/Forward/arm26_Setup_Forward.xml");
     // OpenSim's testForward renames Thelen2003Muscle to Thelen2003Muscle_Deprecated; the load
     // option does the same. Setup: tolerance 1e-5, initial states file, SO controls.
     ForwardResult r = run_setup("opensim-core/HEAD/Forward/arm26_Setup_Forward.xml",
@@ -81,6 +82,7 @@ TEST(Arm26Reference, OpenSim2xThelenMatchesForwardTestStandard) {
 }
 
 TEST(Arm26Reference, OpenSim41ModernThelenWithEquilibriumAtTolerance1e8) {
+    SINEW_REQUIRE_REFERENCE("opensim41/arm26_SO_tol1e-8.xml", "arm26.osim");
     ForwardResult r = run_setup("opensim41/arm26_SO_tol1e-8.xml", "", "arm26_41_tol1e-8");
     ASSERT_TRUE(r.ok) << r.message;
     expect_matches(r.states, "opensim41/arm26_SO_tol1e-8_states.sto", {0.01 * kDeg, 1e-4, 1e-6},
@@ -109,7 +111,7 @@ int wrap_kind(const Plant &plant, const SimTK::State &s, int m) {
 // central differences at 50 random poses; returns the largest |r + dL/dq| per wrap kind.
 std::array<double, 3> moment_arm_errors(const std::string &load_options,
                                         std::array<int, 3> &count) {
-    auto plant = Plant::build(read_model_file(test::reference_path("arm26.osim")),
+    auto plant = Plant::build(read_model_file(test::source_path("models/arm26.osim")),
                               parse_load_options(load_options));
     const int nc = plant->num_coordinates();
     std::mt19937 rng(2012);
@@ -192,6 +194,7 @@ TEST(Arm26Paths, MomentArmsEqualMinusDLdqWithGeodesicWrapping) {
 }
 
 TEST(Arm26Power, KineticEnergyRateEqualsMusclePowerWithoutGravity) {
+    SINEW_REQUIRE_REFERENCE("opensim41/arm26_SO_tol1e-8.xml", "arm26.osim");
     // Without gravity: see power_balance.h.
     auto plant = Plant::build(read_model_file(test::reference_path("arm26.osim")),
                               parse_load_options("gravity=0,0,0"));
@@ -214,6 +217,7 @@ TEST(Arm26Power, KineticEnergyRateEqualsMusclePowerWithoutGravity) {
 }
 
 TEST(Arm26Model, ProjectModelFileReproducesOpenSimArm26) {
+    SINEW_REQUIRE_REFERENCE("arm26.osim");
     // models/arm26.osim is our own file with the published parameters; it must give the same
     // motion as OpenSim's arm26.osim under the same controls.
     std::vector<Storage> runs;
@@ -222,7 +226,7 @@ TEST(Arm26Model, ProjectModelFileReproducesOpenSimArm26) {
         ForwardOptions o;
         o.model_file = file;
         o.controls_file =
-            test::reference_path("opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
+            test::data_path("opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
         o.equilibrate = true;
         o.tolerance = 1e-10;
         o.report_interval = 0.01;

@@ -111,6 +111,7 @@ TEST(ForwardTool, RefusesCPodesWithAReasonInsteadOfAborting) {
 }
 
 TEST(Arm26, BothFileLayoutsSwingTheSameWithoutMuscles) {
+    SINEW_REQUIRE_REFERENCE("arm26.osim", "opensim-core/HEAD/Forward/arm26.osim");
     const std::string v4 = test::reference_path("arm26.osim");
     const std::string v2 = test::reference_path("opensim-core/HEAD/Forward/arm26.osim");
     // Start away from the hanging rest pose so that gravity swings both joints.

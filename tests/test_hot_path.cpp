@@ -69,6 +69,7 @@ void open_run(const std::string &file, const char *options, AbiRun &r) {
 
 TEST_P(HotPath, DerivativesAndOutputsDoNotAllocate) {
     const Case &c = GetParam();
+    SINEW_REQUIRE_REFERENCE(c.file);
     char err[1024];
     sinew_model *m = nullptr;
     ASSERT_EQ(sinew_model_load_ex(c.file.c_str(), c.options, &m, err, sizeof err), SINEW_OK) << err;

@@ -8,6 +8,7 @@
 #include "test_support.h"
 
 using sinew::Storage;
+using sinew::test::data_path;
 using sinew::test::reference_path;
 
 namespace {
@@ -46,7 +47,7 @@ TEST(IoCompare, CanonicalNames) {
 
 TEST(IoCompare, FileAgainstItself) {
     Storage s =
-        sinew::read_storage(reference_path("opensim-core/HEAD/Forward/std_arm26_states.sto"));
+        sinew::read_storage(data_path("opensim-core/HEAD/Forward/std_arm26_states.sto"));
     sinew::StorageComparison c = sinew::compare_storages(s, s);
     EXPECT_EQ(c.rows, 389);
     ASSERT_EQ(c.columns.size(), 16u);
@@ -64,7 +65,7 @@ TEST(IoCompare, FileAgainstItself) {
 
 // An OpenSim 4.1 file (path labels, other column order) against a 2.x-labelled copy of itself.
 TEST(IoCompare, MatchesPathLabelsToOldNames) {
-    Storage v4 = sinew::read_storage(reference_path("opensim41/arm26_SO_tol1e-8_states.sto"));
+    Storage v4 = sinew::read_storage(data_path("opensim41/arm26_SO_tol1e-8_states.sto"));
     Storage old = v4;
     for (std::string &l : old.labels) l = sinew::canonical_state_name(l);
     EXPECT_EQ(old.labels[2], "r_shoulder_elev_u");
@@ -80,7 +81,7 @@ TEST(IoCompare, MatchesPathLabelsToOldNames) {
 
     // Against the 2.x standard (a different simulation): all 16 columns pair up.
     Storage std26 =
-        sinew::read_storage(reference_path("opensim-core/HEAD/Forward/std_arm26_states.sto"));
+        sinew::read_storage(data_path("opensim-core/HEAD/Forward/std_arm26_states.sto"));
     sinew::StorageComparison x = sinew::compare_storages(std26, v4);
     EXPECT_EQ(x.columns.size(), 16u);
     EXPECT_EQ(x.rows, 389);
@@ -127,8 +128,8 @@ TEST(IoCompare, ShiftedCopyGivesTheShift) {
 // The README's figure: OpenSim 4.1 at tolerance 1e-3 against 1e-8 differs by RMS 1.5 deg
 // (shoulder) and 4.2 deg (elbow) over the run.
 TEST(IoCompare, ToleranceSpreadOfOpenSim41) {
-    Storage fine = sinew::read_storage(reference_path("opensim41/arm26_SO_tol1e-8_states.sto"));
-    Storage coarse = sinew::read_storage(reference_path("opensim41/arm26_SO_tol1e-3_states.sto"));
+    Storage fine = sinew::read_storage(data_path("opensim41/arm26_SO_tol1e-8_states.sto"));
+    Storage coarse = sinew::read_storage(data_path("opensim41/arm26_SO_tol1e-3_states.sto"));
     sinew::StorageComparison c = sinew::compare_storages(fine, coarse);
     EXPECT_EQ(c.rows, 827);
     EXPECT_EQ(c.columns.size(), 16u);
@@ -140,6 +141,7 @@ TEST(IoCompare, ToleranceSpreadOfOpenSim41) {
 }
 
 TEST(IoCompare, DegreesAgainstRadians) {
+    SINEW_REQUIRE_REFERENCE(kFD + "PhysiologicalResults/arm26_states.sto");
     Storage sto =
         sinew::read_storage(reference_path(kFD + "PhysiologicalResults/arm26_states.sto"));
     Storage mot =

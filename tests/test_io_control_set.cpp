@@ -8,6 +8,7 @@
 #include "test_support.h"
 
 using sinew::ControlSet;
+using sinew::test::data_path;
 using sinew::test::reference_path;
 using sinew::test::scratch_dir;
 using sinew::test::write_scratch_file;
@@ -45,7 +46,7 @@ std::string linear(const std::string &name, const std::string &props,
 
 TEST(IoControlSet, ReadsArm26StaticOptimizationControls) {
     ControlSet cs = sinew::read_control_set(
-        reference_path("opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml"));
+        data_path("opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml"));
     EXPECT_EQ(cs.name, "Control Set");
     ASSERT_EQ(cs.size(), 6);
     const char *muscles[] = {"TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"};
@@ -94,6 +95,7 @@ TEST(IoControlSet, ReadsArm26StaticOptimizationControls) {
 
 // Tools_Test/arm26_controls.xml: CMC output with use_steps=true for the muscles.
 TEST(IoControlSet, UseStepsFollowsOpenSim) {
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/Tools_Test/arm26_controls.xml");
     ControlSet cs =
         sinew::read_control_set(reference_path("opensim-core/HEAD/Tools_Test/arm26_controls.xml"));
     ASSERT_EQ(cs.size(), 8);
@@ -160,6 +162,7 @@ TEST(IoControlSet, StepsAndExtrapolationOnASmallCurve) {
 }
 
 TEST(IoControlSet, DefaultsBlockAndEmptySets) {
+    SINEW_REQUIRE_REFERENCE("opensim-models/CMC_tutorial/OutputReference/ComputedMuscleControl/Results/arm26_controls.xml");
     std::string dir = scratch_dir("io_control_set");
     // The CMC result's <defaults> ControlLinear is not a control.
     ControlSet cmc = sinew::read_control_set(

@@ -35,6 +35,7 @@ bool exists(const std::string &p) {
 }  // namespace
 
 TEST(IoForwardSetup, OpenSimForwardTest) {
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/Forward/arm26_Setup_Forward.xml");
     const std::string dir = reference_path("opensim-core/HEAD/Forward");
     ForwardSetup s = sinew::read_forward_setup(dir + "/arm26_Setup_Forward.xml");
     EXPECT_EQ(s.name, "arm26");
@@ -69,6 +70,7 @@ TEST(IoForwardSetup, OpenSimForwardTest) {
 }
 
 TEST(IoForwardSetup, OpenSim41Setup) {
+    SINEW_REQUIRE_REFERENCE("opensim41/arm26_SO_tol1e-8.xml");
     const std::string dir = reference_path("opensim41");
     ForwardSetup s = sinew::read_forward_setup(dir + "/arm26_SO_tol1e-8.xml");
     EXPECT_EQ(s.name, "arm26_SO_tol1e-8");
@@ -100,6 +102,7 @@ TEST(IoForwardSetup, OpenSim41Setup) {
 }
 
 TEST(IoForwardSetup, CmcTutorialSetup) {
+    SINEW_REQUIRE_REFERENCE("opensim-models/CMC_tutorial/OutputReference/ForwardDynamics/arm26_Setup_Forward.xml");
     const std::string dir =
         reference_path("opensim-models/CMC_tutorial/OutputReference/ForwardDynamics");
     ForwardSetup s = sinew::read_forward_setup(dir + "/arm26_Setup_Forward.xml");

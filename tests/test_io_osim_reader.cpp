@@ -81,6 +81,7 @@ void expect_contains(const std::string &msg, std::initializer_list<const char *>
 }  // namespace
 
 TEST(OsimReader, Arm26Version40) {
+    SINEW_REQUIRE_REFERENCE("arm26.osim");
     const ModelSpec m = read_osim_file(reference_path("arm26.osim"));
     EXPECT_EQ(m.file_version, 40000);
     EXPECT_NEAR(m.gravity[1], -9.8066, 1e-12);
@@ -196,6 +197,7 @@ TEST(OsimReader, Arm26Version40) {
 }
 
 TEST(OsimReader, Arm26Version20302) {
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/Forward/arm26.osim");
     const ModelSpec m = read_osim_file(reference_path("opensim-core/HEAD/Forward/arm26.osim"));
     EXPECT_EQ(m.file_version, 20302);
     ASSERT_EQ(m.bodies.size(), 3u);  // ground is a Body here; no base
@@ -235,6 +237,7 @@ TEST(OsimReader, Arm26Version20302) {
 }
 
 TEST(OsimReader, OtherArm26Copies) {
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/CMC/arm26.osim", "opensim-models/CMC_tutorial/InverseKinematics/arm26.osim");
     for (const char *f :
          {"opensim-core/HEAD/CMC/arm26.osim", "opensim-core/HEAD/Tools_Test/arm26.osim",
           "opensim-core/HEAD/Tests_shared/arm26.osim",
@@ -262,6 +265,7 @@ TEST(OsimReader, OtherArm26Copies) {
 }
 
 TEST(OsimReader, GaitModels) {
+    SINEW_REQUIRE_REFERENCE("models");
     struct Expect {
         const char *file;
         std::size_t bodies, joints, coords, forces, constraints;

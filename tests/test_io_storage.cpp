@@ -45,6 +45,7 @@ const std::string kSO = "opensim-models/CMC_tutorial/OutputReference/StaticOptim
 
 // Every .sto/.mot in the reference folder reads, and its row count matches its header.
 TEST(IoStorage, ReadsEveryReferenceFile) {
+    SINEW_REQUIRE_REFERENCE("opensim-core", "opensim-models", "opensim41");
     int files = 0;
     for (const auto &entry : std::filesystem::recursive_directory_iterator(reference_path(""))) {
         std::string ext = entry.path().extension().string();
@@ -65,7 +66,7 @@ TEST(IoStorage, ReadsEveryReferenceFile) {
 
 TEST(IoStorage, ForwardStandardHeaderAndValues) {
     // Version-0 header (name, nRows, nColumns, endheader), 20-decimal values.
-    Storage s = sinew::read_storage(reference_path(kForward + "std_arm26_states.sto"));
+    Storage s = sinew::read_storage(sinew::test::data_path(kForward + "std_arm26_states.sto"));
     EXPECT_EQ(s.name, "arm26_states");
     EXPECT_EQ(s.version, 0);
     EXPECT_FALSE(s.in_degrees);
@@ -85,6 +86,7 @@ TEST(IoStorage, ForwardStandardHeaderAndValues) {
 }
 
 TEST(IoStorage, HeaderQuirks) {
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/CMC/arm26_InverseKinematics.mot", kFD + "PhysiologicalResults/arm26_states_degrees.mot", kSO + "PhysiologicalResults/arm26_StaticOptimization_force.sto");
     // Trailing tabs on every header line.
     Storage init = sinew::read_storage(reference_path(kForward + "arm26_InitialStates.sto"));
     EXPECT_EQ(init.name, "S26pre_CMC_states");
@@ -130,6 +132,7 @@ TEST(IoStorage, HeaderQuirks) {
 
 // Reading an OpenSim 4 file and writing it at the tool's output precision gives the same bytes.
 TEST(IoStorage, RewritesOpenSimFilesByteForByte) {
+    SINEW_REQUIRE_REFERENCE("opensim41", "opensim-models", "opensim-core/HEAD/CMC");
     struct Case {
         std::string file;
         int precision;
@@ -159,6 +162,7 @@ TEST(IoStorage, RewritesOpenSimFilesByteForByte) {
 }
 
 TEST(IoStorage, SimmHeaderMatchesOpenSims) {
+    SINEW_REQUIRE_REFERENCE(kFD + "PhysiologicalResults/arm26_states_degrees.mot");
     std::string file = kFD + "PhysiologicalResults/arm26_states_degrees.mot";
     std::string original = slurp(reference_path(file));
     Storage s = sinew::parse_storage(original, file);
@@ -328,7 +332,7 @@ TEST(IoStorage, Interpolate) {
     EXPECT_TRUE(std::isnan(sinew::interpolate(Storage{}, 0, 0.5)));
 
     // On the reference file: exact at a row's time, between neighbours at midpoints.
-    Storage ref = sinew::read_storage(reference_path(kForward + "std_arm26_states.sto"));
+    Storage ref = sinew::read_storage(sinew::test::data_path(kForward + "std_arm26_states.sto"));
     for (int i = 100; i < 110; ++i) {
         EXPECT_EQ(sinew::interpolate(ref, 2, ref.time(i)), ref.rows[i][2]);
         double mid = 0.5 * (ref.time(i) + ref.time(i + 1));
@@ -338,6 +342,7 @@ TEST(IoStorage, Interpolate) {
 }
 
 TEST(IoStorage, DegreesConversion) {
+    SINEW_REQUIRE_REFERENCE(kFD + "PhysiologicalResults/arm26_states_degrees.mot", kFD + "PhysiologicalResults/arm26_states.sto");
     Storage mot =
         sinew::read_storage(reference_path(kFD + "PhysiologicalResults/arm26_states_degrees.mot"));
     Storage sto =
@@ -367,7 +372,7 @@ TEST(IoStorage, DegreesConversion) {
 // The writer keeps a readable file while it runs and ends byte-identical to write_storage's.
 TEST(IoStorage, StreamingWriter) {
     std::string dir = scratch_dir("io_storage_writer");
-    Storage ref = sinew::read_storage(reference_path(kForward + "std_arm26_states.sto"));
+    Storage ref = sinew::read_storage(sinew::test::data_path(kForward + "std_arm26_states.sto"));
     const std::string path = dir + "/stream.sto";
     {
         sinew::StorageWriter w(path, ref.name, ref.labels, false, 8, 1, {"streamed"});

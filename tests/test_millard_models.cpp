@@ -66,18 +66,21 @@ void check_model(const std::string &file, int expected_muscles, int &checked) {
 }  // namespace
 
 TEST(MillardModels, Gait2392AllMusclesEquilibrate) {
+    SINEW_REQUIRE_REFERENCE("models/gait2392_millard2012muscle.osim");
     int checked = 0;
     check_model("models/gait2392_millard2012muscle.osim", 92, checked);
     EXPECT_EQ(checked, 92);
 }
 
 TEST(MillardModels, Gait10dof18AllMusclesEquilibrate) {
+    SINEW_REQUIRE_REFERENCE("models/gait10dof18musc.osim");
     int checked = 0;
     check_model("models/gait10dof18musc.osim", 18, checked);
     EXPECT_EQ(checked, 18);
 }
 
 TEST(MillardModels, TugOfWarMusclesEquilibrate) {
+    SINEW_REQUIRE_REFERENCE("models/Tug_of_War_Millard.osim");
     int checked = 0;
     check_model("models/Tug_of_War_Millard.osim", 2, checked);
     EXPECT_EQ(checked, 2);

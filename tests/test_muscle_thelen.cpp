@@ -574,9 +574,9 @@ TEST(ThelenReferences, DeprecatedVelocityAndModernEquilibriumAgree) {
     // must give OpenSim 4.1's initial fiber length. Tolerance 1e-7 m (the inferred path length
     // carries the finite-difference error; the 4.1 file prints 1e-10 m).
     const auto old_rows =
-        read_sto(sinew::test::reference_path("opensim-core/HEAD/Forward/std_arm26_states.sto"), 3);
+        read_sto(sinew::test::data_path("opensim-core/HEAD/Forward/std_arm26_states.sto"), 3);
     const auto new_rows =
-        read_sto(sinew::test::reference_path("opensim41/arm26_SO_tol1e-8_states.sto"), 1);
+        read_sto(sinew::test::data_path("opensim41/arm26_SO_tol1e-8_states.sto"), 1);
     struct M {
         const char *name;
         double fmax, lopt, lts, pen;

@@ -353,9 +353,11 @@ void check_form(const Form &form, const std::string &tag) {
 }  // namespace
 
 TEST(OpenLoop, Thelen2xFormAgainstForwardTool) {
+    SINEW_REQUIRE_REFERENCE(kForms[0].setup);
     check_form(kForms[0], "thelen2x");
 }
 
 TEST(OpenLoop, Thelen3xFormAgainstForwardTool) {
+    SINEW_REQUIRE_REFERENCE(kForms[1].setup);
     check_form(kForms[1], "thelen3x");
 }

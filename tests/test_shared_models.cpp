@@ -104,6 +104,7 @@ class SharedModels : public ::testing::TestWithParam<SharedModel> {};
 
 TEST_P(SharedModels, LoadsWithItsStatesAndEvaluates) {
     const SharedModel &m = GetParam();
+    SINEW_REQUIRE_REFERENCE(m.file);
     auto plant = load(m);
     EXPECT_EQ(plant->num_muscles(), m.muscles);
     EXPECT_EQ(plant->num_actuators(), m.actuators);
@@ -138,6 +139,7 @@ TEST_P(SharedModels, LoadsWithItsStatesAndEvaluates) {
 
 TEST_P(SharedModels, MomentArmsEqualMinusDLdqAtRandomPoses) {
     const SharedModel &m = GetParam();
+    SINEW_REQUIRE_REFERENCE(m.file);
     auto plant = load(m);
     if (plant->num_muscles() == 0) {
         std::printf("%s: no muscles, no moment arms to check\n", m.file);
@@ -209,6 +211,7 @@ TEST_P(SharedModels, MomentArmsEqualMinusDLdqAtRandomPoses) {
 
 TEST_P(SharedModels, ForwardRunWithConstantExcitationCompletes) {
     const SharedModel &m = GetParam();
+    SINEW_REQUIRE_REFERENCE(m.file);
     ForwardResult r = run(m, "", 0.2, 1e-5, 0.5, stem(m.file) + "_u02");
     ASSERT_TRUE(r.ok) << r.message;
     ASSERT_FALSE(r.states.rows.empty());
@@ -244,6 +247,7 @@ TEST_P(SharedModels, ForwardRunWithConstantExcitationCompletes) {
 
 TEST_P(SharedModels, EnergyIsConservedWithMusclesOffAndGravityOn) {
     const SharedModel &m = GetParam();
+    SINEW_REQUIRE_REFERENCE(m.file);
     // Gravity and workless joints and constraints only (other actuators held at control 0). A
     // tree at rest in uniform gravity falls rigidly: start every coordinate at 1 rad/s (or m/s)
     // so the joints move and exchange energy with gravity.
@@ -286,6 +290,7 @@ TEST(SharedModelsPower, Gait10dof18muscKineticEnergyRateEqualsMusclePowerWithout
     // Without gravity the muscles are the only forces: u . (M udot + c(q, u)) must equal the
     // sum of tension x shortening speed (moving path points included).
     const SharedModel m{"models/gait10dof18musc.osim", 18, 0, 10};
+    SINEW_REQUIRE_REFERENCE(m.file);
     ForwardResult r = run(m, "gravity=0,0,0", 0.2, 1e-6, 0.3, "gait10_power");
     ASSERT_TRUE(r.ok) << r.message;
     auto plant = load(m, "gravity=0,0,0");

@@ -43,8 +43,11 @@ std::string reference_path(const std::string &relative) {
 
 std::string missing_reference(std::initializer_list<std::string> relative) {
     std::string missing;
-    for (const std::string &file : relative) {
-        if (std::filesystem::exists(reference_path(file))) continue;
+    const std::string dir = reference_dir() + "/";
+    for (std::string file : relative) {
+        const bool absolute = !file.empty() && file[0] == '/';
+        if (std::filesystem::exists(absolute ? file : dir + file)) continue;
+        if (absolute && file.compare(0, dir.size(), dir) == 0) file.erase(0, dir.size());
         missing += (missing.empty() ? "" : ", ") + file;
         MissingReferences &m = missing_references();
         std::lock_guard<std::mutex> lock(m.mutex);

@@ -16,8 +16,9 @@ std::string data_path(const std::string &relative);
 std::string reference_dir();
 // Path of a file in the reference collection, e.g. reference_path("arm26.osim").
 std::string reference_path(const std::string &relative);
-// "" when every file exists in the reference collection; else one line naming what is missing
-// (the test is then skipped, and the program exits 77: CTest's SKIPPED).
+// "" when every file exists in the reference collection (a relative path, or an absolute one
+// from reference_path); else one line naming what is missing (the test is then skipped, and
+// the program exits 77: CTest's SKIPPED).
 std::string missing_reference(std::initializer_list<std::string> relative);
 // A fresh scratch folder for one test, created if absent.
 std::string scratch_dir(const std::string &name);
@@ -28,8 +29,8 @@ std::string write_scratch_file(const std::string &dir, const std::string &name,
 }  // namespace sinew::test
 
 // Skips the current test unless the named files exist in the reference collection.
-#define SINEW_REQUIRE_REFERENCE(...)                                                           \
-    do {                                                                                       \
-        const std::string sinew_missing_ = ::sinew::test::missing_reference({__VA_ARGS__});    \
-        if (!sinew_missing_.empty()) GTEST_SKIP() << sinew_missing_;                           \
+#define SINEW_REQUIRE_REFERENCE(...)                                                        \
+    do {                                                                                    \
+        const std::string sinew_missing_ = ::sinew::test::missing_reference({__VA_ARGS__}); \
+        if (!sinew_missing_.empty()) GTEST_SKIP() << sinew_missing_;                        \
     } while (0)

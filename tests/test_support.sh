@@ -13,3 +13,22 @@ require_reference() {
     "$SINEW_REFERENCE_DIR (set SINEW_REFERENCE_DIR)"
   exit 77
 }
+
+# have_reference FILE...: true when every file is in the collection; otherwise false, and the
+# files are remembered for end_of_skips. For scripts whose other checks run without them.
+SINEW_SKIPPED_REFERENCE=()
+have_reference() {
+  local f ok=0
+  for f in "$@"; do
+    [ -e "$SINEW_REFERENCE_DIR/$f" ] || { SINEW_SKIPPED_REFERENCE+=("$f"); ok=1; }
+  done
+  return $ok
+}
+
+# end_of_skips: exits 77 naming the files have_reference did not find, if any.
+end_of_skips() {
+  [ ${#SINEW_SKIPPED_REFERENCE[@]} -eq 0 ] && return 0
+  echo "SKIPPED part of $(basename "$0" .sh): needs ${SINEW_SKIPPED_REFERENCE[*]} from the" \
+    "reference collection $SINEW_REFERENCE_DIR (set SINEW_REFERENCE_DIR)"
+  exit 77
+}

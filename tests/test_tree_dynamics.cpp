@@ -98,6 +98,7 @@ double largest_difference(const Case &c, const std::shared_ptr<const Plant> &our
 
 TEST_P(TreeDynamicsCase, DerivativesEqualSimbodysToRounding) {
     const Case &c = GetParam();
+    SINEW_REQUIRE_REFERENCE(c.file);
     const ModelSpec spec = read_model_file(c.file);
     const std::string options = c.options.empty() ? "" : c.options + ";";
     const auto own = Plant::build(spec, parse_load_options(c.options));

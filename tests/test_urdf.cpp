@@ -29,7 +29,7 @@ ForwardResult run_arm(const std::string &model, const std::string &name) {
     ForwardOptions o;
     o.model_file = model;
     o.controls_file =
-        test::reference_path("opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
+        test::data_path("opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
     o.tolerance = 1e-10;
     o.report_interval = 0.01;
     o.initial_time = 0;
@@ -252,6 +252,7 @@ TEST(UrdfExport, ChildOffsetFramesAreReexpressed) {
 }
 
 TEST(UrdfExport, RefusesGait2392WithTheReason) {
+    SINEW_REQUIRE_REFERENCE("models/gait2392_millard2012muscle.osim");
     const ModelSpec spec =
         read_model_file(test::reference_path("models/gait2392_millard2012muscle.osim"));
     const std::string msg = message_of([&] { write_urdf(spec, nullptr); });
