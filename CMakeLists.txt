@@ -137,6 +137,9 @@ install(TARGETS sinew EXPORT SinewTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sinew_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/sinew DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The bundled models and controls: the CLI's defaults (presets, demos) look for them in
+# <prefix>/share/sinew/models beside the installed bin/.
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sinew/models)
 install(EXPORT SinewTargets NAMESPACE Sinew:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Sinew)
 configure_package_config_file(cmake/SinewConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/SinewConfig.cmake

@@ -29,6 +29,11 @@ target_include_directories(sinew_stubhost PUBLIC
   ${SINEW_STUB_ROOT}/include)
 target_link_libraries(sinew_stubhost PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial ${CMAKE_DL_LIBS})
 target_compile_options(sinew_stubhost PRIVATE ${SINEW_WARNINGS})
+# The source tree's models/, where a build tree's programs find their bundled files
+# (bundled_files.h; an installed tree has them in share/sinew).
+get_filename_component(SINEW_STUB_SOURCE_ROOT ${SINEW_STUB_ROOT} ABSOLUTE)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/bundled_files.cpp PROPERTIES
+  COMPILE_DEFINITIONS SINEW_STUB_SOURCE_DIR="${SINEW_STUB_SOURCE_ROOT}")
 set_target_properties(sinew_stubhost PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
 
 # One S-function module: sinew_sfun.c compiled as mex would (MATLAB_MEX_FILE), against the

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "blocks.h"
+#include "bundled_files.h"
 #include "description.h"
 #include "host_error.h"
 #include "io/model_reader.h"
@@ -462,7 +463,7 @@ int plot(const std::string &png, const std::string &sto, const std::string &colu
 extern "C" int sinew_stub_demo_main(int argc, char **argv) {
     using namespace sinew::stub;
     PoleDemoOptions o;
-    std::string model = "models/arm26_pole.osim", out = "results", name = "pole";
+    std::string model = bundled_file("models/arm26_pole.osim"), out = "results", name = "pole";
     bool plots = true, print = false;
     try {
         if (argc < 2 || std::string(argv[1]) != "pole") {

@@ -4,6 +4,7 @@
 #pragma once
 #include <string>
 
+#include "bundled_files.h"
 #include "description.h"
 
 namespace sinew::stub {
@@ -11,8 +12,8 @@ namespace sinew::stub {
 // The description text of a preset ("arm26-open-loop"), with its paths filled in; throws
 // HostError for an unknown preset.
 struct PresetPaths {
-    std::string model = "models/arm26.osim";
-    std::string controls = "models/arm26_flexion_controls.xml";
+    std::string model = bundled_file("models/arm26.osim");
+    std::string controls = bundled_file("models/arm26_flexion_controls.xml");
     std::string initial_states;  // "" : the model's defaults
     std::string model_options;   // e.g. "thelen=deprecated"
     std::string out = "arm26_open_loop_states.sto";
