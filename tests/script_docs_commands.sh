@@ -134,7 +134,6 @@ echo "docs commands: $ran run, $failed failed, $not_ran not run (listed above)"
 [ $ran -gt 0 ] || { echo "FAILED: no command found in ${docs[*]}"; exit 1; }
 [ $failed -eq 0 ] || exit 1
 if [ ${#needs_reference[@]} -gt 0 ]; then
-  echo "SKIPPED ${needs_reference[*]}: they need the reference collection $SINEW_REFERENCE_DIR" \
-    "(set SINEW_REFERENCE_DIR)"
+  echo "SKIPPED ${needs_reference[*]}: they need $(collection_description)"
   exit 77
 fi

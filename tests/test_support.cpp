@@ -24,6 +24,14 @@ MissingReferences &missing_references() {
 
 }  // namespace
 
+// "the reference collection DIR (...)", saying whether the folder is there at all.
+std::string collection_description() {
+    const std::string dir = reference_dir();
+    const bool absent = !std::filesystem::is_directory(dir);
+    return "the reference collection " + dir +
+           (absent ? " (absent; set SINEW_REFERENCE_DIR)" : " (set SINEW_REFERENCE_DIR)");
+}
+
 std::string source_path(const std::string &relative) {
     return std::string(SINEW_SOURCE_DIR) + "/" + relative;
 }
@@ -54,8 +62,7 @@ std::string missing_reference(std::initializer_list<std::string> relative) {
         m.files.insert(file);
     }
     if (missing.empty()) return "";
-    return "needs " + missing + " from the reference collection " + reference_dir() +
-           " (set SINEW_REFERENCE_DIR)";
+    return "needs " + missing + " from " + collection_description();
 }
 
 std::string scratch_dir(const std::string &name) {
@@ -86,8 +93,9 @@ int main(int argc, char **argv) {
     const testing::UnitTest &u = *testing::UnitTest::GetInstance();
     std::string files;
     for (const std::string &f : m.files) files += (files.empty() ? "" : ", ") + f;
+    if (!std::filesystem::is_directory(sinew::test::reference_dir())) files = "files";
     std::cout << "SKIPPED " << u.skipped_test_count() << " of " << u.total_test_count()
-              << " tests: they need " << files << " from the reference collection "
-              << sinew::test::reference_dir() << " (set SINEW_REFERENCE_DIR)\n";
+              << " tests: they need " << files << " from " << sinew::test::collection_description()
+              << "\n";
     return 77;
 }

@@ -4,13 +4,19 @@
 SINEW_REFERENCE_DIR=${SINEW_REFERENCE_DIR:-${SINEW_REFERENCE_DEFAULT:-$SINEW_SOURCE_DIR/../shared/reference}}
 export SINEW_REFERENCE_DIR
 
+# "the reference collection DIR (...)", saying whether the folder is there at all.
+collection_description() {
+  local note="set SINEW_REFERENCE_DIR"
+  [ -d "$SINEW_REFERENCE_DIR" ] || note="absent; $note"
+  echo "the reference collection $SINEW_REFERENCE_DIR ($note)"
+}
+
 # require_reference FILE...: exits 77 with one line naming the files missing from the collection.
 require_reference() {
   local missing=() f
   for f in "$@"; do [ -e "$SINEW_REFERENCE_DIR/$f" ] || missing+=("$f"); done
   [ ${#missing[@]} -eq 0 ] && return 0
-  echo "SKIPPED $(basename "$0" .sh): needs ${missing[*]} from the reference collection" \
-    "$SINEW_REFERENCE_DIR (set SINEW_REFERENCE_DIR)"
+  echo "SKIPPED $(basename "$0" .sh): needs ${missing[*]} from $(collection_description)"
   exit 77
 }
 
@@ -28,7 +34,7 @@ have_reference() {
 # end_of_skips: exits 77 naming the files have_reference did not find, if any.
 end_of_skips() {
   [ ${#SINEW_SKIPPED_REFERENCE[@]} -eq 0 ] && return 0
-  echo "SKIPPED part of $(basename "$0" .sh): needs ${SINEW_SKIPPED_REFERENCE[*]} from the" \
-    "reference collection $SINEW_REFERENCE_DIR (set SINEW_REFERENCE_DIR)"
+  echo "SKIPPED part of $(basename "$0" .sh): needs ${SINEW_SKIPPED_REFERENCE[*]} from" \
+    "$(collection_description)"
   exit 77
 }
