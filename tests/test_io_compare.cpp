@@ -46,8 +46,7 @@ TEST(IoCompare, CanonicalNames) {
 }
 
 TEST(IoCompare, FileAgainstItself) {
-    Storage s =
-        sinew::read_storage(data_path("opensim-core/HEAD/Forward/std_arm26_states.sto"));
+    Storage s = sinew::read_storage(data_path("opensim-core/HEAD/Forward/std_arm26_states.sto"));
     sinew::StorageComparison c = sinew::compare_storages(s, s);
     EXPECT_EQ(c.rows, 389);
     ASSERT_EQ(c.columns.size(), 16u);

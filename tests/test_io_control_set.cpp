@@ -162,7 +162,9 @@ TEST(IoControlSet, StepsAndExtrapolationOnASmallCurve) {
 }
 
 TEST(IoControlSet, DefaultsBlockAndEmptySets) {
-    SINEW_REQUIRE_REFERENCE("opensim-models/CMC_tutorial/OutputReference/ComputedMuscleControl/Results/arm26_controls.xml");
+    SINEW_REQUIRE_REFERENCE(
+        "opensim-models/CMC_tutorial/OutputReference/ComputedMuscleControl/Results/"
+        "arm26_controls.xml");
     std::string dir = scratch_dir("io_control_set");
     // The CMC result's <defaults> ControlLinear is not a control.
     ControlSet cmc = sinew::read_control_set(

@@ -102,7 +102,8 @@ TEST(IoForwardSetup, OpenSim41Setup) {
 }
 
 TEST(IoForwardSetup, CmcTutorialSetup) {
-    SINEW_REQUIRE_REFERENCE("opensim-models/CMC_tutorial/OutputReference/ForwardDynamics/arm26_Setup_Forward.xml");
+    SINEW_REQUIRE_REFERENCE(
+        "opensim-models/CMC_tutorial/OutputReference/ForwardDynamics/arm26_Setup_Forward.xml");
     const std::string dir =
         reference_path("opensim-models/CMC_tutorial/OutputReference/ForwardDynamics");
     ForwardSetup s = sinew::read_forward_setup(dir + "/arm26_Setup_Forward.xml");

@@ -237,7 +237,8 @@ TEST(OsimReader, Arm26Version20302) {
 }
 
 TEST(OsimReader, OtherArm26Copies) {
-    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/CMC/arm26.osim", "opensim-models/CMC_tutorial/InverseKinematics/arm26.osim");
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/CMC/arm26.osim",
+                            "opensim-models/CMC_tutorial/InverseKinematics/arm26.osim");
     for (const char *f :
          {"opensim-core/HEAD/CMC/arm26.osim", "opensim-core/HEAD/Tools_Test/arm26.osim",
           "opensim-core/HEAD/Tests_shared/arm26.osim",

@@ -86,7 +86,9 @@ TEST(IoStorage, ForwardStandardHeaderAndValues) {
 }
 
 TEST(IoStorage, HeaderQuirks) {
-    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/CMC/arm26_InverseKinematics.mot", kFD + "PhysiologicalResults/arm26_states_degrees.mot", kSO + "PhysiologicalResults/arm26_StaticOptimization_force.sto");
+    SINEW_REQUIRE_REFERENCE("opensim-core/HEAD/CMC/arm26_InverseKinematics.mot",
+                            kFD + "PhysiologicalResults/arm26_states_degrees.mot",
+                            kSO + "PhysiologicalResults/arm26_StaticOptimization_force.sto");
     // Trailing tabs on every header line.
     Storage init = sinew::read_storage(reference_path(kForward + "arm26_InitialStates.sto"));
     EXPECT_EQ(init.name, "S26pre_CMC_states");
@@ -342,7 +344,8 @@ TEST(IoStorage, Interpolate) {
 }
 
 TEST(IoStorage, DegreesConversion) {
-    SINEW_REQUIRE_REFERENCE(kFD + "PhysiologicalResults/arm26_states_degrees.mot", kFD + "PhysiologicalResults/arm26_states.sto");
+    SINEW_REQUIRE_REFERENCE(kFD + "PhysiologicalResults/arm26_states_degrees.mot",
+                            kFD + "PhysiologicalResults/arm26_states.sto");
     Storage mot =
         sinew::read_storage(reference_path(kFD + "PhysiologicalResults/arm26_states_degrees.mot"));
     Storage sto =
