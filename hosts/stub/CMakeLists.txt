@@ -61,6 +61,16 @@ if(TARGET sinew)
   sinew_stub_add_sfunction(sinew_sfun sinew)
   target_compile_definitions(sinew_stubhost PRIVATE
     SINEW_STUB_DEFAULT_SFUNCTION="$<TARGET_FILE:sinew_sfun>")
+  # Installed in lib/sinew/ (libsinew one folder up); an installed sinew finds it from its own
+  # folder (default_sfunction_module), so the install does not depend on the build tree.
+  include(GNUInstallDirs)
+  install(TARGETS sinew_sfun LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sinew)
+  set_target_properties(sinew_sfun PROPERTIES INSTALL_RPATH "$ORIGIN/..")
+  file(RELATIVE_PATH sinew_stub_bin_to_sfun ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+    ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/sinew)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/description.cpp PROPERTIES
+    COMPILE_DEFINITIONS
+    SINEW_STUB_INSTALLED_SFUNCTION="${sinew_stub_bin_to_sfun}/$<TARGET_FILE_NAME:sinew_sfun>")
 endif()
 
 add_executable(sinew_stubhost_cli ${CMAKE_CURRENT_SOURCE_DIR}/tools/stubhost_main.cpp)

@@ -36,4 +36,12 @@ std::string bundled_file(const std::string &relative) {
     return (candidates.back() / relative).lexically_normal().string();
 }
 
+std::string beside_executable(const std::string &relative) {
+    const std::filesystem::path exe_dir = executable_dir();
+    if (exe_dir.empty()) return "";
+    const std::filesystem::path p = (exe_dir / relative).lexically_normal();
+    std::error_code ec;
+    return std::filesystem::exists(p, ec) ? p.string() : "";
+}
+
 }  // namespace sinew::stub

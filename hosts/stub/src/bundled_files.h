@@ -11,4 +11,7 @@ namespace sinew::stub {
 // that the error names a real place.
 std::string bundled_file(const std::string &relative);
 
+// <executable's folder>/<relative> when that file exists, else "".
+std::string beside_executable(const std::string &relative);
+
 }  // namespace sinew::stub

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "blocks.h"
+#include "bundled_files.h"
 #include "host_error.h"
 #include "sfunction_block.h"
 
@@ -253,6 +254,11 @@ Description read_description(const std::string &path) {
 std::string default_sfunction_module() {
     const char *env = std::getenv("SINEW_SFUNCTION");
     if (env != nullptr && *env != '\0') return env;
+#ifdef SINEW_STUB_INSTALLED_SFUNCTION
+    // An installed program: the module installed beside it, not the build tree's.
+    const std::string installed = beside_executable(SINEW_STUB_INSTALLED_SFUNCTION);
+    if (!installed.empty()) return installed;
+#endif
     return SINEW_STUB_DEFAULT_SFUNCTION;
 }
 
