@@ -140,6 +140,7 @@ install(DIRECTORY include/sinew DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The bundled models and controls: the CLI's defaults (presets, demos) look for them in
 # <prefix>/share/sinew/models beside the installed bin/.
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sinew/models)
+install(FILES scripts/plot_states.py DESTINATION ${CMAKE_INSTALL_DATADIR}/sinew/scripts)
 install(EXPORT SinewTargets NAMESPACE Sinew:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Sinew)
 configure_package_config_file(cmake/SinewConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/SinewConfig.cmake

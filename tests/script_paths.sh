@@ -29,4 +29,6 @@ LD_DEBUG=files "$installed" simulate --preset arm26-open-loop --tf 0.2 2> "$work
 [ -s arm26_open_loop_states.sto ] || fail "the installed preset wrote no states"
 grep -q "file=$work/prefix/lib[^ ]*/sinew/sinew_sfun.so" "$work/loader.txt" ||
   fail "the installed sinew did not load the installed sinew_sfun.so"
+"$installed" demo pole --duration 0.05 --out installed_demo || fail "the installed pole demo"
+[ -s installed_demo/pole_pole_angle.png ] || fail "the installed demo drew no plot (share/sinew/scripts)"
 echo "paths: preset and demo ran from $elsewhere; installed defaults from share/sinew"

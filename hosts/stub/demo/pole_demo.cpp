@@ -452,9 +452,9 @@ std::vector<double> numbers(const std::string &opt, const std::string &v, size_t
 
 int plot(const std::string &png, const std::string &sto, const std::string &columns, bool degrees,
          const std::string &title) {
-    std::string cmd = "/usr/bin/python3 \"" + std::string(SINEW_STUB_SOURCE_DIR) +
-                      "/scripts/plot_states.py\" \"" + png + "\" \"" + sto + "\" --columns " +
-                      columns + (degrees ? " --degrees" : "") + " --title \"" + title + "\"";
+    std::string cmd = "/usr/bin/python3 \"" + sinew::stub::bundled_file("scripts/plot_states.py") +
+                      "\" \"" + png + "\" \"" + sto + "\" --columns " + columns +
+                      (degrees ? " --degrees" : "") + " --title \"" + title + "\"";
     return std::system(cmd.c_str());
 }
 
