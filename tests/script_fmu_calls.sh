@@ -4,6 +4,7 @@
 # collection, against Sinew's src/fmu/fmi2_api.h, drives an exported arm26 FMU through calls out
 # of order, null pointers and wrong sizes (each fmi2Error, logged) and a normal sequence.
 set -euo pipefail
+source "$(dirname "$0")/test_support.sh"
 work=$SINEW_BINARY_DIR/test_tmp/fmu_calls
 rm -rf "$work" && mkdir -p "$work/unpacked"
 fail() { echo "FAILED: $*"; exit 1; }

@@ -5,6 +5,7 @@
 # wrong one is shown to fail); and the binary's dynamic symbols are exactly the standard's
 # common and Model Exchange functions (no Co-Simulation, nothing else).
 set -euo pipefail
+source "$(dirname "$0")/test_support.sh"
 headers=$SINEW_REFERENCE_DIR/fmi2/headers
 if [ ! -f "$headers/fmi2Functions.h" ]; then
   echo "needs the FMI 2.0 headers in $headers (the reference collection); skipped"

@@ -4,6 +4,7 @@
 # (tests/fmu/check_model_description.py), for several models and output selections. A copy with
 # an empty <SourceFiles/> must fail the schema, so the check is known to bite.
 set -euo pipefail
+source "$(dirname "$0")/test_support.sh"
 schema=$SINEW_REFERENCE_DIR/fmi2/schema/fmi2ModelDescription.xsd
 if [ ! -f "$schema" ]; then
   echo "needs the FMI 2.0 schema $schema (the reference collection); skipped"

@@ -4,6 +4,8 @@
 # on PATH (pyenv, a venv) may not see them. Without the reference collection the comparison
 # with its static-optimisation controls is skipped, and a run that passed otherwise exits 77.
 set -euo pipefail
+# The test reads the controls from $SINEW_REFERENCE_DIR: tests/data/ mirrors the collection's layout.
+export SINEW_REFERENCE_DIR=$SINEW_SOURCE_DIR/tests/data
 py=/usr/bin/python3
 "$py" -c 'import numpy, scipy' || { echo "need python3-numpy and python3-scipy for $py"; exit 1; }
 export SINEW_LIBRARY=$SINEW_BINARY_DIR/libsinew.so
