@@ -148,7 +148,12 @@ sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_mo
             throw;
         }
         *out = model;
-        copy_message("", err, n);
+        // A model that loads has status OK; err then holds what the load left out or
+        // repaired (ignored probes, dropped controllers), one "WARNING: " line each.
+        std::string warnings;
+        for (const std::string &w : model->plant->warnings())
+            warnings += (warnings.empty() ? "WARNING: " : "\nWARNING: ") + w;
+        copy_message(warnings, err, n);
         return SINEW_OK;
     } catch (const std::exception &e) {
         copy_message(e.what(), err, n);

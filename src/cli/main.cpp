@@ -156,10 +156,11 @@ int cmd_info(int argc, char **argv) {
                 spec.file_version);
     std::printf(
         "bodies %zu, joints %zu, coordinates %d, muscles %d, other actuators %d, "
-        "constraints %d\n",
+        "constraints %d, path forces %d\n",
         spec.bodies.size() - 1, spec.joints.size(), plant->num_coordinates(), plant->num_muscles(),
-        plant->num_actuators(), plant->num_constraints());
+        plant->num_actuators(), plant->num_constraints(), plant->num_path_forces());
     std::printf("gravity %g %g %g\n", spec.gravity[0], spec.gravity[1], spec.gravity[2]);
+    for (const std::string &w : plant->warnings()) std::printf("WARNING: %s\n", w.c_str());
     std::printf("states (%d), with their default values:\n", plant->num_states());
     std::vector<double> x0(plant->num_states());
     plant->state_to_x(plant->default_state(), x0.data());

@@ -1027,11 +1027,58 @@ class Reader {
         read_markers(model, new_layout);
         if (const Element *objs = objects_of(model->FirstChildElement("ContactGeometrySet")))
             read_contact_geometry(objs, new_layout);
-        if (const Element *objs = objects_of(model->FirstChildElement("ControllerSet"))) {
-            if (const Element *c = objs->FirstChildElement())
-                fail(c,
-                     "controllers in the model file are unsupported (give controls through "
-                     "the setup instead)");
+        if (const Element *objs = objects_of(model->FirstChildElement("ControllerSet")))
+            read_controllers(objs);
+        // Probes only report (metabolic power, ...); they change no dynamics.
+        if (const Element *objs = objects_of(model->FirstChildElement("ProbeSet")))
+            for (const Element *p = objs->FirstChildElement(); p; p = p->NextSiblingElement())
+                spec_.warnings.push_back(where(p) + ": " + p->Name() + " '" + attr_name(p) +
+                                         "': ignored (probes are not computed)");
+    }
+
+    // Controllers as OpenSim 4 reads them: actuators named by actuator_list (before 4.6, "ALL"
+    // for every actuator) or socket_actuators (paths); a PrescribedController's i-th function
+    // drives its i-th actuator. The plant builds PrescribedControllers and refuses (or, with
+    // controllers=off, drops) the rest.
+    void read_controllers(const Element *objs) {
+        for (const Element *c = objs->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            ControllerSpec cs;
+            cs.type = c->Name();
+            cs.name = attr_name(c);
+            cs.where = location(c);
+            cs.enabled = opt_bool(c, "enabled", true) && !opt_bool(c, "isDisabled", false);
+            const char *list_tag =
+                c->FirstChildElement("socket_actuators") ? "socket_actuators" : "actuator_list";
+            for (const std::string &a : split_words(opt_text(c, list_tag, "")))
+                cs.actuators.push_back(last_path_component(a));
+            if (cs.actuators.size() == 1 && lower(cs.actuators[0]) == "all") {
+                cs.actuators.clear();
+                for (const ForceSpec &f : spec_.forces)
+                    if (f.is_muscle || f.type.find("Actuator") != std::string::npos)
+                        cs.actuators.push_back(f.name);
+            }
+            if (cs.type == "PrescribedController") {
+                if (!opt_text(c, "controls_file", "").empty())
+                    fail(c,
+                         "controls_file is unsupported (give the controls through the "
+                         "setup's controls file instead)");
+                const Element *set = c->FirstChildElement("FunctionSet");
+                if (!set) set = c->FirstChildElement("ControlFunctions");
+                if (set && set->FirstChildElement("FunctionSet"))
+                    set = set->FirstChildElement("FunctionSet");
+                if (const Element *fobjs = objects_of(set))
+                    for (const Element *f = fobjs->FirstChildElement(); f;
+                         f = f->NextSiblingElement())
+                        cs.functions.push_back(function(f));
+                if (cs.functions.size() != cs.actuators.size())
+                    fail(c, "has " + std::to_string(cs.functions.size()) +
+                                " control functions for " + std::to_string(cs.actuators.size()) +
+                                " actuators");
+                for (const std::string &a : cs.actuators)
+                    if (spec_.find_force(a) < 0)
+                        fail(c, "actuator '" + a + "' is not in the model's ForceSet");
+            }
+            spec_.controllers.push_back(std::move(cs));
         }
     }
 
@@ -1161,10 +1208,15 @@ class Reader {
                     fs.path = geometry_path(c, new_layout, force_path);
                     continue;
                 }
-                if (n == "contact_parameters") {
+                if (n == "contact_parameters") {  // 3.x: <contact_parameters><...Set>
                     read_contact_parameters(c, fs);
                     continue;
                 }
+                if (is_contact_parameters_set(c)) {  // 4.x: <...Set name="contact_parameters">
+                    read_contact_parameter_objects(c, fs);
+                    continue;
+                }
+                if (read_function_property(c, fs)) continue;
                 flatten(c, "", fs.properties);
             }
             read_force_attachments(f, new_layout, force_path, fs);
@@ -1208,21 +1260,46 @@ class Reader {
         }
     }
 
+    // HuntCrossleyForce::ContactParametersSet, ElasticFoundationForce::ContactParametersSet.
+    static bool is_contact_parameters_set(const Element *e) {
+        const std::string n = e->Name();
+        const std::string suffix = "::ContactParametersSet";
+        return n.size() > suffix.size() &&
+               n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
+    }
+
+    // A force property that holds a function: 4.0 <SimmSpline name="tendon_force_length_curve">,
+    // or 3.x <tendon_force_length_curve><SimmSpline>; stored under the property's name.
+    bool read_function_property(const Element *c, ForceSpec &fs) const {
+        if (is_function_type(c->Name()) && !attr_name(c).empty()) {
+            fs.functions[attr_name(c)] = function(c);
+            return true;
+        }
+        const Element *inner = c->FirstChildElement();
+        if (inner && !inner->NextSiblingElement() && is_function_type(inner->Name())) {
+            fs.functions[c->Name()] = function(inner);
+            return true;
+        }
+        return false;
+    }
+
     void read_contact_parameters(const Element *holder, ForceSpec &fs) const {
-        for (const Element *set = holder->FirstChildElement(); set;
-             set = set->NextSiblingElement()) {
-            const Element *objs = objects_of(set);
-            if (!objs) continue;
-            for (const Element *p = objs->FirstChildElement(); p; p = p->NextSiblingElement()) {
-                ContactParametersSpec cp;
-                cp.geometry = split_words(opt_text(p, "geometry", ""));
-                cp.stiffness = opt_number(p, "stiffness", 0.0);
-                cp.dissipation = opt_number(p, "dissipation", 0.0);
-                cp.static_friction = opt_number(p, "static_friction", 0.0);
-                cp.dynamic_friction = opt_number(p, "dynamic_friction", 0.0);
-                cp.viscous_friction = opt_number(p, "viscous_friction", 0.0);
-                fs.contact_parameters.push_back(std::move(cp));
-            }
+        for (const Element *set = holder->FirstChildElement(); set; set = set->NextSiblingElement())
+            read_contact_parameter_objects(set, fs);
+    }
+
+    void read_contact_parameter_objects(const Element *set, ForceSpec &fs) const {
+        const Element *objs = objects_of(set);
+        if (!objs) return;
+        for (const Element *p = objs->FirstChildElement(); p; p = p->NextSiblingElement()) {
+            ContactParametersSpec cp;
+            cp.geometry = split_words(opt_text(p, "geometry", ""));
+            cp.stiffness = opt_number(p, "stiffness", 0.0);
+            cp.dissipation = opt_number(p, "dissipation", 0.0);
+            cp.static_friction = opt_number(p, "static_friction", 0.0);
+            cp.dynamic_friction = opt_number(p, "dynamic_friction", 0.0);
+            cp.viscous_friction = opt_number(p, "viscous_friction", 0.0);
+            fs.contact_parameters.push_back(std::move(cp));
         }
     }
 

@@ -152,6 +152,8 @@ struct ForceSpec {
     bool has_path = false;
     GeometryPathSpec path;
     std::map<std::string, std::string> properties;
+    // Function-valued properties by property name (Schutte1993Muscle_Deprecated's curves).
+    std::map<std::string, FunctionPtr> functions;
     std::vector<ForceAttachmentSpec> attachments;
     std::vector<ContactParametersSpec> contact_parameters;  // HuntCrossleyForce
     SourceLocation where;
@@ -186,6 +188,17 @@ struct ConstraintSpec {
     SourceLocation where;
 };
 
+// A controller of the model file (ControllerSet). PrescribedController: actuator k's control
+// is functions[k] of time; other types are kept by name so the plant can refuse or drop them.
+struct ControllerSpec {
+    std::string type;  // OpenSim class, e.g. "PrescribedController"
+    std::string name;
+    bool enabled = true;
+    std::vector<std::string> actuators;  // ForceSet names
+    std::vector<FunctionPtr> functions;  // PrescribedController: one per actuator
+    SourceLocation where;
+};
+
 struct MarkerSpec {
     std::string name;
     int body = -1;
@@ -205,6 +218,7 @@ struct ModelSpec {
     std::vector<ConstraintSpec> constraints;
     std::vector<MarkerSpec> markers;
     std::vector<ContactGeometrySpec> contact_geometry;
+    std::vector<ControllerSpec> controllers;
     // Things the reader repaired as OpenSim does (e.g. an invalid inertia), one line each with
     // file:line; the loader may print them.
     std::vector<std::string> warnings;
@@ -231,6 +245,7 @@ struct ExternalLoadSpec {
 
 struct LoadOptions {
     bool muscles = true;             // false: muscles are left out entirely
+    bool controllers = true;         // false: the model file's controllers are left out
     bool thelen_deprecated = false;  // treat Thelen2003Muscle as Thelen2003Muscle_Deprecated
     bool override_gravity = false;
     Vec3d gravity{0, 0, 0};

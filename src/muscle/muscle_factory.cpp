@@ -8,6 +8,7 @@
 #include "muscle/degroote2016_muscle.h"
 #include "muscle/millard2012_muscle.h"
 #include "muscle/muscle_model.h"
+#include "muscle/schutte1993_muscle.h"
 #include "muscle/thelen2003_muscle.h"
 
 namespace sinew::muscle {
@@ -160,6 +161,34 @@ MusclePtr make_thelen_deprecated(const ForceSpec &spec) {
     return std::make_shared<Thelen2003MuscleDeprecated>(spec.name, p);
 }
 
+MusclePtr make_schutte(const ForceSpec &spec) {
+    PropertyReader r(spec, "Schutte1993Muscle_Deprecated");
+    Schutte1993Params p;
+    p.max_isometric_force = r.number("max_isometric_force", p.max_isometric_force);
+    p.optimal_fiber_length = r.number("optimal_fiber_length", p.optimal_fiber_length);
+    p.tendon_slack_length = r.number("tendon_slack_length", p.tendon_slack_length);
+    p.pennation_angle_at_optimal =
+        r.number("pennation_angle_at_optimal", p.pennation_angle_at_optimal);
+    p.time_scale = r.number("time_scale", p.time_scale);
+    p.activation1 = r.number("activation1", p.activation1);
+    p.activation2 = r.number("activation2", p.activation2);
+    p.damping = r.number("damping", p.damping);
+    p.min_control = r.number("min_control", p.min_control);
+    p.max_control = r.number("max_control", p.max_control);
+    p.default_activation = r.number("default_activation", p.default_activation);
+    p.default_fiber_length = r.number("default_fiber_length", p.default_fiber_length);
+    auto curve = [&spec](const char *key) -> FunctionPtr {
+        const auto it = spec.functions.find(key);
+        return it == spec.functions.end() ? nullptr : it->second;
+    };
+    p.tendon_force_length = curve("tendon_force_length_curve");
+    p.active_force_length = curve("active_force_length_curve");
+    p.passive_force_length = curve("passive_force_length_curve");
+    const std::string problem = validate(p);
+    if (!problem.empty()) r.fail(problem);
+    return std::make_shared<Schutte1993Muscle>(spec.name, p);
+}
+
 // Muscle base-class properties shared by the Millard and De Groote models.
 template <class Params>
 void read_muscle_basics(const PropertyReader &r, Params &p) {
@@ -299,7 +328,8 @@ MusclePtr make_degroote(const ForceSpec &spec) {
 
 bool is_supported_muscle_type(const std::string &type) {
     return type == "Thelen2003Muscle" || type == "Thelen2003Muscle_Deprecated" ||
-           type == "Millard2012EquilibriumMuscle" || type == "DeGrooteFregly2016Muscle";
+           type == "Millard2012EquilibriumMuscle" || type == "DeGrooteFregly2016Muscle" ||
+           type == "Schutte1993Muscle_Deprecated";
 }
 
 MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options, CurvePool *curves) {
@@ -308,6 +338,7 @@ MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options, CurvePo
     if (spec.type == "Thelen2003Muscle_Deprecated") return make_thelen_deprecated(spec);
     if (spec.type == "Millard2012EquilibriumMuscle") return make_millard(spec, curves);
     if (spec.type == "DeGrooteFregly2016Muscle") return make_degroote(spec);
+    if (spec.type == "Schutte1993Muscle_Deprecated") return make_schutte(spec);
     std::ostringstream s;
     s << "unsupported muscle type '" << spec.type << "' for '" << spec.name << "'";
     if (!spec.where.file.empty()) {

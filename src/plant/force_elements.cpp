@@ -712,6 +712,38 @@ ActuatorPtr make_actuator(const ForceSpec &fs, const ForceBuildContext &ctx) {
     throw Error(who(fs) + ": not an actuator type this plant builds");
 }
 
+bool is_path_force_type(const std::string &type) {
+    return type == "PathActuator" || type == "PathSpring";
+}
+
+PathForceLaw make_path_force_law(const ForceSpec &fs) {
+    if (!fs.has_path) throw Error(who(fs) + ": has no GeometryPath");
+    PathForceLaw law;
+    if (fs.type == "PathActuator") {
+        law.kind = PathForceLaw::Kind::Actuator;
+        law.optimal_force = finite_number(fs, "optimal_force", 1.0);
+        read_controls(fs, law.min_control, law.max_control);
+    } else if (fs.type == "PathSpring") {
+        law.kind = PathForceLaw::Kind::Spring;
+        // OpenSim's PathSpring has no class defaults worth keeping (NaN): each must be given.
+        for (const char *key : {"stiffness", "resting_length", "dissipation"})
+            if (!find_property(fs, key) || find_property(fs, key)->empty())
+                throw Error(who(fs) + ": " + key + " is missing");
+        law.stiffness = finite_number(fs, "stiffness", 0.0);
+        law.resting_length = finite_number(fs, "resting_length", 0.0);
+        law.dissipation = finite_number(fs, "dissipation", 0.0);
+        if (law.stiffness < 0)
+            throw Error(who(fs) + ": stiffness must be >= 0, got " + fmt(law.stiffness));
+        if (law.resting_length < 0)
+            throw Error(who(fs) + ": resting_length must be >= 0, got " + fmt(law.resting_length));
+        if (law.dissipation < 0)
+            throw Error(who(fs) + ": dissipation must be >= 0, got " + fmt(law.dissipation));
+    } else {
+        throw Error(who(fs) + ": not a path force type this plant builds");
+    }
+    return law;
+}
+
 bool is_passive_force_type(const std::string &type) {
     return type == "SpringGeneralizedForce" || type == "CoordinateLimitForce" ||
            type == "ExpressionBasedCoordinateForce" || type == "PointToPointSpring" ||

@@ -58,6 +58,31 @@ bool is_passive_force_type(const std::string &type);
 // subsystem). Throws sinew::Error naming file, line, element and value.
 void add_passive_force(const ForceSpec &fs, const ForceBuildContext &ctx);
 
+// The tension of a path force other than a muscle, as OpenSim defines it:
+//  - PathActuator: optimal_force * control (the control is an input, not bounded);
+//  - PathSpring: stiffness * stretch * (1 + dissipation * lengthening speed), where the stretch
+//    max(0, length - resting_length) is never negative (a slack spring pulls with 0). As in
+//    OpenSim the tension itself is not clamped: it would turn negative only when shortening
+//    faster than 1 / dissipation.
+// The plant applies it along the force's GeometryPath as it does a muscle's tension.
+struct PathForceLaw {
+    enum class Kind { Actuator, Spring };
+    Kind kind = Kind::Actuator;
+    double optimal_force = 1.0;                                            // PathActuator
+    double min_control = -SimTK::Infinity, max_control = SimTK::Infinity;  // informative
+    double stiffness = 0, resting_length = 0, dissipation = 0;             // PathSpring
+    double tension(double length, double lengthening_speed, double control) const {
+        if (kind == Kind::Actuator) return optimal_force * control;
+        const double stretch = length > resting_length ? length - resting_length : 0.0;
+        return stiffness * stretch * (1.0 + dissipation * lengthening_speed);
+    }
+};
+
+// True for PathActuator and PathSpring.
+bool is_path_force_type(const std::string &type);
+// Reads a path force's law; throws sinew::Error naming file, line, element and value.
+PathForceLaw make_path_force_law(const ForceSpec &fs);
+
 // OpenSim's CoordinateLimitForce in SI units (rad or m): a stiffness that rises smoothly
 // (Simbody's quintic step) from 0 at the limit to its full value `transition` beyond it, plus
 // damping with the same smooth onset. Public for tests.

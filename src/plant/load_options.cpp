@@ -37,6 +37,8 @@ LoadOptions parse_load_options(const std::string &text) {
         std::string key = trim(item.substr(0, eq)), value = trim(item.substr(eq + 1));
         if (key == "muscles") {
             o.muscles = choice(key, value, "on", "off") == 0;
+        } else if (key == "controllers") {
+            o.controllers = choice(key, value, "on", "off") == 0;
         } else if (key == "thelen") {
             o.thelen_deprecated = choice(key, value, "modern", "deprecated") == 1;
         } else if (key == "gravity") {
@@ -109,10 +111,10 @@ LoadOptions parse_load_options(const std::string &text) {
         } else if (key == "outputs") {
             o.outputs = value;
         } else {
-            throw Error(
-                "load options: unknown key '" + key +
-                "' (known: muscles, thelen, gravity, outputs, external_force, cylinder_wrap, "
-                "ellipsoid_wrap, dynamics, kinematics)");
+            throw Error("load options: unknown key '" + key +
+                        "' (known: muscles, controllers, thelen, gravity, outputs, external_force, "
+                        "cylinder_wrap, "
+                        "ellipsoid_wrap, dynamics, kinematics)");
         }
     }
     return o;

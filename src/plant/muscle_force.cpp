@@ -44,10 +44,11 @@ void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
     ws.qdot.resize(plant_.spec().coordinates.size());
     ws.path_q.resize(plant_.spec().coordinates.size());
     ws.excitation.resize(plant_.num_inputs());
-    for (const auto &m : plant_.muscles()) ws.paths.push_back(m.path.make_result());
-    ws.outputs.resize(plant_.muscles().size());
-    ws.length.resize(plant_.muscles().size());
-    ws.speed.resize(plant_.muscles().size());
+    const int num_paths = plant_.num_muscles() + plant_.num_path_forces();
+    for (int k = 0; k < num_paths; ++k) ws.paths.push_back(plant_.force_path(k).make_result());
+    ws.outputs.resize(num_paths);
+    ws.length.resize(num_paths);
+    ws.speed.resize(num_paths);
     ws.failure.reserve(256);
     ws.notice.reserve(256);
     size_t most_nodes = 0;
@@ -67,6 +68,7 @@ void MuscleForceImpl::begin_evaluation(const SimTK::State &s, MuscleWorkspace &w
     } else {
         for (int i = 0; i < plant_.num_inputs(); ++i) ws.excitation[i] = in.excitation[i];
     }
+    plant_.add_controller_controls(s.getTime(), ws.excitation.data());
 }
 
 void MuscleForceImpl::calcForce(const SimTK::State &s,
@@ -92,6 +94,7 @@ void MuscleForceImpl::calc_force_given(const SimTK::State &s, const Arguments &a
     ws.failure.clear();
     ws.notice.clear();
     std::copy(args.input, args.input + plant_.num_inputs(), ws.excitation.begin());
+    plant_.add_controller_controls(args.time, ws.excitation.data());
     for (size_t b = 0; b < ws.X_GB.size(); ++b) {
         const int mobod = plant_.body_mobod(static_cast<int>(b));
         ws.X_GB[b] = X_GB[mobod];
@@ -130,6 +133,27 @@ void MuscleForceImpl::apply_forces(const SimTK::State &s, double t, const double
         }
         apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces);
         k += entry.model->num_states();
+    }
+    for (int j = 0; j < plant_.num_path_forces(); ++j) {
+        const auto &entry = plant_.path_forces()[j];
+        const int p = plant_.num_muscles() + j;
+        path_geometry(ws, p);
+        const double speed = path_speed(s, ws, p);
+        ws.length[p] = ws.paths[p].length;
+        ws.speed[p] = speed;
+        const double control = entry.input >= 0 ? ws.excitation[entry.input] : 0.0;
+        const double tension = entry.law.tension(ws.length[p], speed, control);
+        if (!std::isfinite(tension)) {
+            const ForceSpec &fs = plant_.spec().forces[entry.force_index];
+            ws.failure = fs.type + " '" + fs.name +
+                         "': non-finite tension at t = " + std::to_string(t) + " (path length " +
+                         std::to_string(ws.length[p]) + " m)";
+            throw DiscardError(ws.failure);
+        }
+        muscle::MuscleOutputs &out = ws.outputs[p];
+        out.tendon_force = tension;
+        out.excitation = control;
+        apply_tension(s, ws, p, tension, body_forces, mobility_forces);
     }
     for (const auto &a : plant_.actuators())
         a.model->apply(s, ws.excitation[a.input], body_forces, mobility_forces);
@@ -199,8 +223,8 @@ void MuscleForceImpl::update_paths(MuscleWorkspace &ws) const {
     if (ws.paths_current &&
         (q_bytes == 0 || std::memcmp(ws.q.data(), ws.path_q.data(), q_bytes) == 0))
         return;
-    for (int m = 0; m < plant_.num_muscles(); ++m)
-        plant_.muscles()[m].path.compute(ws.X_GB.data(), ws.q.data(), ws.paths[m]);
+    for (size_t k = 0; k < ws.paths.size(); ++k)
+        plant_.force_path(static_cast<int>(k)).compute(ws.X_GB.data(), ws.q.data(), ws.paths[k]);
     std::copy(ws.q.begin(), ws.q.end(), ws.path_q.begin());
     ws.paths_current = true;
 }
@@ -218,16 +242,15 @@ Vec3 MuscleForceImpl::node_velocity(const SimTK::State &, const MuscleWorkspace 
     const SimTK::SpatialVec &V = ws.V_GB[node.body];  // angular, linear (of the origin)
     Vec3 v = V[1] + V[0] % ws.station[i];
     if (node.path_point >= 0) {
-        const auto &entry = plant_.muscles()[m];
-        const auto &pt = entry.path.spec().points[node.path_point];
+        const path::GeometryPath &path = plant_.force_path(m);
+        const auto &pt = path.spec().points[node.path_point];
         if (pt.type == PathPointType::Moving) {
             Vec3 dp(0);
             for (int axis = 0; axis < 3; ++axis) {
                 int c = pt.moving_coordinates[axis];
                 // point_location_derivative already covers every axis driven by c.
                 if (c < 0 || first_axis_of(pt, c) != axis) continue;
-                dp += entry.path.point_location_derivative(node.path_point, ws.q.data(), c) *
-                      ws.qdot[c];
+                dp += path.point_location_derivative(node.path_point, ws.q.data(), c) * ws.qdot[c];
             }
             v += ws.X_GB[node.body].R() * dp;
         }
@@ -252,7 +275,7 @@ void MuscleForceImpl::apply_tension(const SimTK::State &, const MuscleWorkspace 
     const auto &nodes = ws.paths[m].nodes;
     // The contiguous data fetched once: each element access of a Vector_ is an out-of-line call.
     SimTK::SpatialVec *forces = body_forces.hasContiguousData() ? &body_forces[0] : nullptr;
-    const auto &entry = plant_.muscles()[m];
+    const path::GeometryPath &path = plant_.force_path(m);
     Vec3 previous_direction(0);  // unit vector of the segment ending at node i
     for (size_t i = 0; i < nodes.size(); ++i) {
         const Vec3 &next_direction = nodes[i].direction;
@@ -264,14 +287,14 @@ void MuscleForceImpl::apply_tension(const SimTK::State &, const MuscleWorkspace 
             const int b = plant_.body_mobod(nodes[i].body);
             (forces ? forces[b] : body_forces[b]) += SimTK::SpatialVec(r % force, force);
             if (nodes[i].path_point >= 0) {
-                const auto &pt = entry.path.spec().points[nodes[i].path_point];
+                const auto &pt = path.spec().points[nodes[i].path_point];
                 if (pt.type == PathPointType::Moving) {
                     for (int axis = 0; axis < 3; ++axis) {
                         int c = pt.moving_coordinates[axis];
                         if (c < 0 || first_axis_of(pt, c) != axis) continue;
                         Vec3 dp =
-                            ws.X_GB[nodes[i].body].R() * entry.path.point_location_derivative(
-                                                             nodes[i].path_point, ws.q.data(), c);
+                            ws.X_GB[nodes[i].body].R() *
+                            path.point_location_derivative(nodes[i].path_point, ws.q.data(), c);
                         mobility_forces[plant_.coordinate_u_index(c)] += SimTK::dot(force, dp);
                     }
                 }

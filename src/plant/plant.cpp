@@ -111,6 +111,7 @@ Plant::Plant(const ModelSpec &spec, const LoadOptions &options)
     if (options_.override_gravity) spec_.gravity = options_.gravity;
     build_bodies_and_joints();
     build_muscles();
+    build_controllers();
     build_layout();
     build_outputs();
 }
@@ -354,6 +355,17 @@ void Plant::build_muscles() {
             }
             continue;
         }
+        if (is_path_force_type(fs.type)) {
+            const bool actuator = fs.type == "PathActuator";
+            path_forces_.push_back({make_path_force_law(fs),
+                                    path::GeometryPath(spec_, fs, path_options),
+                                    static_cast<int>(f), actuator ? num_inputs() : -1});
+            if (actuator) {
+                input_names_.push_back(fs.name);
+                input_is_excitation_.push_back(0);
+            }
+            continue;
+        }
         if (!fs.is_muscle || !muscle::is_supported_muscle_type(fs.type)) {
             throw Error(
                 where_text(fs.where) + fs.type + " '" + fs.name +
@@ -367,6 +379,7 @@ void Plant::build_muscles() {
         input_names_.push_back(fs.name);
         input_is_excitation_.push_back(1);
     }
+    num_controls_ = num_inputs();
     for (const ExternalLoadSpec &load : options_.external_loads) {
         int b = spec_.find_body(load.body);
         if (b < 0)
@@ -381,10 +394,53 @@ void Plant::build_muscles() {
             for (int i = 0; i < 3; ++i) input_names_.push_back(load.name + ".torque_" + axes[i]);
         external_loads_.push_back(entry);
     }
-    if (!muscles_.empty() || !actuators_.empty() || !external_loads_.empty()) {
+    if (!muscles_.empty() || !actuators_.empty() || !path_forces_.empty() ||
+        !external_loads_.empty()) {
         auto impl = new MuscleForceImpl(*this, forces_.getMySubsystemIndex());
         muscle_force_index_ = SimTK::Force::Custom(forces_, impl).getForceIndex();
         muscle_force_ = impl;
+    }
+}
+
+void Plant::build_controllers() {
+    warnings_ = spec_.warnings;
+    for (const ControllerSpec &c : spec_.controllers) {
+        const std::string who = where_text(c.where) + c.type + " '" + c.name + "'";
+        if (!c.enabled) continue;  // OpenSim skips a disabled controller too
+        if (!options_.controllers) {
+            warnings_.push_back(who + ": dropped (load option controllers=off)");
+            continue;
+        }
+        if (c.type != "PrescribedController")
+            throw Error(who +
+                        ": this controller type is not supported (PrescribedController is); load "
+                        "with controllers=off to drop the model's controllers and run the rest");
+        for (size_t k = 0; k < c.actuators.size(); ++k) {
+            const int f = spec_.find_force(c.actuators[k]);
+            int input = -1;
+            for (const auto &m : muscles_)
+                if (m.force_index == f) input = m.input;
+            for (const auto &a : actuators_)
+                if (a.force_index == f) input = a.input;
+            for (const auto &p : path_forces_)
+                if (p.force_index == f) input = p.input;
+            if (input < 0) {
+                const ForceSpec *fs = f >= 0 ? &spec_.forces[f] : nullptr;
+                // A muscle left out by muscles=off, or a force that applies none: nothing to drive.
+                if (fs && ((fs->is_muscle && !options_.muscles) || !fs->applies_force)) continue;
+                throw Error(who + ": '" + c.actuators[k] +
+                            "' is not an actuator of the model (nothing takes a control)");
+            }
+            controller_controls_.push_back({input, c.functions[k]});
+        }
+    }
+}
+
+void Plant::add_controller_controls(double t, double *u) const {
+    for (const ControllerControl &c : controller_controls_) {
+        double v = u[c.input] + c.function->value(t);
+        if (input_is_excitation_[c.input]) v = v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+        u[c.input] = v;
     }
 }
 
@@ -483,6 +539,20 @@ void Plant::build_outputs() {
     for (const auto &a : actuators_)
         available_outputs_.push_back(
             {a.model->name() + ".control", OutputKind::Excitation, a.input, 0, true});
+    for (int j = 0; j < num_path_forces(); ++j) {
+        const PathForceEntry &p = path_forces_[j];
+        const std::string &name = spec_.forces[p.force_index].name;
+        const int k = num_muscles() + j;  // its workspace index
+        if (p.input >= 0)
+            available_outputs_.push_back(
+                {name + ".control", OutputKind::Excitation, p.input, 0, true});
+        available_outputs_.push_back({name + ".tension", OutputKind::MuscleQuantity, k,
+                                      static_cast<int>(MuscleField::TendonForce), p.input >= 0});
+        available_outputs_.push_back({name + ".length", OutputKind::MuscleQuantity, k,
+                                      static_cast<int>(MuscleField::Length), false});
+        available_outputs_.push_back({name + ".lengthening_speed", OutputKind::MuscleQuantity, k,
+                                      static_cast<int>(MuscleField::LengtheningSpeed), false});
+    }
     for (size_t k = 0; k < spec_.markers.size(); ++k)
         for (int axis = 0; axis < 3; ++axis)
             available_outputs_.push_back({spec_.markers[k].name + "." + "xyz"[axis],

@@ -83,7 +83,7 @@ class Plant {
     // Inputs 0 .. num_excitations()-1 are the controls of the actuators (muscles and others) in
     // ForceSet order; the external loads' inputs follow. Muscle excitations are bounded to
     // [0, 1] (input_is_excitation); other actuators' controls are not bounded, as in OpenSim.
-    int num_excitations() const { return num_muscles() + num_actuators(); }
+    int num_excitations() const { return num_controls_; }
     bool input_is_excitation(int i) const {
         return i >= 0 && i < static_cast<int>(input_is_excitation_.size()) &&
                input_is_excitation_[i];
@@ -116,6 +116,30 @@ class Plant {
         int input = -1;        // index in u of its control
     };
     const std::vector<ActuatorEntry> &actuators() const { return actuators_; }
+
+    // Path forces other than muscles (PathActuator, PathSpring): a tension along a
+    // GeometryPath. Their workspace index (muscle_outputs, muscle_path_length, ...) is
+    // num_muscles() + their index here; tendon_force there is their tension.
+    struct PathForceEntry {
+        PathForceLaw law;
+        path::GeometryPath path;
+        int force_index = -1;  // in ModelSpec::forces
+        int input = -1;        // index in u of its control (PathActuator); -1 for PathSpring
+    };
+    const std::vector<PathForceEntry> &path_forces() const { return path_forces_; }
+    int num_path_forces() const { return static_cast<int>(path_forces_.size()); }
+    // The path of workspace index k: muscle k, or path force k - num_muscles().
+    const path::GeometryPath &force_path(int k) const {
+        return k < num_muscles() ? muscles_[k].path : path_forces_[k - num_muscles()].path;
+    }
+
+    // The model file's PrescribedControllers: their functions of time added to the inputs of
+    // their actuators (muscle excitations then bounded to [0, 1] again). No allocation.
+    void add_controller_controls(double t, double *u) const;
+    bool has_controller_controls() const { return !controller_controls_.empty(); }
+    // What the load left out or repaired (ignored probes, dropped controllers, inertias), one
+    // line each naming file and element; empty if nothing.
+    const std::vector<std::string> &warnings() const { return warnings_; }
 
     struct ExternalLoadEntry {
         ExternalLoadSpec spec;
@@ -202,6 +226,7 @@ class Plant {
     void build_constraints(
         const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
     void build_muscles();
+    void build_controllers();
     void build_layout();
     void build_outputs();
 
@@ -222,6 +247,14 @@ class Plant {
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate
     std::vector<MuscleEntry> muscles_;
     std::vector<ActuatorEntry> actuators_;
+    std::vector<PathForceEntry> path_forces_;
+    int num_controls_ = 0;  // inputs before the external loads'
+    struct ControllerControl {
+        int input = -1;
+        FunctionPtr function;  // of time
+    };
+    std::vector<ControllerControl> controller_controls_;
+    std::vector<std::string> warnings_;
     std::vector<char> input_is_excitation_;  // by input
     std::vector<ExternalLoadEntry> external_loads_;
     int num_constraints_ = 0;

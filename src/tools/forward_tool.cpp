@@ -124,6 +124,9 @@ ForwardResult run_forward(const ForwardOptions &options) {
     auto start = Clock::now();
     ModelSpec spec = read_model_file(options.model_file);
     auto plant = Plant::build(spec, options.load);
+    if (!options.quiet)
+        for (const std::string &w : plant->warnings())
+            std::fprintf(stderr, "WARNING: %s\n", w.c_str());
     Instance instance(plant);
     const int n = plant->num_states();
     std::vector<double> x(n);
