@@ -8,11 +8,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include "io/model_reader.h"
 #include "model/error.h"
+#include "muscle/schutte1993_muscle.h"
 #include "plant/instance.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
@@ -256,4 +259,37 @@ TEST(Controllers, OtherControllersAreRefusedUnlessDroppedWithControllersOff) {
     EXPECT_NE(
         error_of(text, "bad_option", "controllers=maybe").find("controllers must be on or off"),
         std::string::npos);
+}
+
+TEST(ModelFiles, WristLoadsItsSchutteMusclesWithTheFilesCurves) {
+    const std::string model = test::reference_path("models/wrist.osim");
+    if (!std::ifstream(model)) {
+        std::printf("needs %s (../shared/reference)\n", model.c_str());
+        std::exit(77);
+    }
+    auto plant = Plant::build(read_model_file(model), LoadOptions{});
+    ASSERT_EQ(plant->num_muscles(), 25);
+    SimTK::State s = plant->default_state();
+    plant->system().realize(s, SimTK::Stage::Velocity);
+    int evaluated = 0;
+    for (int m = 0; m < plant->num_muscles(); ++m) {
+        const auto *schutte =
+            dynamic_cast<const muscle::Schutte1993Muscle *>(plant->muscles()[m].model.get());
+        ASSERT_NE(schutte, nullptr) << m;
+        // The file's active curve is 0 below 0.4 optimal lengths (to the spline's 1e-4 ripple);
+        // the class default is not.
+        EXPECT_LT(std::fabs(schutte->params().active_force_length->value(0.3)), 1e-3);
+        EXPECT_GT(muscle::schutte_default_active_curve()->value(0.3), 0.1);
+        ASSERT_TRUE(schutte->params().passive_force_length != nullptr);
+        double length = 0, speed = 0;
+        plant->path_length_and_speed(s, m, length, speed);
+        double z[2] = {0.2, schutte->optimal_fiber_length()}, zdot[2];
+        schutte->equilibrate(z, 0.2, length, speed);
+        muscle::MuscleOutputs out;
+        ASSERT_EQ(schutte->evaluate(z, 0.2, length, speed, out, zdot), muscle::EvalStatus::Ok);
+        EXPECT_TRUE(std::isfinite(out.tendon_force) && out.tendon_force >= 0) << m;
+        EXPECT_TRUE(std::isfinite(zdot[0]) && std::isfinite(zdot[1])) << m;
+        ++evaluated;
+    }
+    EXPECT_EQ(evaluated, 25);
 }

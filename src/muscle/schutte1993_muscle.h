@@ -62,6 +62,8 @@ class Schutte1993Muscle final : public MuscleModel {
     void equilibrate(double *z, double excitation, double mt_length,
                      double mt_speed) const override;
 
+    const Schutte1993Params &params() const { return p_; }
+
     // Normalized pieces, public for tests.
     double activation_rate(double activation, double excitation) const;  // per second
     double tendon_force(double tendon_strain) const;                     // over F_max
