@@ -256,9 +256,16 @@ TEST(Controllers, OtherControllersAreRefusedUnlessDroppedWithControllersOff) {
         if (w.find("dropped (load option controllers=off)") != std::string::npos) ++dropped;
     EXPECT_EQ(dropped, 2);
     EXPECT_NEAR(evaluate(plant, 0.5, 0.2, 0.0, {0.1}, "cable").tension, 4.0, 1e-12);
-    EXPECT_NE(
-        error_of(text, "bad_option", "controllers=maybe").find("controllers must be on or off"),
-        std::string::npos);
+    // controllers=prescribed keeps the PrescribedController and drops the other one.
+    auto kept = build(text, "reflex_prescribed", "controllers=prescribed");
+    ASSERT_TRUE(kept->has_controller_controls());
+    ASSERT_EQ(kept->warnings().size(), 1u);
+    EXPECT_NE(kept->warnings()[0].find("ToyReflexController 'reflexes': dropped"),
+              std::string::npos);
+    EXPECT_NEAR(evaluate(kept, 0.5, 0.2, 0.0, {0.1}, "cable").tension, 40.0 * (0.1 + 0.5), 1e-12);
+    EXPECT_NE(error_of(text, "bad_option", "controllers=maybe")
+                  .find("controllers must be on, off or prescribed, got 'maybe'"),
+              std::string::npos);
 }
 
 TEST(ModelFiles, WristLoadsItsSchutteMusclesWithTheFilesCurves) {

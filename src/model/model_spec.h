@@ -244,8 +244,12 @@ struct ExternalLoadSpec {
 };
 
 struct LoadOptions {
-    bool muscles = true;             // false: muscles are left out entirely
-    bool controllers = true;         // false: the model file's controllers are left out
+    bool muscles = true;  // false: muscles are left out entirely
+    // The model file's controllers: all built (unsupported types are an error), none
+    // (controllers=off), or PrescribedControllers only (controllers=prescribed); what is left
+    // out is named in the plant's warnings.
+    enum class Controllers { On, Off, PrescribedOnly };
+    Controllers controllers = Controllers::On;
     bool thelen_deprecated = false;  // treat Thelen2003Muscle as Thelen2003Muscle_Deprecated
     bool override_gravity = false;
     Vec3d gravity{0, 0, 0};

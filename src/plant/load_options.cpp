@@ -38,7 +38,16 @@ LoadOptions parse_load_options(const std::string &text) {
         if (key == "muscles") {
             o.muscles = choice(key, value, "on", "off") == 0;
         } else if (key == "controllers") {
-            o.controllers = choice(key, value, "on", "off") == 0;
+            if (value == "on") {
+                o.controllers = LoadOptions::Controllers::On;
+            } else if (value == "off") {
+                o.controllers = LoadOptions::Controllers::Off;
+            } else if (value == "prescribed") {
+                o.controllers = LoadOptions::Controllers::PrescribedOnly;
+            } else {
+                throw Error("load options: controllers must be on, off or prescribed, got '" +
+                            value + "'");
+            }
         } else if (key == "thelen") {
             o.thelen_deprecated = choice(key, value, "modern", "deprecated") == 1;
         } else if (key == "gravity") {

@@ -407,14 +407,20 @@ void Plant::build_controllers() {
     for (const ControllerSpec &c : spec_.controllers) {
         const std::string who = where_text(c.where) + c.type + " '" + c.name + "'";
         if (!c.enabled) continue;  // OpenSim skips a disabled controller too
-        if (!options_.controllers) {
+        const bool prescribed = c.type == "PrescribedController";
+        if (options_.controllers == LoadOptions::Controllers::Off) {
             warnings_.push_back(who + ": dropped (load option controllers=off)");
             continue;
         }
-        if (c.type != "PrescribedController")
+        if (!prescribed && options_.controllers == LoadOptions::Controllers::PrescribedOnly) {
+            warnings_.push_back(who + ": dropped (load option controllers=prescribed)");
+            continue;
+        }
+        if (!prescribed)
             throw Error(who +
                         ": this controller type is not supported (PrescribedController is); load "
-                        "with controllers=off to drop the model's controllers and run the rest");
+                        "with controllers=off to drop the model's controllers and run the rest "
+                        "(controllers=prescribed keeps its PrescribedControllers)");
         for (size_t k = 0; k < c.actuators.size(); ++k) {
             const int f = spec_.find_force(c.actuators[k]);
             int input = -1;
