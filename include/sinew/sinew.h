@@ -49,11 +49,15 @@ SINEW_API const char *sinew_status_name(sinew_status status);
 /* ---- Models ---------------------------------------------------------------------------- */
 
 /* Loads a model file (.osim) with default options; on failure *out is null and err (nullable,
- * of size n) holds a message naming the file, element and value. */
+ * of size n) holds a message naming the file, element and value. On success err holds what
+ * the load left out or repaired (ignored probes, dropped controllers), one "WARNING: " line
+ * each, or is empty. */
 SINEW_API sinew_status sinew_model_load(const char *path, sinew_model **out, char *err, size_t n);
 
 /* Loads a model with options, a string of "key=value" pairs separated by ';' (nullable):
  *   muscles=on|off            leave muscles out (skeleton only); default on
+ *   controllers=on|off|prescribed  the model file's controllers: all (other types than
+ *                             PrescribedController are an error), none, or the prescribed ones
  *   thelen=modern|deprecated  build Thelen2003Muscle in OpenSim's 2.x form; default modern
  *   gravity=gx,gy,gz          override the file's gravity (m/s^2)
  *   outputs=LIST              output selection, comma separated: "states" (default), "activations",
