@@ -20,6 +20,34 @@ int first_axis_of(const PathPointSpec &pt, int c) {
     return -1;
 }
 
+// PathActuators and PathSprings: each tension along its path (workspace entries after the
+// muscles'), with its length, speed and tension kept for the outputs.
+void apply_path_forces(const MuscleForceImpl &impl, const Plant &plant, const SimTK::State &s,
+                       double t, MuscleWorkspace &ws,
+                       SimTK::Vector_<SimTK::SpatialVec> &body_forces,
+                       SimTK::Vector &mobility_forces) {
+    for (int j = 0; j < plant.num_path_forces(); ++j) {
+        const auto &entry = plant.path_forces()[j];
+        const int p = plant.num_muscles() + j;
+        impl.path_geometry(ws, p);
+        const double speed = impl.path_speed(s, ws, p);
+        ws.length[p] = ws.paths[p].length;
+        ws.speed[p] = speed;
+        const double control = entry.input >= 0 ? ws.excitation[entry.input] : 0.0;
+        const double tension = entry.law.tension(ws.length[p], speed, control);
+        if (!std::isfinite(tension)) {
+            const ForceSpec &fs = plant.spec().forces[entry.force_index];
+            ws.failure = fs.type + " '" + fs.name +
+                         "': non-finite tension at t = " + std::to_string(t) + " (path length " +
+                         std::to_string(ws.length[p]) + " m)";
+            throw DiscardError(ws.failure);
+        }
+        ws.outputs[p].tendon_force = tension;
+        ws.outputs[p].excitation = control;
+        impl.apply_tension(s, ws, p, tension, body_forces, mobility_forces);
+    }
+}
+
 }  // namespace
 
 void MuscleForceImpl::realizeTopology(SimTK::State &s) const {
@@ -134,27 +162,7 @@ void MuscleForceImpl::apply_forces(const SimTK::State &s, double t, const double
         apply_tension(s, ws, m, out.tendon_force, body_forces, mobility_forces);
         k += entry.model->num_states();
     }
-    for (int j = 0; j < plant_.num_path_forces(); ++j) {
-        const auto &entry = plant_.path_forces()[j];
-        const int p = plant_.num_muscles() + j;
-        path_geometry(ws, p);
-        const double speed = path_speed(s, ws, p);
-        ws.length[p] = ws.paths[p].length;
-        ws.speed[p] = speed;
-        const double control = entry.input >= 0 ? ws.excitation[entry.input] : 0.0;
-        const double tension = entry.law.tension(ws.length[p], speed, control);
-        if (!std::isfinite(tension)) {
-            const ForceSpec &fs = plant_.spec().forces[entry.force_index];
-            ws.failure = fs.type + " '" + fs.name +
-                         "': non-finite tension at t = " + std::to_string(t) + " (path length " +
-                         std::to_string(ws.length[p]) + " m)";
-            throw DiscardError(ws.failure);
-        }
-        muscle::MuscleOutputs &out = ws.outputs[p];
-        out.tendon_force = tension;
-        out.excitation = control;
-        apply_tension(s, ws, p, tension, body_forces, mobility_forces);
-    }
+    apply_path_forces(*this, plant_, s, t, ws, body_forces, mobility_forces);
     for (const auto &a : plant_.actuators())
         a.model->apply(s, ws.excitation[a.input], body_forces, mobility_forces);
     apply_external_loads(ws, body_forces);
