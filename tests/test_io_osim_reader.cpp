@@ -525,16 +525,19 @@ TEST(OsimReader, BadInputs) {
     const std::string wraps = "<PathWrap name=\"w\"><wrap_object>nowrap</wrap_object></PathWrap>";
     expect_contains(error_of(model40(kBody, kPin, muscle(kTwoPoints, wraps))),
                     {"bad.osim:", "PathWrap 'w'", "nowrap"});
-    // Unknown constraint type, controllers, contact geometry: errors; unknown forces: kept.
+    // Unknown constraint type, contact geometry: errors; unknown forces and controller types:
+    // kept (the plant refuses them); a PrescribedController's functions must match its list.
     const std::string uc =
         "<ConstraintSet><objects><RollingOnSurfaceConstraint name=\"roll\"/></objects>"
         "</ConstraintSet>";
     expect_contains(error_of(model40(kBody, kPin, "", uc)),
                     {"RollingOnSurfaceConstraint 'roll'", "unsupported constraint type"});
     const std::string ctl =
-        "<ControllerSet><objects><PrescribedController name=\"pc\"/></objects></ControllerSet>";
+        "<ControllerSet><objects><PrescribedController name=\"pc\"><FunctionSet><objects>"
+        "<Constant name=\"f\"><value>1</value></Constant></objects></FunctionSet>"
+        "</PrescribedController></objects></ControllerSet>";
     expect_contains(error_of(model40(kBody, kPin, "", ctl)),
-                    {"PrescribedController 'pc'", "unsupported"});
+                    {"PrescribedController 'pc'", "has 1 control functions for 0 actuators"});
     const std::string cg =
         "<ContactGeometrySet><objects><ContactBlob name=\"blob\"/></objects></ContactGeometrySet>";
     expect_contains(error_of(model40(kBody, kPin, "", cg)), {"ContactBlob 'blob'", "unsupported"});
