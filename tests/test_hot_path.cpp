@@ -136,6 +136,11 @@ std::vector<Case> cases() {
         {"gait2392 (Millard)", ref + "gait2392_millard2012muscle.osim", nullptr},
         {"Tug_of_War_Millard", ref + "Tug_of_War_Millard.osim", nullptr, true},
         {"double_pendulum (coordinate actuators)", ref + "double_pendulum.osim", nullptr, true},
+        {"subject01 with a PathActuator", ref + "subject01_metabolics_path_actuator.osim",
+         "outputs=states,PlantarFlexAssist.tension"},
+        {"subject01 with a PathSpring", ref + "subject01_metabolics_path_spring.osim", nullptr},
+        {"bouncing_block (Hunt-Crossley contact, bushing, constraints)",
+         ref + "bouncing_block.osim", nullptr},
     };
 }
 
