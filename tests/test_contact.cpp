@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/model_reader.h"
+#include "plant/instance.h"
 #include "plant/plant.h"
 #include "plant/spec_geometry.h"
 #include "test_support.h"
@@ -87,6 +88,17 @@ TEST(Contact, SphereOnHalfSpaceReachesHuntCrossleysLargestPenetration) {
     o.results_directory = dir;
     ForwardResult r = run_forward(o);
     ASSERT_TRUE(r.ok) << r.message;
+    {
+        // A host's derivatives (the instance, not the forward tool's integrator) see the same
+        // contact force: K x^(3/2) at rest.
+        auto plant = Plant::build(read_model_file(o.model_file), LoadOptions{});
+        Instance inst(plant);
+        std::vector<double> x{kRadius - 1e-3, 0.0}, xdot(2);
+        ASSERT_EQ(inst.derivatives(0.0, x.data(), nullptr, xdot.data()), Status::Ok)
+            << inst.message();
+        EXPECT_NEAR(xdot[1] * kMass, contact_stiffness() * std::pow(1e-3, 1.5),
+                    1e-9 * contact_stiffness() * std::pow(1e-3, 1.5));
+    }
 
     // Largest penetration (Hunt & Crossley 1975; e.g. Gilardi & Sharf 2002, Mech Mach Theory
     // 37:1213, eq. for the Hunt-Crossley model): with a = 3/2 c, m v dv/dx = -K x^(3/2) (1 + a
@@ -224,4 +236,83 @@ TEST(Contact, WalkerModelFeetMeetThePlatformAndThePelvisStaysAboveIt) {
     EXPECT_LT(deepest_foot, 0.05);  // and do not sink through it (radius 0.05)
     EXPECT_GT(lowest_centre, 0.0);
     EXPECT_GT(lowest_pelvis, 0.0);
+}
+
+namespace {
+
+// A cube of side 0.2 centred on its body's origin, triangles wound outward.
+const char *kCubeObj =
+    "v -0.1 -0.1 -0.1\nv 0.1 -0.1 -0.1\nv 0.1 0.1 -0.1\nv -0.1 0.1 -0.1\n"
+    "v -0.1 -0.1 0.1\nv 0.1 -0.1 0.1\nv 0.1 0.1 0.1\nv -0.1 0.1 0.1\n"
+    "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+    "f 4 8 7\nf 4 7 3\nf 1 5 8\nf 1 8 4\nf 2 3 7\nf 2 7 6\n";
+
+}  // namespace
+
+TEST(Contact, ElasticFoundationMeshOnHalfSpacePushesWithStiffnessTimesAreaTimesDepth) {
+    const std::string dir = test::scratch_dir("contact");
+    test::write_scratch_file(dir, "cube.obj", kCubeObj);
+    std::string text = sphere_model();
+    // The sphere becomes a mesh cube, the Hunt-Crossley force an elastic foundation.
+    auto replace = [&text](const std::string &from, const std::string &to) {
+        const auto at = text.find(from);
+        ASSERT_NE(at, std::string::npos) << from;
+        text.replace(at, from.size(), to);
+    };
+    const auto sphere_begin = text.find("<ContactSphere");
+    const auto sphere_end = text.find("</ContactSphere>") + std::string("</ContactSphere>").size();
+    text.replace(sphere_begin, sphere_end - sphere_begin,
+                 "<ContactMesh name=\"ball_surface\"><socket_frame>/bodyset/ball</socket_frame>"
+                 "<location>0 0 0</location><orientation>0 0 0</orientation>"
+                 "<filename>cube.obj</filename></ContactMesh>");
+    for (int i = 0; i < 2; ++i)
+        replace("HuntCrossleyForce::ContactParametersSet",
+                "ElasticFoundationForce::ContactParametersSet");
+    replace("<HuntCrossleyForce::ContactParameters>",
+            "<ElasticFoundationForce::ContactParameters>");
+    replace("</HuntCrossleyForce::ContactParameters>",
+            "</ElasticFoundationForce::ContactParameters>");
+    replace("<HuntCrossleyForce name", "<ElasticFoundationForce name");
+    replace("</HuntCrossleyForce>", "</ElasticFoundationForce>");
+    const std::string path = test::write_scratch_file(dir, "cube.osim", text);
+    auto plant = Plant::build(read_model_file(path), LoadOptions{});
+    // At rest, only the bottom face (two triangles, area A = 0.04) is inside the half space, its
+    // centroids at the depth x: Simbody's elastic foundation pushes with k A x (the mesh's
+    // stiffness k; no gravity in this model).
+    const double A = 0.04, kTolerance = 1e-9;
+    int compared = 0;
+    for (double x : {1e-4, 1e-3, 5e-3}) {
+        Instance inst(plant);
+        std::vector<double> state(plant->num_states(), 0.0), xdot(plant->num_states());
+        state[0] = 0.1 - x;
+        ASSERT_EQ(inst.derivatives(0.0, state.data(), nullptr, xdot.data()), Status::Ok)
+            << inst.message();
+        EXPECT_NEAR(xdot[1] * kMass, kModulus * A * x, kTolerance * kModulus * A * x) << x;
+        ++compared;
+    }
+    EXPECT_EQ(compared, 3);
+    Instance inst(plant);
+    std::vector<double> above{0.15, 0.0}, xdot(2);
+    ASSERT_EQ(inst.derivatives(0.0, above.data(), nullptr, xdot.data()), Status::Ok);
+    EXPECT_EQ(xdot[1], 0.0);  // clear of the floor: no force
+}
+
+TEST(Contact, ContactMeshNeedsAReadableFileAndAnElasticFoundation) {
+    const std::string dir = test::scratch_dir("contact");
+    std::string text = sphere_model();
+    const auto b = text.find("<ContactSphere");
+    const auto e = text.find("</ContactSphere>") + std::string("</ContactSphere>").size();
+    text.replace(b, e - b,
+                 "<ContactMesh name=\"ball_surface\"><socket_frame>/bodyset/ball</socket_frame>"
+                 "<filename>cube.obj</filename></ContactMesh>");
+    test::write_scratch_file(dir, "cube.obj", kCubeObj);
+    const std::string path = test::write_scratch_file(dir, "mesh_hunt.osim", text);
+    try {
+        Plant::build(read_model_file(path), LoadOptions{});
+        FAIL() << "a mesh under a HuntCrossleyForce was accepted";
+    } catch (const std::exception &err) {
+        EXPECT_NE(std::string(err.what()).find("meshes take an ElasticFoundationForce"),
+                  std::string::npos)
+            << err.what();
+    }
 }

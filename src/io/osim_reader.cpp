@@ -1313,6 +1313,7 @@ class Reader {
             g.where = location(c);
             g.type = g.type_name == "ContactSphere"      ? ContactGeometryType::Sphere
                      : g.type_name == "ContactHalfSpace" ? ContactGeometryType::HalfSpace
+                     : g.type_name == "ContactMesh"      ? ContactGeometryType::Mesh
                                                          : ContactGeometryType::Other;
             const std::string path = "/contactgeometryset/" + g.name;
             const ResolvedFrame r = attachment(c, new_layout, "socket_frame", "body_name", path);
@@ -1324,6 +1325,14 @@ class Reader {
             if (g.type == ContactGeometryType::Sphere) {
                 g.radius = opt_number(c, "radius", 0.0);
                 if (!(g.radius > 0)) fail(c, "radius must be > 0, got " + fmt(g.radius));
+            }
+            if (g.type == ContactGeometryType::Mesh) {
+                g.mesh_file = opt_text(c, "filename", "");
+                if (g.mesh_file.empty()) fail(c, "filename is missing");
+                // Relative to the model file's folder, as OpenSim looks first.
+                const auto slash = file_.find_last_of('/');
+                if (g.mesh_file[0] != '/' && slash != std::string::npos)
+                    g.mesh_file = file_.substr(0, slash + 1) + g.mesh_file;
             }
             spec_.contact_geometry.push_back(std::move(g));
         }

@@ -159,16 +159,17 @@ struct ForceSpec {
     SourceLocation where;
 };
 
-// Contact geometry (ContactGeometrySet). Spheres and half spaces are built; other shapes are
-// kept by type name so a force that uses one can say so.
-enum class ContactGeometryType { Sphere, HalfSpace, Other };
+// Contact geometry (ContactGeometrySet). Spheres, half spaces and meshes are built; other
+// shapes are kept by type name so a force that uses one can say so.
+enum class ContactGeometryType { Sphere, HalfSpace, Mesh, Other };
 struct ContactGeometrySpec {
     std::string name;
     std::string type_name;  // OpenSim class, e.g. "ContactSphere"
     ContactGeometryType type = ContactGeometryType::Other;
     int body = -1;
-    Placement placement;  // location and orientation in the body (frame offsets composed)
-    double radius = 0;    // sphere
+    Placement placement;    // location and orientation in the body (frame offsets composed)
+    double radius = 0;      // sphere
+    std::string mesh_file;  // mesh: the file (.obj, .vtp, .stl), resolved against the model's
     SourceLocation where;
 };
 

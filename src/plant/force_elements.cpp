@@ -336,7 +336,24 @@ void add_bushing(const ForceSpec &fs, const ForceBuildContext &ctx) {
                                 SimTK::Vec6(dr[0], dr[1], dr[2], dt[0], dt[1], dt[2]));
 }
 
-void add_hunt_crossley(const ForceSpec &fs, const ForceBuildContext &ctx) {
+// A triangle mesh from its file; Simbody's reader and mesh checks throw, named here.
+SimTK::ContactGeometry::TriangleMesh load_mesh(const ForceSpec &fs, const ContactGeometrySpec &g) {
+    try {
+        SimTK::PolygonalMesh mesh;
+        mesh.loadFile(g.mesh_file);
+        if (mesh.getNumFaces() == 0) throw Error("no faces");
+        return SimTK::ContactGeometry::TriangleMesh(mesh);
+    } catch (const std::exception &e) {
+        throw Error(who(fs) + ": ContactMesh '" + g.name + "': cannot use mesh file '" +
+                    g.mesh_file + "': " + e.what());
+    }
+}
+
+// HuntCrossleyForce (points of contact: spheres on spheres and half spaces) and
+// ElasticFoundationForce (triangle meshes on half spaces, spheres and meshes), each over the
+// geometry its contact parameters name, on Simbody's GeneralContactSubsystem.
+void add_contact_force(const ForceSpec &fs, const ForceBuildContext &ctx) {
+    const bool foundation = fs.type == "ElasticFoundationForce";
     if (fs.contact_parameters.empty())
         throw Error(who(fs) + ": no contact_parameters (no geometry to act on)");
     if (!ctx.system.hasContactSubsystem()) {
@@ -344,10 +361,18 @@ void add_hunt_crossley(const ForceSpec &fs, const ForceBuildContext &ctx) {
     }
     SimTK::GeneralContactSubsystem &contacts = ctx.system.updContactSubsystem();
     const SimTK::ContactSetIndex set = contacts.createContactSet();
-    SimTK::HuntCrossleyForce force(ctx.forces, contacts, set);
     const double vt = finite_number(fs, "transition_velocity", 0.01);
     if (!(vt > 0)) throw Error(who(fs) + ": transition_velocity must be > 0, got " + fmt(vt));
-    force.setTransitionVelocity(vt);
+    int meshes = 0;
+    std::unique_ptr<SimTK::HuntCrossleyForce> hunt;
+    std::unique_ptr<SimTK::ElasticFoundationForce> elastic;
+    if (foundation) {
+        elastic = std::make_unique<SimTK::ElasticFoundationForce>(ctx.forces, contacts, set);
+        elastic->setTransitionVelocity(vt);
+    } else {
+        hunt = std::make_unique<SimTK::HuntCrossleyForce>(ctx.forces, contacts, set);
+        hunt->setTransitionVelocity(vt);
+    }
     for (const ContactParametersSpec &p : fs.contact_parameters) {
         for (double v : {p.stiffness, p.dissipation, p.static_friction, p.dynamic_friction,
                          p.viscous_friction})
@@ -372,15 +397,33 @@ void add_hunt_crossley(const ForceSpec &fs, const ForceBuildContext &ctx) {
                 // Both OpenSim and Simbody put the inside of a half space at x > 0 locally.
                 contacts.addBody(set, mobod(ctx, g->body), SimTK::ContactGeometry::HalfSpace(),
                                  X_BG);
+            } else if (g->type == ContactGeometryType::Mesh && foundation) {
+                contacts.addBody(set, mobod(ctx, g->body), load_mesh(fs, *g), X_BG);
             } else {
                 throw Error(who(fs) + ": geometry '" + name + "' is a " + g->type_name +
-                            ", which is not supported (ContactSphere and ContactHalfSpace are)");
+                            ", which is not supported here (" +
+                            (foundation ? "ContactMesh, ContactSphere and ContactHalfSpace are"
+                                        : "ContactSphere and ContactHalfSpace are; meshes take "
+                                          "an ElasticFoundationForce") +
+                            ")");
             }
-            force.setBodyParameters(SimTK::ContactSurfaceIndex(contacts.getNumBodies(set) - 1),
-                                    p.stiffness, p.dissipation, p.static_friction,
-                                    p.dynamic_friction, p.viscous_friction);
+            const SimTK::ContactSurfaceIndex surface(contacts.getNumBodies(set) - 1);
+            // An elastic foundation lies on the meshes; the other surfaces take no parameters.
+            if (elastic) {
+                if (g->type == ContactGeometryType::Mesh) {
+                    elastic->setBodyParameters(surface, p.stiffness, p.dissipation,
+                                               p.static_friction, p.dynamic_friction,
+                                               p.viscous_friction);
+                    ++meshes;
+                }
+            } else {
+                hunt->setBodyParameters(surface, p.stiffness, p.dissipation, p.static_friction,
+                                        p.dynamic_friction, p.viscous_friction);
+            }
         }
     }
+    if (foundation && meshes == 0)
+        throw Error(who(fs) + ": names no ContactMesh (an elastic foundation lies on a mesh)");
 }
 
 }  // namespace
@@ -747,7 +790,8 @@ PathForceLaw make_path_force_law(const ForceSpec &fs) {
 bool is_passive_force_type(const std::string &type) {
     return type == "SpringGeneralizedForce" || type == "CoordinateLimitForce" ||
            type == "ExpressionBasedCoordinateForce" || type == "PointToPointSpring" ||
-           type == "BushingForce" || type == "HuntCrossleyForce";
+           type == "BushingForce" || type == "HuntCrossleyForce" ||
+           type == "ElasticFoundationForce";
 }
 
 void add_passive_force(const ForceSpec &fs, const ForceBuildContext &ctx) {
@@ -758,8 +802,8 @@ void add_passive_force(const ForceSpec &fs, const ForceBuildContext &ctx) {
         add_point_to_point_spring(fs, ctx);
     } else if (fs.type == "BushingForce") {
         add_bushing(fs, ctx);
-    } else if (fs.type == "HuntCrossleyForce") {
-        add_hunt_crossley(fs, ctx);
+    } else if (fs.type == "HuntCrossleyForce" || fs.type == "ElasticFoundationForce") {
+        add_contact_force(fs, ctx);
     } else {
         throw Error(who(fs) + ": not a passive force type this plant builds");
     }

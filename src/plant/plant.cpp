@@ -455,7 +455,9 @@ void Plant::build_layout() {
     default_state_ = system_.getDefaultState();
     matter_.setUseEulerAngles(default_state_, true);
     system_.realizeModel(default_state_);
-    if (options_.direct_dynamics && num_constraints_ == 0) {
+    // Contact forces read the contact subsystem's Dynamics-stage cache: those plants take
+    // Simbody's realize.
+    if (options_.direct_dynamics && num_constraints_ == 0 && !system_.hasContactSubsystem()) {
         tree_ = std::make_unique<TreeDynamics>(matter_, default_state_);
         body_weight_.assign(matter_.getNumBodies(), Vec3(0));
         body_mass_center_.assign(matter_.getNumBodies(), Vec3(0));
