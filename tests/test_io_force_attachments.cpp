@@ -92,7 +92,8 @@ TEST(ForceAttachments, ContactGeometryAndHuntCrossleyParameters) {
     EXPECT_EQ(m.contact_geometry[1].type, ContactGeometryType::Sphere);
     EXPECT_EQ(m.contact_geometry[1].radius, 0.05);
     EXPECT_EQ(m.contact_geometry[1].body, m.find_body("b"));
-    EXPECT_EQ(m.contact_geometry[2].type, ContactGeometryType::Other);
+    EXPECT_EQ(m.contact_geometry[2].type, ContactGeometryType::Mesh);
+    EXPECT_EQ(m.contact_geometry[2].mesh_file, "");  // no filename: only an error if used
     EXPECT_EQ(m.contact_geometry[2].type_name, "ContactMesh");
     const ForceSpec &h = m.forces[0];
     ASSERT_EQ(h.contact_parameters.size(), 2u);

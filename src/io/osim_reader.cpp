@@ -1327,11 +1327,11 @@ class Reader {
                 if (!(g.radius > 0)) fail(c, "radius must be > 0, got " + fmt(g.radius));
             }
             if (g.type == ContactGeometryType::Mesh) {
+                // Relative to the model file's folder, as OpenSim looks first. (A mesh no force
+                // uses may lack one; the plant checks the ones it builds.)
                 g.mesh_file = opt_text(c, "filename", "");
-                if (g.mesh_file.empty()) fail(c, "filename is missing");
-                // Relative to the model file's folder, as OpenSim looks first.
                 const auto slash = file_.find_last_of('/');
-                if (g.mesh_file[0] != '/' && slash != std::string::npos)
+                if (!g.mesh_file.empty() && g.mesh_file[0] != '/' && slash != std::string::npos)
                     g.mesh_file = file_.substr(0, slash + 1) + g.mesh_file;
             }
             spec_.contact_geometry.push_back(std::move(g));

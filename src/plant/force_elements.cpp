@@ -338,6 +338,8 @@ void add_bushing(const ForceSpec &fs, const ForceBuildContext &ctx) {
 
 // A triangle mesh from its file; Simbody's reader and mesh checks throw, named here.
 SimTK::ContactGeometry::TriangleMesh load_mesh(const ForceSpec &fs, const ContactGeometrySpec &g) {
+    if (g.mesh_file.empty())
+        throw Error(who(fs) + ": ContactMesh '" + g.name + "' has no filename");
     try {
         SimTK::PolygonalMesh mesh;
         mesh.loadFile(g.mesh_file);
