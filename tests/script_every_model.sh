@@ -18,14 +18,15 @@ fi
 work=$(mktemp -d "${TMPDIR:-/tmp}/sinew_every_model.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
-# model file name -> the refusal it gives today (an element type another change adds).
+# model file name -> the refusal it gives, and the load options that run it anyway ("" when
+# nothing can: wrist's bodies are massless, a model for kinematics).
 declare -A refused=(
-  [ToyLandingModel.osim]="ToyReflexController 'Reflexes': controllers in the model file are unsupported"
-  [WalkerModel.osim]="HuntCrossleyForce 'LFootForce'"
-  [bouncing_block.osim]="HuntCrossleyForce 'foot_contact_force'"
-  [subject01_metabolics_path_actuator.osim]="PathActuator 'PlantarFlexAssist': this force type is not supported"
-  [subject01_metabolics_path_spring.osim]="PathSpring 'BiarticularSpringDamper': this force type is not supported"
-  [wrist.osim]="Schutte1993Muscle_Deprecated 'FCR': this force type is not supported"
+  [ToyLandingModel.osim]="ToyReflexController 'Reflexes': this controller type is not supported (PrescribedController is); load with controllers=off"
+  [wrist.osim]="the mass matrix is singular: no mass resists coordinate(s) elbow_flexion"
+)
+declare -A runs_with=(
+  [ToyLandingModel.osim]="controllers=off"
+  [wrist.osim]=""
 )
 
 failures=0
@@ -108,6 +109,17 @@ for model in "${models[@]}"; do
       echo "$name: refused as expected (${refused[$base]})"
       refusals=$((refusals + 1))
     fi
+    [ -n "${runs_with[$base]}" ] || continue
+    run "$name" "$bin" forward --model "$model" --final-time 0.5 --equilibrate on \
+      --load-options "${runs_with[$base]}" --results-dir "$work" --name "$name" --quiet
+    signalled "$name" && continue
+    if [ "$rc" -ne 0 ]; then
+      fail "$name (${runs_with[$base]}): forward failed: $out"
+      continue
+    fi
+    echo -n "(${runs_with[$base]}) "
+    check_states "$name" "$work/${name}_states.sto" || failures=$((failures + 1))
+    ran=$((ran + 1))
     continue
   fi
   if [ "$rc" -ne 0 ]; then
@@ -130,14 +142,22 @@ if [ -f "$wrist" ]; then
       echo "wrist (muscles=off): forward refused: ${out:0:160}..."
     fi
   fi
-  # analyze once the model loads (its muscles: Schutte1993Muscle_Deprecated).
+  # It loads (its muscles: Schutte1993Muscle_Deprecated), and analyze works on it.
   run wrist_info "$bin" info "$wrist"
-  if ! signalled wrist_info && [ "$rc" -eq 0 ]; then
-    default_motion "$wrist" "$work/wrist_motion.sto"
-    run wrist_analyze "$bin" analyze "$wrist" "$work/wrist_motion.sto" --results-dir "$work" \
-      --name wrist
-    if ! signalled wrist_analyze && [ "$rc" -ne 0 ]; then
-      fail "wrist: analyze failed: $out"
+  if ! signalled wrist_info; then
+    if [ "$rc" -ne 0 ]; then
+      fail "wrist: info failed: $out"
+    else
+      default_motion "$wrist" "$work/wrist_motion.sto"
+      run wrist_analyze "$bin" analyze "$wrist" "$work/wrist_motion.sto" --results-dir "$work" \
+        --name wrist
+      if ! signalled wrist_analyze; then
+        if [ "$rc" -ne 0 ] || [ ! -s "$work/wrist_MuscleAnalysis_Length.sto" ]; then
+          fail "wrist: analyze failed or wrote no lengths: $out"
+        else
+          echo "wrist: analyze wrote $(ls "$work"/wrist_MuscleAnalysis_*.sto | wc -l) files"
+        fi
+      fi
     fi
   fi
 fi

@@ -65,12 +65,16 @@ SINEW_API const char *sinew_status_name(sinew_status status);
 /* ---- Models ---------------------------------------------------------------------------- */
 
 /* Loads a model file (.osim) with default options; on failure *out is null and err (nullable,
- * of size n) holds a message naming the file, element and value. */
+ * of size n) holds a message naming the file, element and value. On success err holds what
+ * the load left out or repaired (ignored probes, dropped controllers), one "WARNING: " line
+ * each, or is empty. */
 SINEW_API sinew_status sinew_model_load(const char *path, sinew_model **out, char *err, size_t n);
 
 /* Loads a model with options, a string of "key=value" pairs separated by ';' (nullable); an
  * unknown key or value is an ERROR naming it:
  *   muscles=on|off              on: the muscles (default); off: the skeleton only
+ *   controllers=on|off|prescribed  the model file's controllers: all (types other than
+ *                               PrescribedController are an error), none, or the prescribed ones
  *   thelen=modern|deprecated    Thelen2003Muscle as OpenSim 4 builds it (default) or in OpenSim's
  *                               2.x form (Thelen2003Muscle_Deprecated)
  *   gravity=gx,gy,gz            override the file's gravity (m/s^2)
@@ -109,8 +113,9 @@ SINEW_API sinew_status sinew_model_load_ex(const char *path, const char *options
 
 /* The load's warnings, one line each naming file:line and the element: unknown elements in the
  * model file ("<gravty>" with "did you mean gravity?"), which were ignored, and values repaired
- * as OpenSim repairs them (an inertia violating the triangle inequality). The load itself
- * returns OK; a host should show these to its user. With the load option strict=on, unknown
+ * as OpenSim repairs them (an inertia violating the triangle inequality), probes ignored and
+ * controllers dropped. The load itself returns OK with the same lines in its err buffer, each
+ * after "WARNING: "; a host should show these to its user. With the load option strict=on, unknown
  * elements fail the load instead (ERROR, the first one in err).
  * sinew_model_num_warnings: their number, -1 if m is null.
  * sinew_model_warning: warning i, null if i is out of range. */

@@ -161,9 +161,15 @@ sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_mo
         sinew::ModelSpec spec = sinew::read_model_file(path, opts.strict);
         auto model = std::make_unique<sinew_model>();  // freed if building throws
         model->plant = sinew::Plant::build(spec, opts);
+        // A model that loads has status OK; err then holds what the load left out or
+        // repaired (unknown elements, ignored probes, dropped controllers), one "WARNING: "
+        // line each; sinew_model_warning gives them one by one.
+        std::string warnings;
+        for (const std::string &w : model->plant->warnings())
+            warnings += (warnings.empty() ? "WARNING: " : "\nWARNING: ") + w;
+        copy_message(warnings, err, n);
         live_models().add(model.get());
         *out = model.release();
-        copy_message("", err, n);
         return SINEW_OK;
     } catch (const std::exception &e) {
         copy_message(e.what(), err, n);
@@ -179,12 +185,12 @@ void sinew_model_free(sinew_model *m) {
 }
 
 int sinew_model_num_warnings(const sinew_model *m) {
-    return valid(m) ? static_cast<int>(m->plant->spec().warnings.size()) : -1;
+    return valid(m) ? static_cast<int>(m->plant->warnings().size()) : -1;
 }
 
 const char *sinew_model_warning(const sinew_model *m, int i) {
     if (!valid(m) || i < 0 || i >= sinew_model_num_warnings(m)) return nullptr;
-    return m->plant->spec().warnings[static_cast<std::size_t>(i)].c_str();
+    return m->plant->warnings()[static_cast<std::size_t>(i)].c_str();
 }
 
 int sinew_num_states(const sinew_model *m) {

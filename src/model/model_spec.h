@@ -157,21 +157,24 @@ struct ForceSpec {
     bool has_path = false;
     GeometryPathSpec path;
     std::map<std::string, std::string> properties;
+    // Function-valued properties by property name (Schutte1993Muscle_Deprecated's curves).
+    std::map<std::string, FunctionPtr> functions;
     std::vector<ForceAttachmentSpec> attachments;
     std::vector<ContactParametersSpec> contact_parameters;  // HuntCrossleyForce
     SourceLocation where;
 };
 
-// Contact geometry (ContactGeometrySet). Spheres and half spaces are built; other shapes are
-// kept by type name so a force that uses one can say so.
-enum class ContactGeometryType { Sphere, HalfSpace, Other };
+// Contact geometry (ContactGeometrySet). Spheres, half spaces and meshes are built; other
+// shapes are kept by type name so a force that uses one can say so.
+enum class ContactGeometryType { Sphere, HalfSpace, Mesh, Other };
 struct ContactGeometrySpec {
     std::string name;
     std::string type_name;  // OpenSim class, e.g. "ContactSphere"
     ContactGeometryType type = ContactGeometryType::Other;
     int body = -1;
-    Placement placement;  // location and orientation in the body (frame offsets composed)
-    double radius = 0;    // sphere
+    Placement placement;    // location and orientation in the body (frame offsets composed)
+    double radius = 0;      // sphere
+    std::string mesh_file;  // mesh: the file (.obj, .vtp, .stl), resolved against the model's
     SourceLocation where;
 };
 
@@ -188,6 +191,17 @@ struct ConstraintSpec {
     int dependent_coordinate = -1;
     std::vector<int> independent_coordinates;
     FunctionPtr coupler_function;
+    SourceLocation where;
+};
+
+// A controller of the model file (ControllerSet). PrescribedController: actuator k's control
+// is functions[k] of time; other types are kept by name so the plant can refuse or drop them.
+struct ControllerSpec {
+    std::string type;  // OpenSim class, e.g. "PrescribedController"
+    std::string name;
+    bool enabled = true;
+    std::vector<std::string> actuators;  // ForceSet names
+    std::vector<FunctionPtr> functions;  // PrescribedController: one per actuator
     SourceLocation where;
 };
 
@@ -210,6 +224,7 @@ struct ModelSpec {
     std::vector<ConstraintSpec> constraints;
     std::vector<MarkerSpec> markers;
     std::vector<ContactGeometrySpec> contact_geometry;
+    std::vector<ControllerSpec> controllers;
     // Things the reader repaired as OpenSim does (e.g. an invalid inertia), one line each with
     // file:line; the loader may print them.
     std::vector<std::string> warnings;
@@ -235,7 +250,12 @@ struct ExternalLoadSpec {
 };
 
 struct LoadOptions {
-    bool muscles = true;             // false: muscles are left out entirely
+    bool muscles = true;  // false: muscles are left out entirely
+    // The model file's controllers: all built (unsupported types are an error), none
+    // (controllers=off), or PrescribedControllers only (controllers=prescribed); what is left
+    // out is named in the plant's warnings.
+    enum class Controllers { On, Off, PrescribedOnly };
+    Controllers controllers = Controllers::On;
     bool thelen_deprecated = false;  // treat Thelen2003Muscle as Thelen2003Muscle_Deprecated
     bool override_gravity = false;
     Vec3d gravity{0, 0, 0};

@@ -489,6 +489,9 @@ ForwardResult run_forward(const ForwardOptions &options) {
     ModelSpec spec = read_model_file(options.model_file, options.load.strict);
     for (const std::string &w : spec.warnings) warn(result, w);
     auto plant = Plant::build(spec, options.load);
+    if (!options.quiet)
+        for (const std::string &w : plant->warnings())
+            std::fprintf(stderr, "WARNING: %s\n", w.c_str());
     Instance instance(plant);
     const int n = plant->num_states();
     std::vector<double> x(n);
