@@ -80,6 +80,12 @@ endforeach()
 target_link_libraries(sinew_model PUBLIC SUNDIALS::nvecserial SUNDIALS::cvode
   ${Simbody_LIBRARIES} Threads::Threads)
 target_link_libraries(sinew_io PUBLIC tinyxml2::tinyxml2 urdfdom::urdfdom_model)
+# zlib-compressed .vtp meshes (src/io/vtp_reader.cpp); without zlib they are refused clearly.
+find_package(ZLIB)
+if(ZLIB_FOUND)
+  target_link_libraries(sinew_io PUBLIC ZLIB::ZLIB)
+  target_compile_definitions(sinew_io PUBLIC SINEW_HAVE_ZLIB)
+endif()
 target_link_libraries(sinew_tools PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial)
 add_library(sinew_core INTERFACE)
 target_link_libraries(sinew_core INTERFACE sinew_tools sinew_plant sinew_io sinew_path

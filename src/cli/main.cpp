@@ -27,6 +27,8 @@ extern "C" int sinew_stub_demo_main(int argc, char **argv);      // hosts/stub/d
 #include "io/control_set.h"
 #include "tools/muscle_analysis.h"
 #include "tools/static_optimization.h"
+#include "tools/viewer.h"
+#include "tools/viewer_frames.h"
 
 namespace {
 
@@ -51,7 +53,10 @@ const char *kUsage =
     "      the arm balancing a pole under random pushes (docs/closed_loop.md)\n"
     "  static-opt MODEL [--pose q1,q2,...] [--controls-out FILE] [--states-out FILE]\n"
     "      [--load-options OPTS]"
-    "      activations that hold the pose at rest (least squared activations), residuals\n";
+    "      activations that hold the pose at rest (least squared activations), residuals\n"
+    "  view RESULTS.sto --model MODEL [-o view.html] [--geometry DIR] [--three three.min.js]\n"
+    "      [--extra FILE.sto] [--arrow BODY@x,y,z=COLX,COLY,COLZ] [--title T]\n"
+    "      [--frames DIR [--fps 30] [--width W] [--height H]]   a browser viewer (docs/viewing.md)\n";
 
 // Command-line arguments as name -> value, with positionals kept in order.
 struct Args {
@@ -251,6 +256,57 @@ int cmd_static_opt(int argc, char **argv) {
     return 0;
 }
 
+int cmd_view(int argc, char **argv) {
+    Args a = parse_args(argc, argv, 2, {});
+    sinew::ViewerOptions o;
+    std::vector<std::string> files;
+    for (size_t i = 0; i < a.positional.size(); ++i) {
+        if (a.positional[i] != "-o") {
+            files.push_back(a.positional[i]);
+        } else if (i + 1 < a.positional.size()) {
+            o.output = a.positional[++i];
+        } else {
+            throw sinew::Error("view: -o needs a file name");
+        }
+    }
+    if (files.size() != 1) throw sinew::Error("view: give one results file (and --model MODEL)");
+    o.results_file = files[0];
+    static const char *known[] = {"model", "output", "geometry", "three",  "load-options", "extra",
+                                  "arrow", "title",  "frames",   "fps",    "width",        "height"};
+    for (const auto &n : a.named) {
+        bool ok = false;
+        for (const char *k : known) ok = ok || n.first == k;
+        if (!ok) throw sinew::Error("view: unknown option --" + n.first);
+        if (n.first == "extra") o.extra_files.push_back(n.second);
+        if (n.first == "arrow") o.arrows.push_back(sinew::parse_viewer_arrow(n.second));
+    }
+    if (auto v = a.get("model")) o.model_file = *v;
+    if (o.model_file.empty()) throw sinew::Error("view: --model MODEL is needed");
+    if (auto v = a.get("output")) o.output = *v;
+    if (auto v = a.get("geometry")) o.geometry_dir = *v;
+    if (auto v = a.get("three")) o.three_js = *v;
+    if (auto v = a.get("title")) o.title = *v;
+    if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
+    sinew::ViewerResult r = sinew::write_viewer(o);
+    if (!r.warning.empty()) std::fprintf(stderr, "sinew view: warning: %s\n", r.warning.c_str());
+    std::printf("wrote %s: %d frames, %d meshes\n", r.path.c_str(), r.frames, r.meshes_loaded);
+    if (auto dir = a.get("frames")) {
+        sinew::FrameOptions f;
+        f.html = r.path;
+        f.directory = *dir;
+        if (auto v = a.get("fps")) f.fps = to_number("fps", *v);
+        if (auto v = a.get("width")) f.width = static_cast<int>(to_number("width", *v));
+        if (auto v = a.get("height")) f.height = static_cast<int>(to_number("height", *v));
+        sinew::Storage results = sinew::read_storage(o.results_file);
+        f.t0 = results.time(0);
+        f.t1 = results.time(results.num_rows() - 1);
+        sinew::FrameResult fr = sinew::write_viewer_frames(f);
+        std::printf("wrote %d frames to %s%s%s\n", fr.frames, dir->c_str(),
+                    fr.mp4.empty() ? " (no ffmpeg: no MP4)" : ", and ", fr.mp4.c_str());
+    }
+    return 0;
+}
+
 int cmd_compare(int argc, char **argv) {
     Args a = parse_args(argc, argv, 2, {});
     if (a.positional.size() != 2) throw sinew::Error("compare: give two storage files");
@@ -279,6 +335,7 @@ int main(int argc, char **argv) {
         if (cmd == "compare") return cmd_compare(argc, argv);
         if (cmd == "analyze") return cmd_analyze(argc, argv);
         if (cmd == "static-opt") return cmd_static_opt(argc, argv);
+        if (cmd == "view") return cmd_view(argc, argv);
         if (cmd == "export-urdf") return sinew::export_urdf_main(argc, argv);
         if (cmd == "export-fmu") return sinew::export_fmu_main(argc - 1, argv + 1);
         if (cmd == "demo") return sinew_stub_demo_main(argc - 1, argv + 1);
