@@ -49,3 +49,10 @@ foreach(script ${SINEW_SCRIPT_TESTS})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
     "SINEW_BIN=$<TARGET_FILE:sinew_cli>;SINEW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SINEW_BINARY_DIR=${CMAKE_BINARY_DIR};SINEW_REFERENCE_DIR=${SINEW_REFERENCE_DIR}")
 endforeach()
+
+# Tests that skip (exit 77) when Chromium, three.js or the reference meshes are absent.
+foreach(name test_io_vtp_shared_meshes script_viewer)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+endforeach()

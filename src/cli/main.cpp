@@ -39,6 +39,7 @@ const char *kUsage =
     "      --initial-time T  --final-time T  --tolerance TOL  --max-step H  --min-step H\n"
     "      --max-steps N  --integrator rk-merson|rk-feldberg|rk3|cvode-bdf|cvode-adams\n"
     "      --equilibrate on|off  --precision N  --report-interval DT\n"
+    "      --mot (coordinates in degrees for OpenSim's GUI)  --state-names names|paths\n"
     "      --load-options 'muscles=off;thelen=deprecated;gravity=0,-9.80665,0'  --quiet\n"
     "  info MODEL [--load-options OPTS]  print states, inputs and outputs\n"
     "  compare A.sto B.sto  RMS and max difference per column over the common span\n"
@@ -106,13 +107,13 @@ double to_number(const std::string &option, const std::string &text) {
 }
 
 int cmd_forward(int argc, char **argv) {
-    Args a = parse_args(argc, argv, 2, {"quiet"});
+    Args a = parse_args(argc, argv, 2, {"quiet", "mot"});
     sinew::ForwardOptions o;
     if (!a.positional.empty()) o = sinew::forward_options_from_setup(a.positional[0]);
     static const char *known[] = {
         "model",       "controls",  "states",          "results-dir",  "name",      "initial-time",
         "final-time",  "tolerance", "max-step",        "min-step",     "max-steps", "integrator",
-        "equilibrate", "precision", "report-interval", "load-options", "quiet"};
+        "equilibrate", "precision", "report-interval", "load-options", "quiet", "mot", "state-names"};
     for (const auto &n : a.named) {
         bool ok = false;
         for (const char *k : known) ok = ok || n.first == k;
@@ -135,6 +136,12 @@ int cmd_forward(int argc, char **argv) {
     if (auto v = a.get("report-interval")) o.report_interval = to_number("report-interval", *v);
     if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
     o.quiet = a.flag("quiet");
+    o.write_mot = a.flag("mot");  // also <name>_coordinates.mot in degrees (docs/viewing.md)
+    if (auto v = a.get("state-names")) {
+        if (*v != "names" && *v != "paths")
+            throw sinew::Error("forward: --state-names " + *v + ": choose names or paths");
+        o.state_path_names = *v == "paths";
+    }
     if (o.model_file.empty())
         throw sinew::Error("forward: no model (give a setup file or --model)");
     sinew::ForwardResult r = sinew::run_forward(o);

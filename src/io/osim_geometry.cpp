@@ -87,8 +87,7 @@ struct Reader {
         return true;
     }
 
-    void attached_4x(const XMLElement *frame, const Placement &placement,
-                     BodyGeometry &out) const {
+    void attached_4x(const XMLElement *frame, const Placement &placement, BodyGeometry &out) const {
         const XMLElement *list = frame->FirstChildElement("attached_geometry");
         for (const XMLElement *g = list ? list->FirstChildElement() : nullptr; g;
              g = g->NextSiblingElement()) {
@@ -139,8 +138,8 @@ struct Reader {
         visible_object(b, out);
         // Offset frames among the body's components whose parent is the body itself.
         const XMLElement *components = b->FirstChildElement("components");
-        for (const XMLElement *f =
-                 components ? components->FirstChildElement("PhysicalOffsetFrame") : nullptr;
+        for (const XMLElement *f = components ? components->FirstChildElement("PhysicalOffsetFrame")
+                                              : nullptr;
              f; f = f->NextSiblingElement("PhysicalOffsetFrame")) {
             const std::string parent = text(f, "socket_parent");
             if (!parent.empty() && parent != ".." && parent != "/bodyset/" + out.body) continue;

@@ -15,13 +15,13 @@ enum class GeometryShape { Mesh, Sphere, Cylinder, Brick, Ellipsoid };
 
 struct GeometryItem {
     GeometryShape shape = GeometryShape::Mesh;
-    std::string mesh_file;          // as written in the model (Mesh only)
-    Vec3d scale{1, 1, 1};           // scale_factors
-    Vec3d size{0, 0, 0};            // sphere: radius; cylinder: radius, half height; brick:
-                                    // half lengths; ellipsoid: radii
-    Vec3d color{0.9, 0.88, 0.8};    // Appearance color (bone white when absent)
+    std::string mesh_file;        // as written in the model (Mesh only)
+    Vec3d scale{1, 1, 1};         // scale_factors
+    Vec3d size{0, 0, 0};          // sphere: radius; cylinder: radius, half height; brick:
+                                  // half lengths; ellipsoid: radii
+    Vec3d color{0.9, 0.88, 0.8};  // Appearance color (bone white when absent)
     double opacity = 1;
-    Placement placement;            // of the geometry in its body
+    Placement placement;  // of the geometry in its body
 };
 
 struct BodyGeometry {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -37,6 +38,12 @@ struct Context {
         throw Error(where + ": " + what);
     }
 };
+
+std::string num(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.15g", v);
+    return buf;
+}
 
 int base64_value(char c) {
     if (c >= 'A' && c <= 'Z') return c - 'A';
@@ -132,16 +139,17 @@ double value_at(const unsigned char *p, const ArrayType &t, bool big_endian) {
 }
 
 #ifdef SINEW_HAVE_ZLIB
-std::vector<unsigned char> inflate_blocks(const std::vector<unsigned char> &raw,
-                                          const Context &ctx, const XMLElement *e) {
+std::vector<unsigned char> inflate_blocks(const std::vector<unsigned char> &raw, const Context &ctx,
+                                          const XMLElement *e) {
     const int hb = ctx.header_bytes;
     if (raw.size() < static_cast<std::size_t>(3 * hb))
         ctx.fail(e, "compressed data: the block header is cut short");
     const std::uint64_t blocks = read_uint(raw.data(), hb, ctx.big_endian);
     const std::uint64_t block_size = read_uint(raw.data() + hb, hb, ctx.big_endian);
     const std::uint64_t last_size = read_uint(raw.data() + 2 * hb, hb, ctx.big_endian);
-    if (blocks > raw.size() / hb) ctx.fail(e, "compressed data: " + std::to_string(blocks) +
-                                                 " blocks declared, more than the data holds");
+    if (blocks > raw.size() / hb)
+        ctx.fail(e, "compressed data: " + std::to_string(blocks) +
+                        " blocks declared, more than the data holds");
     const std::uint64_t header = (3 + blocks) * hb;
     if (raw.size() < header) ctx.fail(e, "compressed data: the block sizes are cut short");
     std::uint64_t total = blocks == 0 ? 0 : (blocks - 1) * block_size + last_size;
@@ -156,8 +164,8 @@ std::vector<unsigned char> inflate_blocks(const std::vector<unsigned char> &raw,
         if (csize > raw.size() - in_at)
             ctx.fail(e, "compressed data: block " + std::to_string(b) + " runs past the data");
         uLongf got = static_cast<uLongf>(usize);
-        int rc = uncompress(out.data() + out_at, &got, raw.data() + in_at,
-                            static_cast<uLong>(csize));
+        int rc =
+            uncompress(out.data() + out_at, &got, raw.data() + in_at, static_cast<uLong>(csize));
         if (rc != Z_OK || got != usize)
             ctx.fail(e, "compressed data: block " + std::to_string(b) + " does not inflate to " +
                             std::to_string(usize) + " bytes (zlib status " + std::to_string(rc) +
@@ -188,8 +196,9 @@ std::vector<double> read_data_array(const XMLElement *e, std::uint64_t count, co
             double v;
             if (!iotext::parse_double(word, v))
                 ctx.fail(e, "'" + word.substr(0, 40) + "' is not a number");
-            if (values.size() == count) ctx.fail(e, "more than the " + std::to_string(count) +
-                                                        " values the piece declares");
+            if (values.size() == count)
+                ctx.fail(e,
+                         "more than the " + std::to_string(count) + " values the piece declares");
             values.push_back(v);
         }
     } else if (fmt == "binary") {
@@ -257,22 +266,22 @@ void read_cells(const XMLElement *piece, const char *kind, std::uint64_t cells,
     if (offs_e == nullptr || conn_e == nullptr)
         ctx.fail(block, "needs DataArrays named connectivity and offsets");
     std::vector<double> offsets = read_data_array(offs_e, cells, ctx);
-    const double total = offsets.back();
-    if (!(total >= 0) || total > kMaxArrayBytes)
-        ctx.fail(offs_e, "last offset " + std::to_string(total) + " is not valid");
-    std::vector<double> conn = read_data_array(conn_e, static_cast<std::uint64_t>(total), ctx);
+    double previous = 0;
+    for (std::uint64_t c = 0; c < cells; ++c) {
+        if (!(offsets[c] >= previous) || offsets[c] > kMaxArrayBytes)
+            ctx.fail(offs_e, "offset " + num(offsets[c]) + " of cell " + std::to_string(c) +
+                                 " is out of order");
+        previous = offsets[c];
+    }
+    std::vector<double> conn =
+        read_data_array(conn_e, static_cast<std::uint64_t>(offsets.back()), ctx);
     std::size_t begin = 0;
     for (std::uint64_t c = 0; c < cells; ++c) {
-        const double end_d = offsets[c];
-        if (!(end_d >= static_cast<double>(begin)) || end_d > total)
-            ctx.fail(offs_e, "offset " + std::to_string(end_d) + " of cell " + std::to_string(c) +
-                                 " is out of order");
-        const std::size_t end = static_cast<std::size_t>(end_d);
+        const std::size_t end = static_cast<std::size_t>(offsets[c]);
         for (std::size_t k = begin; k < end; ++k)
-            if (!(conn[k] >= 0 && conn[k] < num_points))
-                ctx.fail(conn_e, "point index " + std::to_string(conn[k]) + " of cell " +
-                                     std::to_string(c) + " is outside 0.." +
-                                     std::to_string(num_points) + "-1");
+            if (!(conn[k] >= 0 && conn[k] < num_points && conn[k] == std::floor(conn[k])))
+                ctx.fail(conn_e, "point index " + num(conn[k]) + " of cell " + std::to_string(c) +
+                                     " is outside 0.." + std::to_string(num_points) + "-1");
         auto point = [&](std::size_t k) {
             return first_point + static_cast<std::uint32_t>(conn[k]);
         };

@@ -14,7 +14,7 @@
 namespace sinew {
 
 struct TriangleMesh {
-    std::vector<float> points;            // x, y, z per point
+    std::vector<float> points;             // x, y, z per point
     std::vector<std::uint32_t> triangles;  // three point indices per triangle
     int num_points() const { return static_cast<int>(points.size() / 3); }
     int num_triangles() const { return static_cast<int>(triangles.size() / 3); }

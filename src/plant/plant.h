@@ -89,6 +89,8 @@ class Plant {
                input_is_excitation_[i];
     }
     const std::vector<std::string> &state_names() const { return state_names_; }
+    // The same states as OpenSim 4 names them (/jointset/J/C/value, /forceset/M/activation).
+    const std::vector<std::string> &state_path_names() const { return state_alias_names_; }
     const std::vector<std::string> &input_names() const { return input_names_; }
     const std::vector<OutputSpec> &outputs() const { return outputs_; }
     const std::vector<OutputSpec> &available_outputs() const { return available_outputs_; }

@@ -154,7 +154,9 @@ ForwardResult run_forward(const ForwardOptions &options) {
     std::string name = options.name.empty() ? spec.name : options.name;
     result.states_path = options.results_directory + "/" + name + "_states.sto";
     std::vector<std::string> labels{"time"};
-    for (const auto &s : plant->state_names()) labels.push_back(s);
+    const auto &state_labels =
+        options.state_path_names ? plant->state_path_names() : plant->state_names();
+    for (const auto &s : state_labels) labels.push_back(s);
     StorageWriter writer(result.states_path, name, labels, false, options.precision, 50);
     result.states.name = name;
     result.states.labels = labels;
@@ -322,9 +324,41 @@ ForwardResult run_forward(const ForwardOptions &options) {
     result.integration_seconds =
         std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
+    if (options.write_mot) {
+        result.mot_path = options.results_directory + "/" + name + "_coordinates.mot";
+        write_storage(result.mot_path, coordinates_motion(*plant, result.states),
+                      options.precision);
+    }
     progress.finish(result.states.rows.back()[0], result.steps);
     result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return result;
+}
+
+Storage coordinates_motion(const Plant &plant, const Storage &states) {
+    Storage mot;
+    mot.name = states.name;
+    mot.in_degrees = true;
+    mot.labels.push_back("time");
+    const int nc = plant.num_coordinates();
+    std::vector<int> column(nc, -1);
+    for (int c = 0; c < nc; ++c) {
+        for (int k = 1; k < states.num_columns(); ++k)
+            if (plant.state_index(states.labels[k]) == c) column[c] = k;
+        if (column[c] < 0)
+            throw Error(states.name + ": no column for coordinate " +
+                        plant.spec().coordinates[c].name);
+        mot.labels.push_back(plant.spec().coordinates[c].name);
+    }
+    for (const auto &row : states.rows) {
+        std::vector<double> out{row[0]};
+        for (int c = 0; c < nc; ++c) {
+            const bool rotational =
+                plant.spec().coordinates[c].motion == MotionType::Rotational;
+            out.push_back(row[column[c]] * (rotational ? 180.0 / SimTK::Pi : 1.0));
+        }
+        mot.rows.push_back(std::move(out));
+    }
+    return mot;
 }
 
 ForwardOptions forward_options_from_setup(const std::string &setup_path) {

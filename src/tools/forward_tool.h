@@ -9,6 +9,8 @@
 
 namespace sinew {
 
+class Plant;
+
 struct ForwardOptions {
     std::string model_file;
     LoadOptions load;
@@ -28,12 +30,17 @@ struct ForwardOptions {
     int precision = 8;           // output_precision
     double report_interval = 0;  // > 0: also write rows at this fixed interval, not every step
     bool quiet = false;          // no progress line even on a terminal
+    // Also write <name>_coordinates.mot: the coordinates in degrees (inDegrees=yes), a motion
+    // OpenSim's GUI loads (docs/viewing.md).
+    bool write_mot = false;
+    bool state_path_names = false;  // label the states file with OpenSim 4's full state paths
 };
 
 struct ForwardResult {
     bool ok = false;
     std::string message;      // failure reason (time and last good state included)
     std::string states_path;  // the file written
+    std::string mot_path;     // the coordinates .mot (write_mot), else empty
     Storage states;           // what was written
     int steps = 0;            // integrator steps taken
     long derivative_evaluations = 0;
@@ -44,6 +51,10 @@ struct ForwardResult {
 // Runs the simulation. Throws sinew::Error for bad setup (model, files); an integrator failure
 // returns ok = false with the message and keeps the rows written so far.
 ForwardResult run_forward(const ForwardOptions &options);
+
+// The coordinate columns of a states table as a motion: coordinate names, rotational
+// coordinates in degrees, translations in metres, in_degrees set.
+Storage coordinates_motion(const Plant &plant, const Storage &states);
 
 // Reads an OpenSim ForwardTool setup file into options (paths resolved against its folder).
 ForwardOptions forward_options_from_setup(const std::string &setup_path);

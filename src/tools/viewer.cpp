@@ -124,8 +124,8 @@ std::string read_file(const std::string &path, const char *what) {
 
 // A column of the result or of an extra file, at the result's times.
 struct Columns {
-    std::vector<std::string> labels;           // without "time"
-    std::vector<std::vector<double>> values;   // by label, one value per frame
+    std::vector<std::string> labels;          // without "time"
+    std::vector<std::vector<double>> values;  // by label, one value per frame
     int find(const std::string &label) const {
         for (std::size_t i = 0; i < labels.size(); ++i)
             if (labels[i] == label) return static_cast<int>(i);
@@ -229,9 +229,8 @@ SimTK::Vec3 onto_surface(const WrapObjectSpec &w, SimTK::Vec3 p) {
 }
 
 // The drawn polyline of a path: its nodes, with each wrap arc sampled on its surface.
-void path_polyline(const ModelSpec &spec, const path::GeometryPath &gp,
-                   const path::PathResult &r, const std::vector<SimTK::Transform> &X_GB,
-                   std::vector<SimTK::Vec3> &out) {
+void path_polyline(const ModelSpec &spec, const path::GeometryPath &gp, const path::PathResult &r,
+                   const std::vector<SimTK::Transform> &X_GB, std::vector<SimTK::Vec3> &out) {
     out.clear();
     for (std::size_t i = 0; i < r.nodes.size(); ++i) {
         const path::PathNode &n = r.nodes[i];
@@ -339,8 +338,7 @@ void write_bodies(const ViewerOptions &o, const ModelSpec &spec, Json &j, MeshTa
                     mesh = find_mesh(item.mesh_file, dirs, meshes, result);
                     if (mesh < 0) continue;
                 }
-                static const char *kShapes[] = {"mesh", "sphere", "cylinder", "brick",
-                                                "ellipsoid"};
+                static const char *kShapes[] = {"mesh", "sphere", "cylinder", "brick", "ellipsoid"};
                 j.open('{').key("shape").value(kShapes[static_cast<int>(item.shape)]);
                 if (mesh >= 0) j.key("mesh").value(mesh);
                 j.key("size").vec3(SimTK::Vec3(item.size[0], item.size[1], item.size[2]));
@@ -479,8 +477,8 @@ ViewerResult write_viewer(const ViewerOptions &o) {
     std::string three = read_file(three_path, "three.js");
     // r111's OrbitControls, when the package ships it beside the library.
     std::string orbit;
-    for (const char *rel : {"examples/js/controls/OrbitControls.js",
-                            "../examples/js/controls/OrbitControls.js"}) {
+    for (const char *rel :
+         {"examples/js/controls/OrbitControls.js", "../examples/js/controls/OrbitControls.js"}) {
         fs::path p = fs::path(three_path).parent_path() / rel;
         if (fs::is_regular_file(p)) {
             orbit = read_file(p.string(), "OrbitControls.js");
@@ -516,9 +514,8 @@ ViewerResult write_viewer(const ViewerOptions &o) {
 
     Json j;
     j.open('{');
-    std::string title = o.title.empty()
-                            ? spec.name + ": " + fs::path(o.results_file).filename().string()
-                            : o.title;
+    std::string title =
+        o.title.empty() ? spec.name + ": " + fs::path(o.results_file).filename().string() : o.title;
     j.key("title").value(title).key("model").value(spec.name);
     j.key("times").open('[');
     for (const auto &row : results.rows) j.item(row[0]);
@@ -557,9 +554,8 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         j.open('{').key("poses").open('[');
         for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
             const auto mobod = plant->body_mobod(static_cast<int>(b));
-            X_GB[b] = mobod.isValid()
-                          ? plant->matter().getMobilizedBody(mobod).getBodyTransform(s)
-                          : SimTK::Transform();
+            X_GB[b] = mobod.isValid() ? plant->matter().getMobilizedBody(mobod).getBodyTransform(s)
+                                      : SimTK::Transform();
             bounds.add(X_GB[b].p());
             const SimTK::Quaternion q = X_GB[b].R().convertRotationToQuaternion();
             for (int k = 0; k < 3; ++k) j.item(X_GB[b].p()[k]);

@@ -36,9 +36,9 @@ struct ViewerResult {
     std::string path;  // the HTML written
     int frames = 0;
     int meshes_loaded = 0;
-    std::vector<std::string> missing_meshes;   // mesh files named by the model, not found
-    std::vector<std::string> shape_bodies;     // bodies drawn with simple shapes
-    std::string warning;                       // one line listing what was missing, or empty
+    std::vector<std::string> missing_meshes;  // mesh files named by the model, not found
+    std::vector<std::string> shape_bodies;    // bodies drawn with simple shapes
+    std::string warning;                      // one line listing what was missing, or empty
 };
 
 // Where three.js is read from: `explicit_path`, else $SINEW_THREE_JS, else Debian's

@@ -64,7 +64,8 @@ std::string frame_name(int k) {
 }  // namespace
 
 std::string find_chromium(const std::string &explicit_path) {
-    if (!explicit_path.empty()) return access(explicit_path.c_str(), X_OK) == 0 ? explicit_path : "";
+    if (!explicit_path.empty())
+        return access(explicit_path.c_str(), X_OK) == 0 ? explicit_path : "";
     if (const char *env = std::getenv("SINEW_CHROMIUM"); env && *env)
         return access(env, X_OK) == 0 ? env : "";
     for (const char *name : {"chromium", "chromium-browser", "google-chrome"}) {

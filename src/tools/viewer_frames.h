@@ -11,7 +11,7 @@ struct FrameOptions {
     double fps = 30;
     double t0 = 0, t1 = 0;  // the span filmed
     int width = 960, height = 720;
-    std::string browser;    // empty: $SINEW_CHROMIUM, then chromium on PATH
+    std::string browser;  // empty: $SINEW_CHROMIUM, then chromium on PATH
 };
 
 struct FrameResult {
