@@ -57,7 +57,8 @@ const char *kUsage =
     "      activations that hold the pose at rest (least squared activations), residuals\n"
     "  view RESULTS.sto --model MODEL [-o view.html] [--geometry DIR] [--three three.min.js]\n"
     "      [--extra FILE.sto] [--arrow BODY@x,y,z=COLX,COLY,COLZ] [--title T]\n"
-    "      [--frames DIR [--fps 30] [--width W] [--height H]]   a browser viewer (docs/viewing.md)\n";
+    "      [--frames DIR [--fps 30] [--width W] [--height H]]   a browser viewer "
+    "(docs/viewing.md)\n";
 
 // Command-line arguments as name -> value, with positionals kept in order.
 struct Args {
@@ -110,10 +111,11 @@ int cmd_forward(int argc, char **argv) {
     Args a = parse_args(argc, argv, 2, {"quiet", "mot"});
     sinew::ForwardOptions o;
     if (!a.positional.empty()) o = sinew::forward_options_from_setup(a.positional[0]);
-    static const char *known[] = {
-        "model",       "controls",  "states",          "results-dir",  "name",      "initial-time",
-        "final-time",  "tolerance", "max-step",        "min-step",     "max-steps", "integrator",
-        "equilibrate", "precision", "report-interval", "load-options", "quiet", "mot", "state-names"};
+    static const char *known[] = {"model",       "controls",     "states",          "results-dir",
+                                  "name",        "initial-time", "final-time",      "tolerance",
+                                  "max-step",    "min-step",     "max-steps",       "integrator",
+                                  "equilibrate", "precision",    "report-interval", "load-options",
+                                  "quiet",       "mot",          "state-names"};
     for (const auto &n : a.named) {
         bool ok = false;
         for (const char *k : known) ok = ok || n.first == k;
@@ -278,8 +280,8 @@ int cmd_view(int argc, char **argv) {
     }
     if (files.size() != 1) throw sinew::Error("view: give one results file (and --model MODEL)");
     o.results_file = files[0];
-    static const char *known[] = {"model", "output", "geometry", "three",  "load-options", "extra",
-                                  "arrow", "title",  "frames",   "fps",    "width",        "height"};
+    static const char *known[] = {"model", "output", "geometry", "three", "load-options", "extra",
+                                  "arrow", "title",  "frames",   "fps",   "width",        "height"};
     for (const auto &n : a.named) {
         bool ok = false;
         for (const char *k : known) ok = ok || n.first == k;

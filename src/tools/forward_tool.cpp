@@ -352,8 +352,7 @@ Storage coordinates_motion(const Plant &plant, const Storage &states) {
     for (const auto &row : states.rows) {
         std::vector<double> out{row[0]};
         for (int c = 0; c < nc; ++c) {
-            const bool rotational =
-                plant.spec().coordinates[c].motion == MotionType::Rotational;
+            const bool rotational = plant.spec().coordinates[c].motion == MotionType::Rotational;
             out.push_back(row[column[c]] * (rotational ? 180.0 / SimTK::Pi : 1.0));
         }
         mot.rows.push_back(std::move(out));

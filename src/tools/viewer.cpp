@@ -588,6 +588,13 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         j.close(']').close('}');
     }
     j.close(']');
+    // Muscles are coloured by activation over [0, the largest activation in the file].
+    double activation_max = 0;
+    for (const auto &x : states.x)
+        for (int m = 0; m < plant->num_muscles(); ++m)
+            if (states.has_activation[m])
+                activation_max = std::max(activation_max, x[plant->muscles()[m].first_state]);
+    j.key("activation_max").value(activation_max > 1e-6 ? std::min(activation_max, 1.0) : 1.0);
     for (const auto &m : spec.markers) bounds.add(X_GB[m.body] * to_vec3(m.location));
     write_camera(spec, bounds, j);
     j.key("columns").open('{').key("labels").open('[');

@@ -67,10 +67,11 @@ const char *const kPageScript = R"PAGE(<script>
   }
   report();
 
-  // Activation 0 -> blue, 1 -> red, linearly in each channel; grey when the file has none.
-  function activationColor(a) {
+  // Activation 0 -> blue, `top` (the file's largest) -> red, linearly in each channel; grey
+  // when the file has none.
+  function activationColor(a, top) {
     if (!(a >= 0)) return [0.55, 0.55, 0.55];
-    a = Math.min(1, a);
+    a = Math.min(1, a / top);
     var lo = [0.10, 0.30, 0.95], hi = [0.95, 0.10, 0.10];
     return [0, 1, 2].map(function (k) { return lo[k] + a * (hi[k] - lo[k]); });
   }
@@ -251,7 +252,7 @@ const char *const kPageScript = R"PAGE(<script>
       });
       muscles.forEach(function (m, i) {
         var pts = f.paths[i], n = pts.length / 3;
-        var c = activationColor(f.activations[i]);
+        var c = activationColor(f.activations[i], D.activation_max);
         m.mat.color.setRGB(c[0], c[1], c[2]);
         status.muscle_colors[m.name] = hex(c);
         m.knots.forEach(function (o, k) {
@@ -282,7 +283,8 @@ const char *const kPageScript = R"PAGE(<script>
         h.setLength(len, Math.min(0.05, 0.3 * len), Math.min(0.025, 0.15 * len));
       });
       var label = 't = ' + times[frame].toFixed(3) + ' s';
-      document.getElementById('clock').textContent = D.title + '   ' + label;
+      document.getElementById('clock').textContent = D.title + '   ' + label +
+          (muscles.length ? '   activation: blue 0 .. red ' + D.activation_max.toPrecision(3) : '');
       document.getElementById('time').textContent = label;
       document.getElementById('scrub').value = frame;
       status.frame = frame;
@@ -368,6 +370,7 @@ const char *const kPageScript = R"PAGE(<script>
       };
     }
     window.addEventListener('resize', function () {
+      status.canvas = [window.innerWidth, window.innerHeight];
       renderer.setSize(window.innerWidth, window.innerHeight, false);
       camera.aspect = window.innerWidth / window.innerHeight;
       camera.updateProjectionMatrix();
