@@ -57,8 +57,7 @@ const char *kUsage =
     "      activations that hold the pose at rest (least squared activations), residuals\n"
     "  view RESULTS.sto --model MODEL [-o view.html] [--geometry DIR] [--three three.min.js]\n"
     "      [--extra FILE.sto] [--arrow BODY@x,y,z=COLX,COLY,COLZ] [--title T]\n"
-    "      [--frames DIR [--fps 30] [--width W] [--height H]]   a browser viewer "
-    "(docs/viewing.md)\n";
+    "      [--frames DIR [--fps 30] [--width W] [--height H]]   a browser viewer, PNG frames\n";
 
 // Command-line arguments as name -> value, with positionals kept in order.
 struct Args {
@@ -111,14 +110,15 @@ int cmd_forward(int argc, char **argv) {
     Args a = parse_args(argc, argv, 2, {"quiet", "mot"});
     sinew::ForwardOptions o;
     if (!a.positional.empty()) o = sinew::forward_options_from_setup(a.positional[0]);
-    static const char *known[] = {"model",       "controls",     "states",          "results-dir",
-                                  "name",        "initial-time", "final-time",      "tolerance",
-                                  "max-step",    "min-step",     "max-steps",       "integrator",
-                                  "equilibrate", "precision",    "report-interval", "load-options",
-                                  "quiet",       "mot",          "state-names"};
+    static const char *known[] = {
+        "model",       "controls",  "states",          "results-dir",  "name",      "initial-time",
+        "final-time",  "tolerance", "max-step",        "min-step",     "max-steps", "integrator",
+        "equilibrate", "precision", "report-interval", "load-options", "quiet"};
+    static const char *gui_files[] = {"mot", "state-names"};  // docs/viewing.md
     for (const auto &n : a.named) {
         bool ok = false;
         for (const char *k : known) ok = ok || n.first == k;
+        for (const char *k : gui_files) ok = ok || n.first == k;
         if (!ok) throw sinew::Error("forward: unknown option --" + n.first);
     }
     if (auto v = a.get("model")) o.model_file = *v;
@@ -138,7 +138,7 @@ int cmd_forward(int argc, char **argv) {
     if (auto v = a.get("report-interval")) o.report_interval = to_number("report-interval", *v);
     if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
     o.quiet = a.flag("quiet");
-    o.write_mot = a.flag("mot");  // also <name>_coordinates.mot in degrees (docs/viewing.md)
+    o.write_mot = a.flag("mot");
     if (auto v = a.get("state-names")) {
         if (*v != "names" && *v != "paths")
             throw sinew::Error("forward: --state-names " + *v + ": choose names or paths");
