@@ -259,7 +259,7 @@ void write_camera(const ModelSpec &spec, const Bounds &b, Json &j) {
     if (!b.empty()) target = (b.lo + b.hi) / 2, half = (b.hi - b.lo) / 2;
     const double radius = std::max(half.norm(), 0.1);
     const double fov = 40;  // vertical, degrees
-    const double distance = 1.15 * radius / std::sin(fov / 2 * SimTK::Pi / 180);
+    const double distance = 0.9 * radius / std::sin(fov / 2 * SimTK::Pi / 180);
     // Up against gravity; seen from +z (OpenSim's models: x forward, y up, z to the right).
     SimTK::Vec3 up(0, 1, 0);
     SimTK::Vec3 g(spec.gravity[0], spec.gravity[1], spec.gravity[2]);
@@ -321,8 +321,26 @@ void write_placement(const Placement &p, Json &j) {
 }
 
 // The parts drawn for each body: its meshes and shapes, or a simple shape.
+// The corners of a mesh's bounding box, placed and scaled in its body (for the camera).
+void add_mesh_corners(const TriangleMesh &mesh, const GeometryItem &item,
+                      std::vector<SimTK::Vec3> &corners) {
+    if (mesh.points.empty()) return;
+    SimTK::Vec3 lo(1e30), hi(-1e30);
+    for (int i = 0; i < mesh.num_points(); ++i)
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], double(mesh.points[3 * i + k]) * item.scale[k]);
+            hi[k] = std::max(hi[k], double(mesh.points[3 * i + k]) * item.scale[k]);
+        }
+    const SimTK::Transform X = to_transform(item.placement);
+    for (int c = 0; c < 8; ++c)
+        corners.push_back(
+            X * SimTK::Vec3(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]));
+}
+
+// corners[b]: points of body b's meshes (bounding-box corners), in the body frame.
 void write_bodies(const ViewerOptions &o, const ModelSpec &spec, Json &j, MeshTable &meshes,
-                  ViewerResult &result) {
+                  ViewerResult &result, std::vector<std::vector<SimTK::Vec3>> &corners) {
+    corners.assign(spec.bodies.size(), {});
     std::vector<BodyGeometry> geometry = read_osim_geometry(o.model_file);
     const std::vector<fs::path> dirs = mesh_folders(o);
     j.key("bodies").open('[');
@@ -337,6 +355,7 @@ void write_bodies(const ViewerOptions &o, const ModelSpec &spec, Json &j, MeshTa
                 if (item.shape == GeometryShape::Mesh) {
                     mesh = find_mesh(item.mesh_file, dirs, meshes, result);
                     if (mesh < 0) continue;
+                    add_mesh_corners(meshes.meshes[mesh], item, corners[b]);
                 }
                 static const char *kShapes[] = {"mesh", "sphere", "cylinder", "brick", "ellipsoid"};
                 j.open('{').key("shape").value(kShapes[static_cast<int>(item.shape)]);
@@ -521,7 +540,8 @@ ViewerResult write_viewer(const ViewerOptions &o) {
     for (const auto &row : results.rows) j.item(row[0]);
     j.close(']');
     MeshTable meshes;
-    write_bodies(o, spec, j, meshes, result);
+    std::vector<std::vector<SimTK::Vec3>> mesh_corners;
+    write_bodies(o, spec, j, meshes, result, mesh_corners);
     write_meshes(meshes, j);
     write_static_features(spec, j);
     j.key("muscles").open('[');
@@ -596,6 +616,8 @@ ViewerResult write_viewer(const ViewerOptions &o) {
                 activation_max = std::max(activation_max, x[plant->muscles()[m].first_state]);
     j.key("activation_max").value(activation_max > 1e-6 ? std::min(activation_max, 1.0) : 1.0);
     for (const auto &m : spec.markers) bounds.add(X_GB[m.body] * to_vec3(m.location));
+    for (std::size_t b = 0; b < spec.bodies.size(); ++b)
+        for (const auto &c : mesh_corners[b]) bounds.add(X_GB[b] * c);
     write_camera(spec, bounds, j);
     j.key("columns").open('{').key("labels").open('[');
     for (const auto &l : columns.labels) j.item(l);

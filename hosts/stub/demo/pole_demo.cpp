@@ -22,6 +22,7 @@
 #include "plant/load_options.h"
 #include "plant/plant.h"
 #include "tools/static_optimization.h"
+#include "tools/viewer.h"
 
 #ifndef SINEW_STUB_SOURCE_DIR
 #define SINEW_STUB_SOURCE_DIR "."
@@ -457,6 +458,33 @@ int plot(const std::string &png, const std::string &sto, const std::string &colu
     return std::system(cmd.c_str());
 }
 
+// The browser viewer of the run (docs/viewing.md), the pushes drawn as arrows at the point
+// the model options apply them. A missing three.js is reported, not fatal.
+void write_pole_viewer(const std::string &prefix, const std::string &model,
+                       const sinew::stub::PoleSetup &setup) {
+    sinew::ViewerOptions v;
+    v.results_file = prefix + "_states.sto";
+    v.model_file = model;
+    v.load = sinew::parse_load_options(setup.model_options);
+    v.output = prefix + "_view.html";
+    v.extra_files = {prefix + "_signals.sto", prefix + "_excitations.sto"};
+    v.title = "pole balance";
+    // external_force=pole@x,y,z@ground: the push acts at x,y,z in the pole's frame, along
+    // ground x (the disturbance_force_x signal).
+    const std::string &mo = setup.model_options;
+    const auto begin = mo.find('=') + 1, end = mo.rfind('@');
+    sinew::ViewerArrow push =
+        sinew::parse_viewer_arrow(mo.substr(begin, end - begin) + "=disturbance_force_x");
+    push.name = "push";
+    v.arrows.push_back(push);
+    try {
+        sinew::ViewerResult r = sinew::write_viewer(v);
+        std::printf("  wrote %s (open it in a browser)\n", r.path.c_str());
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "sinew demo: no viewer: %s\n", e.what());
+    }
+}
+
 }  // namespace
 
 extern "C" int sinew_stub_demo_main(int argc, char **argv) {
@@ -593,6 +621,7 @@ extern "C" int sinew_stub_demo_main(int argc, char **argv) {
                 "  wrote %s_disturbance.png, %s_pole_angle.png, %s_hand.png, "
                 "%s_joint_angles.png\n",
                 p.c_str(), p.c_str(), p.c_str(), p.c_str());
+            write_pole_viewer(p, model, setup);
         }
         return 0;
     } catch (const std::exception &e) {
