@@ -4,7 +4,8 @@ set -euo pipefail
 packages=(build-essential cmake pkg-config libsimbody-dev libsundials-dev libeigen3-dev
           liburdfdom-dev libtinyxml2-dev libgtest-dev python3 python3-matplotlib python3-numpy
           python3-scipy clang libclang-rt-14-dev  # clang + its runtimes: libFuzzer
-          octave octave-dev scilab-cli scilab-full-bin)  # hosts: MEX (mkoctfile), Xcos block
+          octave octave-dev scilab-cli scilab-full-bin  # hosts: MEX (mkoctfile), Xcos block
+          zlib1g-dev libjs-three chromium)  # sinew view: compressed meshes, three.js, its test
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
