@@ -296,16 +296,17 @@ int cmd_view(int argc, char **argv) {
     if (auto v = a.get("three")) o.three_js = *v;
     if (auto v = a.get("title")) o.title = *v;
     if (auto v = a.get("load-options")) o.load = sinew::parse_load_options(*v);
+    sinew::FrameOptions f;  // checked before the page is written
+    if (auto v = a.get("fps")) f.fps = to_number("fps", *v);
+    if (auto v = a.get("width")) f.width = static_cast<int>(to_number("width", *v));
+    if (auto v = a.get("height")) f.height = static_cast<int>(to_number("height", *v));
+    if (!(f.fps > 0 && f.fps <= 1000)) throw sinew::Error("view: --fps must be in (0, 1000]");
     sinew::ViewerResult r = sinew::write_viewer(o);
     if (!r.warning.empty()) std::fprintf(stderr, "sinew view: warning: %s\n", r.warning.c_str());
     std::printf("wrote %s: %d frames, %d meshes\n", r.path.c_str(), r.frames, r.meshes_loaded);
     if (auto dir = a.get("frames")) {
-        sinew::FrameOptions f;
         f.html = r.path;
         f.directory = *dir;
-        if (auto v = a.get("fps")) f.fps = to_number("fps", *v);
-        if (auto v = a.get("width")) f.width = static_cast<int>(to_number("width", *v));
-        if (auto v = a.get("height")) f.height = static_cast<int>(to_number("height", *v));
         sinew::Storage results = sinew::read_storage(o.results_file);
         f.t0 = results.time(0);
         f.t1 = results.time(results.num_rows() - 1);
