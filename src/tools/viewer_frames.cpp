@@ -85,15 +85,26 @@ FrameResult write_viewer_frames(const FrameOptions &o) {
     fs::create_directories(o.directory);
     const std::string url = "file://" + fs::absolute(o.html).lexically_normal().string();
     const int count = 1 + static_cast<int>(std::floor((o.t1 - o.t0) * o.fps + 1e-9));
+    // A profile of its own, so that runs beside each other (or a user's browser) do not meet.
+    std::string profile = (fs::temp_directory_path() / "sinew_view_XXXXXX").string();
+    if (mkdtemp(profile.data()) == nullptr) throw Error("cannot create a browser profile folder");
+    struct RemoveProfile {
+        std::string path;
+        ~RemoveProfile() {
+            std::error_code ec;
+            fs::remove_all(path, ec);
+        }
+    } remove_profile{profile};
     FrameResult r;
     for (int k = 0; k < count; ++k) {
         char t[40];
         std::snprintf(t, sizeof t, "%.9g", o.t0 + k / o.fps);
         const std::string png = (fs::path(o.directory) / frame_name(k)).string();
-        int rc = run({browser, "--headless", "--disable-gpu", "--no-sandbox", "--hide-scrollbars",
-                      "--enable-unsafe-swiftshader", "--screenshot=" + png,
-                      "--window-size=" + std::to_string(o.width) + "," + std::to_string(o.height),
-                      url + "?ui=0&t=" + t});
+        int rc =
+            run({browser, "--headless", "--disable-gpu", "--no-sandbox", "--hide-scrollbars",
+                 "--enable-unsafe-swiftshader", "--user-data-dir=" + profile, "--screenshot=" + png,
+                 "--window-size=" + std::to_string(o.width) + "," + std::to_string(o.height),
+                 url + "?ui=0&t=" + t});
         if (rc != 0 || !fs::is_regular_file(png))
             throw Error(browser + " failed to take the screenshot " + png + " (exit status " +
                         std::to_string(rc) + ")");
