@@ -470,6 +470,7 @@ ViewerArrow parse_viewer_arrow(const std::string &text) {
     if (at == std::string::npos || eq == std::string::npos || eq < at)
         throw Error("--arrow '" + text + "': expected BODY@x,y,z=COLX,COLY,COLZ");
     a.body = text.substr(0, at);
+    if (a.body.empty()) throw Error("--arrow '" + text + "': no body before '@'");
     std::stringstream point(text.substr(at + 1, eq - at - 1)), cols(text.substr(eq + 1));
     std::string item;
     int k = 0;
