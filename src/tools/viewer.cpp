@@ -585,7 +585,13 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         j.close(']').key("paths").open('[');
         for (int m = 0; m < plant->num_muscles(); ++m) {
             const auto &entry = plant->muscles()[m];
-            entry.path.compute(X_GB.data(), x.data(), paths[m]);
+            try {
+                entry.path.compute(X_GB.data(), x.data(), paths[m]);
+            } catch (const std::exception &e) {
+                throw Error(o.results_file + ": t = " + std::to_string(results.time(int(r))) +
+                            ": the path of " + entry.model->name() +
+                            " cannot be computed: " + e.what());
+            }
             path_polyline(spec, entry.path, paths[m], X_GB, line);
             j.open('[');
             for (const auto &p : line) {
