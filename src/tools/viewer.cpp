@@ -259,7 +259,7 @@ void write_camera(const ModelSpec &spec, const Bounds &b, Json &j) {
     if (!b.empty()) target = (b.lo + b.hi) / 2, half = (b.hi - b.lo) / 2;
     const double radius = std::max(half.norm(), 0.1);
     const double fov = 40;  // vertical, degrees
-    const double distance = 0.9 * radius / std::sin(fov / 2 * SimTK::Pi / 180);
+    const double distance = 1.05 * radius / std::sin(fov / 2 * SimTK::Pi / 180);
     // Up against gravity; seen from +z (OpenSim's models: x forward, y up, z to the right).
     SimTK::Vec3 up(0, 1, 0);
     SimTK::Vec3 g(spec.gravity[0], spec.gravity[1], spec.gravity[2]);
@@ -337,8 +337,10 @@ void add_mesh_corners(const TriangleMesh &mesh, const GeometryItem &item,
             X * SimTK::Vec3(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]));
 }
 
-// corners[b]: points of body b's meshes (bounding-box corners), in the body frame.
-void write_bodies(const ViewerOptions &o, const ModelSpec &spec, Json &j, MeshTable &meshes,
+// corners[b]: points of body b's meshes (bounding-box corners) and shapes, in its frame.
+// X_default[b]: body b's pose in the model's default state, which places the simple shapes.
+void write_bodies(const ViewerOptions &o, const ModelSpec &spec,
+                  const std::vector<SimTK::Transform> &X_default, Json &j, MeshTable &meshes,
                   ViewerResult &result, std::vector<std::vector<SimTK::Vec3>> &corners) {
     corners.assign(spec.bodies.size(), {});
     std::vector<BodyGeometry> geometry = read_osim_geometry(o.model_file);
@@ -370,15 +372,19 @@ void write_bodies(const ViewerOptions &o, const ModelSpec &spec, Json &j, MeshTa
             }
         }
         if (drawn == 0 && b > 0) {
-            // A capsule from the body's origin to each child joint, else along its mass centre.
+            // A capsule from the body's origin to each child body's origin (where the default
+            // pose puts it: a CustomJoint may translate it with its coordinates), else along
+            // the mass centre.
             std::vector<SimTK::Vec3> ends;
-            for (const auto &joint : spec.joints)
-                if (joint.parent_body == static_cast<int>(b))
-                    ends.push_back(to_vec3(joint.parent_frame.translation));
+            for (const auto &joint : spec.joints) {
+                if (joint.parent_body != static_cast<int>(b)) continue;
+                const SimTK::Vec3 e = (~X_default[b] * X_default[joint.child_body]).p();
+                if (e.norm() > 1e-6) ends.push_back(e);
+            }
             const SimTK::Vec3 com = to_vec3(body.mass_center);
             if (ends.empty() && com.norm() > 1e-6) ends.push_back(2 * com);
             for (const auto &e : ends) {
-                if (e.norm() < 1e-6) continue;
+                corners[b].push_back(e);  // in the camera's view too
                 j.open('{').key("shape").value("capsule").key("from").vec3(SimTK::Vec3(0));
                 j.key("to").vec3(e).key("radius").value(kShapeRadius).close('}');
                 ++drawn;
@@ -540,9 +546,20 @@ ViewerResult write_viewer(const ViewerOptions &o) {
     j.key("times").open('[');
     for (const auto &row : results.rows) j.item(row[0]);
     j.close(']');
+    SimTK::State s = plant->default_state();
+    std::vector<SimTK::Transform> X_GB(spec.bodies.size());
+    auto body_poses = [&]() {
+        plant->system().realize(s, SimTK::Stage::Position);
+        for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
+            const auto mobod = plant->body_mobod(static_cast<int>(b));
+            X_GB[b] = mobod.isValid() ? plant->matter().getMobilizedBody(mobod).getBodyTransform(s)
+                                      : SimTK::Transform();
+        }
+    };
+    body_poses();
     MeshTable meshes;
     std::vector<std::vector<SimTK::Vec3>> mesh_corners;
-    write_bodies(o, spec, j, meshes, result, mesh_corners);
+    write_bodies(o, spec, X_GB, j, meshes, result, mesh_corners);
     write_meshes(meshes, j);
     write_static_features(spec, j);
     j.key("muscles").open('[');
@@ -560,8 +577,6 @@ ViewerResult write_viewer(const ViewerOptions &o) {
 
     // Frames: poses (position, quaternion x y z w) of every body, path polylines, activations,
     // arrow origins and forces.
-    SimTK::State s = plant->default_state();
-    std::vector<SimTK::Transform> X_GB(spec.bodies.size());
     std::vector<path::PathResult> paths;
     for (const auto &m : plant->muscles()) paths.push_back(m.path.make_result());
     std::vector<SimTK::Vec3> line;
@@ -571,12 +586,9 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         const std::vector<double> &x = states.x[r];
         s.setTime(results.time(static_cast<int>(r)));
         plant->x_to_state(x.data(), s);
-        plant->system().realize(s, SimTK::Stage::Position);
+        body_poses();
         j.open('{').key("poses").open('[');
         for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
-            const auto mobod = plant->body_mobod(static_cast<int>(b));
-            X_GB[b] = mobod.isValid() ? plant->matter().getMobilizedBody(mobod).getBodyTransform(s)
-                                      : SimTK::Transform();
             bounds.add(X_GB[b].p());
             const SimTK::Quaternion q = X_GB[b].R().convertRotationToQuaternion();
             for (int k = 0; k < 3; ++k) j.item(X_GB[b].p()[k]);
