@@ -13,6 +13,7 @@ import numpy as np
 
 import sinew
 
+PANEL = 150    # px: the page's control panel under the 3D view (ui shown)
 PIXELS = 3.0   # hand marker: drawn centre vs projection (px)
 COLOUR = 0.06  # muscle colour per channel (fraction of full scale; antialiasing at edges)
 HAND = "r_radius_styloid"
@@ -91,6 +92,7 @@ def main(directory, model_path, times):
             failures.append("t=%s: the page shows frame %s (t=%s), not row %d" %
                             (t, status["frame"], status["time"], row))
         image = matplotlib.image.imread("%s/t%s.png" % (directory, t))[..., :3]
+        image = image[:image.shape[0] - PANEL]  # the 3D view: the window above the panel
         height, width = image.shape[:2]
         # Sinew's kinematics: the marker output of the C ABI at this row's state.
         x = np.zeros(model.num_states)

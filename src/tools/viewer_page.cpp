@@ -12,9 +12,11 @@ const char *const kPageHead = R"PAGE(<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>sinew view</title>
 <style>
 html,body{margin:0;height:100%;overflow:hidden;background:#1e2228;font:13px sans-serif;color:#ddd}
-#view{position:absolute;left:0;top:0;width:100%;height:100%;display:block}
+#view{position:absolute;left:0;top:0;width:100%;height:calc(100% - 150px);display:block}
+#view.full{height:100%}
 #clock{position:absolute;left:10px;top:8px;font-size:15px;pointer-events:none}
-#panel{position:absolute;left:0;right:0;bottom:0;background:rgba(16,18,22,0.85);padding:6px 10px}
+#panel{position:absolute;left:0;right:0;bottom:0;height:150px;box-sizing:border-box;overflow:hidden;
+background:#101216;padding:6px 10px}
 #bar{display:flex;gap:8px;align-items:center}
 #scrub{flex:1}
 #plot{width:100%;height:110px;display:block;margin-top:4px;cursor:crosshair}
@@ -90,14 +92,15 @@ const char *const kPageScript = R"PAGE(<script>
     var highlight = params.get('marker');
     document.getElementById('panel').style.display = showUi ? '' : 'none';
     var canvas = document.getElementById('view');
+    if (!showUi) canvas.className = 'full';  // else the 150 px panel sits below the view
     var renderer = new THREE.WebGLRenderer({canvas: canvas, antialias: true,
                                             preserveDrawingBuffer: true});
     renderer.setPixelRatio(window.devicePixelRatio || 1);
-    renderer.setSize(window.innerWidth, window.innerHeight, false);
+    renderer.setSize(canvas.clientWidth, canvas.clientHeight, false);
     var scene = new THREE.Scene();
     scene.background = new THREE.Color(0x1e2228);
     var C = D.camera;
-    var camera = new THREE.PerspectiveCamera(C.fov, window.innerWidth / window.innerHeight,
+    var camera = new THREE.PerspectiveCamera(C.fov, canvas.clientWidth / canvas.clientHeight,
                                              C.near, C.far);
     camera.up.set(C.up[0], C.up[1], C.up[2]);
     camera.position.set(C.position[0], C.position[1], C.position[2]);
@@ -370,13 +373,13 @@ const char *const kPageScript = R"PAGE(<script>
       };
     }
     window.addEventListener('resize', function () {
-      status.canvas = [window.innerWidth, window.innerHeight];
-      renderer.setSize(window.innerWidth, window.innerHeight, false);
-      camera.aspect = window.innerWidth / window.innerHeight;
+      status.canvas = [canvas.clientWidth, canvas.clientHeight];
+      renderer.setSize(canvas.clientWidth, canvas.clientHeight, false);
+      camera.aspect = canvas.clientWidth / canvas.clientHeight;
       camera.updateProjectionMatrix();
       setFrame(frame);
     });
-    status.canvas = [window.innerWidth, window.innerHeight];
+    status.canvas = [canvas.clientWidth, canvas.clientHeight];
     var t = parseFloat(params.get('t'));
     setFrame(isFinite(t) ? frameAt(t) : 0);
   }
