@@ -23,6 +23,8 @@
 #include "tools/forward_tool.h"
 #include "tools/muscle_analysis.h"
 #include "tools/static_optimization.h"
+#include "tools/viewer.h"
+#include "tools/viewer_frames.h"
 
 extern "C" int sinew_stub_simulate_main(int argc, char **argv);  // hosts/stub
 extern "C" int sinew_stub_demo_main(int argc, char **argv);      // hosts/stub/demo
@@ -186,9 +188,34 @@ const Delegated kDelegated[] = {
      "the skeleton as URDF plus a muscle sidecar"},
 };
 
+const Command &view_command() {
+    static const Command c{
+        "view",
+        "RESULTS.sto",
+        "a self-contained HTML viewer of a result (docs/viewing.md)",
+        1,
+        1,
+        {text("model", "MODEL", "the model the results belong to (required)"),
+         text("output", "FILE", "the HTML file (-o FILE too)", "view.html"),
+         text("geometry", "DIR", "where the bone meshes (.vtp) are",
+              "a Geometry folder beside the model"),
+         text("three", "FILE", "three.min.js to inline",
+              "$SINEW_THREE_JS, else Debian's libjs-three"),
+         text("extra", "FILE.sto", "more columns to plot (may be repeated)"),
+         text("arrow", "BODY@x,y,z=COLX,COLY,COLZ",
+              "a force arrow from three columns (may be repeated)"),
+         text("title", "T", "the page title", "the results file's name"), kLoadOptions,
+         text("frames", "DIR", "also write PNG frames (headless Chromium; an MP4 with ffmpeg)"),
+         number("fps", "N", "frames per second with --frames", "30", 0, true, 1000),
+         number("width", "W", "frame width in pixels", "960", 16, false, 8192, Kind::Integer),
+         number("height", "H", "frame height in pixels", "720", 16, false, 8192, Kind::Integer)},
+        ""};
+    return c;
+}
+
 std::vector<const Command *> own_commands() {
-    return {&forward_command(), &info_command(), &compare_command(), &analyze_command(),
-            &static_opt_command()};
+    return {&forward_command(), &info_command(),       &compare_command(),
+            &analyze_command(), &static_opt_command(), &view_command()};
 }
 
 std::string overview() {
@@ -245,6 +272,8 @@ int cmd_forward(const sinew::cli::Args &a) {
     o.report_interval = a.number("report-interval", o.report_interval);
     if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
     o.quiet = a.has("quiet");
+    o.write_mot = a.has("mot");
+    if (auto v = a.text("state-names")) o.state_path_names = *v == "paths";
     o.strict = a.has("strict") || o.load.strict;
     o.load.strict = o.strict;
     if (o.model_file.empty()) throw UsageError("no model (give a setup file or --model)");
@@ -378,6 +407,41 @@ int cmd_static_opt(const sinew::cli::Args &a) {
     return 0;
 }
 
+int cmd_view(const sinew::cli::Args &a) {
+    sinew::ViewerOptions o;
+    o.results_file = a.positional[0];
+    const std::string *model = a.text("model");
+    if (!model) throw UsageError("--model MODEL is needed (the model the results belong to)");
+    o.model_file = *model;
+    for (const auto &[name, value] : a.values) {
+        if (name == "extra") o.extra_files.push_back(value);
+        if (name == "arrow") o.arrows.push_back(sinew::parse_viewer_arrow(value));
+    }
+    if (auto v = a.text("output")) o.output = *v;
+    if (auto v = a.text("geometry")) o.geometry_dir = *v;
+    if (auto v = a.text("three")) o.three_js = *v;
+    if (auto v = a.text("title")) o.title = *v;
+    if (auto v = a.text("load-options")) o.load = sinew::parse_load_options(*v);
+    sinew::FrameOptions f;  // checked by the parser before the page is written
+    f.fps = a.number("fps", f.fps);
+    f.width = a.integer("width", f.width);
+    f.height = a.integer("height", f.height);
+    sinew::ViewerResult r = sinew::write_viewer(o);
+    if (!r.warning.empty()) report("view", "WARNING: " + r.warning);
+    std::printf("wrote %s: %d frames, %d meshes\n", r.path.c_str(), r.frames, r.meshes_loaded);
+    if (auto dir = a.text("frames")) {
+        f.html = r.path;
+        f.directory = *dir;
+        sinew::Storage results = sinew::read_storage(o.results_file);
+        f.t0 = results.time(0);
+        f.t1 = results.time(results.num_rows() - 1);
+        sinew::FrameResult fr = sinew::write_viewer_frames(f);
+        std::printf("wrote %d frames to %s%s%s\n", fr.frames, dir->c_str(),
+                    fr.mp4.empty() ? " (no ffmpeg: no MP4)" : ", and ", fr.mp4.c_str());
+    }
+    return 0;
+}
+
 int cmd_compare(const sinew::cli::Args &a) {
     sinew::Storage A = sinew::read_storage(a.positional[0]);
     sinew::Storage B = sinew::read_storage(a.positional[1]);
@@ -398,6 +462,7 @@ Handler handler_of(const std::string &name) {
     if (name == "compare") return cmd_compare;
     if (name == "analyze") return cmd_analyze;
     if (name == "static-opt") return cmd_static_opt;
+    if (name == "view") return cmd_view;
     return nullptr;
 }
 
@@ -454,6 +519,17 @@ int help(const std::string &name) {
 
 int run_own(const Command &command, int argc, char **argv) {
     sinew::cli::Args args;
+    // `sinew view R.sto -o view.html`: -o is view's short name for --output.
+    std::vector<std::string> spelled(argv, argv + argc);
+    std::vector<char *> view_argv;
+    if (command.name == "view") {
+        for (std::string &arg : spelled) {
+            if (arg == "-o") arg = "--output";
+            view_argv.push_back(arg.data());
+        }
+        view_argv.push_back(nullptr);
+        argv = view_argv.data();
+    }
     try {
         args = sinew::cli::parse(command, argc, argv, 2);
     } catch (const UsageError &e) {

@@ -14,6 +14,8 @@ namespace sinew {
 // first steps at tight tolerances are smaller); any other value it does.
 constexpr double kDefaultMinStep = 1e-8;
 
+class Plant;
+
 struct ForwardOptions {
     std::string model_file;
     LoadOptions load;
@@ -39,6 +41,10 @@ struct ForwardOptions {
     // Warnings met reading the setup file (forward_options_from_setup); run_forward reports
     // them, or with load.strict refuses to run.
     std::vector<std::string> setup_warnings;
+    // Also write <name>_coordinates.mot: the coordinates in degrees (inDegrees=yes), a motion
+    // OpenSim's GUI loads (docs/viewing.md).
+    bool write_mot = false;
+    bool state_path_names = false;  // label the states file with OpenSim 4's full state paths
 };
 
 struct ForwardResult {
@@ -49,6 +55,7 @@ struct ForwardResult {
     std::vector<std::string> warnings;  // one line each: setup, model and states files, controls
     Storage states;                     // what was written
     int steps = 0;                      // integrator steps taken
+    std::string mot_path;               // the coordinates .mot (write_mot), else empty
     long derivative_evaluations = 0;
     double wall_seconds = 0;
     double integration_seconds = 0;  // the integrator's part of wall_seconds (rows included)
@@ -69,6 +76,10 @@ void validate_forward_options(const ForwardOptions &options);
 // A states-file column that names no state is a warning (with the closest state names); with
 // options.load.strict, unknown names in the setup, model and states files are errors.
 ForwardResult run_forward(const ForwardOptions &options);
+
+// The coordinate columns of a states table as a motion: coordinate names, rotational
+// coordinates in degrees, translations in metres, in_degrees set.
+Storage coordinates_motion(const Plant &plant, const Storage &states);
 
 // Reads an OpenSim ForwardTool setup file into options (paths resolved against its folder).
 ForwardOptions forward_options_from_setup(const std::string &setup_path);
