@@ -110,9 +110,14 @@ const Command &forward_command() {
          number("report-interval", "DT",
                 "write rows every DT s (interpolated) instead of every step", "0: every step", 0,
                 false),
+         flag("mot",
+              "also write DIR/NAME_coordinates.mot: the coordinates in degrees, a motion "
+              "OpenSim's GUI loads"),
+         choice("state-names", {"names", "paths"},
+                "state labels: OpenSim 3 names or OpenSim 4 paths (/jointset/...)", "names"),
          kLoadOptions,
          flag("strict",
-              "unknown elements in the setup and model files, unknown states columns and\n"
+              "unknown elements in the setup and model files, unknown states columns and "
               "inputs the controls leave out are errors, not warnings"),
          flag("quiet", "no progress and no list of the files written")},
         "Writes DIR/NAME_states.sto. A run that fails keeps its rows in "
