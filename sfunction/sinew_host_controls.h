@@ -81,34 +81,47 @@ static inline int sinew_host_clamped_names(const sinew_model *m, const double *u
     return count;
 }
 
-/* Removes the option "controls=strict" (or "controls=lenient", the default) from a model
- * options string "key=value;...", which then goes to sinew_model_load_ex. Returns 1 for
- * strict, 0 for lenient or absent, -1 for another value of controls= (left in place, so the
- * caller can name it). */
-static inline int sinew_host_take_controls_option(char *options) {
+/* Removes a host's own option "KEY=YES" or "KEY=NO" from a model options string
+ * "key=value;...", which then goes to sinew_model_load_ex. Returns 1 for YES, 0 for NO or
+ * absent, -1 for another value of KEY= (left in place, so the caller can name it). */
+static inline int sinew_host_take_option(char *options, const char *key, const char *yes,
+                                         const char *no) {
+    const size_t key_len = strlen(key);
     char *p = options;
     while (p != NULL && *p != '\0') {
         char *end = strchr(p, ';');
         size_t len = end ? (size_t)(end - p) : strlen(p);
         char *q = p;
         while (*q == ' ') ++q;
-        if (strncmp(q, "controls=", 9) == 0) {
-            int strict;
-            size_t value_len = len - (size_t)(q + 9 - p);
-            if (value_len == 6 && strncmp(q + 9, "strict", 6) == 0)
-                strict = 1;
-            else if (value_len == 7 && strncmp(q + 9, "lenient", 7) == 0)
-                strict = 0;
+        if (strncmp(q, key, key_len) == 0 && q[key_len] == '=') {
+            int value;
+            const char *v = q + key_len + 1;
+            size_t value_len = len - (size_t)(v - p);
+            if (value_len == strlen(yes) && strncmp(v, yes, value_len) == 0)
+                value = 1;
+            else if (value_len == strlen(no) && strncmp(v, no, value_len) == 0)
+                value = 0;
             else
                 return -1;
             memmove(p, end ? end + 1 : p + len, strlen(end ? end + 1 : p + len) + 1);
             len = strlen(options);
             if (len > 0 && options[len - 1] == ';') options[len - 1] = '\0';
-            return strict;
+            return value;
         }
         p = end ? end + 1 : NULL;
     }
     return 0;
+}
+
+/* "controls=strict" (1) or "controls=lenient" (0, the default), removed from the options. */
+static inline int sinew_host_take_controls_option(char *options) {
+    return sinew_host_take_option(options, "controls", "strict", "lenient");
+}
+
+/* "equilibrate=on" (1) or "equilibrate=off" (0, the default), removed from the options: the
+ * muscles' fibers at equilibrium at the start, as `sinew forward --equilibrate on`. */
+static inline int sinew_host_take_equilibrate_option(char *options) {
+    return sinew_host_take_option(options, "equilibrate", "on", "off");
 }
 
 #endif /* SINEW_HOST_CONTROLS_H */

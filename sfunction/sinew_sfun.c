@@ -19,7 +19,9 @@
  *   6 model_options        '' or "key=value;..." as sinew_model_load_ex takes them
  *                          (e.g. 'thelen=deprecated', 'muscles=off'), and the block's own
  *                          'controls=strict' (an input without a control in controls_file
- *                          is an error rather than 0 with a warning)
+ *                          is an error rather than 0 with a warning) and 'equilibrate=on'
+ *                          (the fibers at equilibrium at the start, with the controls file's
+ *                          excitations at t0, or 0 with an input port; default off)
  *
  * Controls follow the policy of every host (docs/controls.md, sinew_host_controls.h): inputs
  * without a control get 0 with one warning naming them; excitations outside [0, 1] are
@@ -175,6 +177,11 @@ static sinew_model *sfun_load_model(SimStruct *S, const sfun_params *p) {
         snprintf(options, sizeof options, "%s", p->text[P_MODEL_OPTIONS]);
     if (sinew_host_take_controls_option(options) < 0) {
         sfun_fail(S, "parameter 6 (model_options) '%s': controls= takes strict or lenient",
+                  p->text[P_MODEL_OPTIONS]);
+        return NULL;
+    }
+    if (sinew_host_take_equilibrate_option(options) < 0) {
+        sfun_fail(S, "parameter 6 (model_options) '%s': equilibrate= takes on or off",
                   p->text[P_MODEL_OPTIONS]);
         return NULL;
     }
@@ -402,6 +409,13 @@ static int sfun_controls_strict(const sfun_params *p) {
     return sinew_host_take_controls_option(options) == 1;
 }
 
+/* 1 if model_options asks for equilibrate=on (sfun_load_model has checked its value). */
+static int sfun_equilibrate(const sfun_params *p) {
+    char options[SFUN_TEXT_MAX];
+    snprintf(options, sizeof options, "%s", p->text[P_MODEL_OPTIONS]);
+    return sinew_host_take_equilibrate_option(options) == 1;
+}
+
 /* Matches the controls file's curves to the model's inputs (the policy of
    sinew_host_controls.h: inputs without a control get 0 with one warning, or fail when
    strict). */
@@ -513,6 +527,8 @@ static void mdlStart(SimStruct *S) {
 /* Initial states: the model's defaults, then the initial_states_file's columns at t0. */
 #define MDL_INITIALIZE_CONDITIONS
 #if defined(MDL_INITIALIZE_CONDITIONS)
+static void sfun_gather_inputs(SimStruct *S, sfun_block *b, double t);
+
 static void mdlInitializeConditions(SimStruct *S) {
     sfun_block *b = (sfun_block *)ssGetPWork(S)[0];
     real_T *x = ssGetContStates(S);
@@ -562,6 +578,22 @@ static void mdlInitializeConditions(SimStruct *S) {
         if (matched == 0) {
             sfun_fail(S, "initial_states_file '%s': no column names a state of '%s'",
                       p->text[P_INITIAL_STATES_FILE], p->text[P_MODEL_FILE]);
+            free(p);
+            return;
+        }
+    }
+    /* The fibers at equilibrium with the excitations at t0: the controls file's, or 0 with an
+     * input port (its signals are not computed before the first mdlOutputs). */
+    if (sfun_equilibrate(p)) {
+        int i;
+        if (ssGetNumInputPorts(S) > 0) {
+            for (i = 0; i < b->nu; ++i) b->u[i] = 0.0;
+        } else {
+            sfun_gather_inputs(S, b, t0);
+        }
+        status = sinew_equilibrate(b->instance, t0, x, b->u);
+        if (status >= SINEW_ERROR) {
+            sfun_fail(S, "equilibrate=on: %s", sinew_last_error(b->instance));
             free(p);
             return;
         }
