@@ -306,6 +306,12 @@ std::size_t find_unknown_children(const Element *e, const std::string &file,
     return messages.size() - before;
 }
 
+bool is_visual_element(const std::string &name) {
+    for (const char *v : kVisual)
+        if (name == v) return true;
+    return false;
+}
+
 bool has_known_children(const std::string &type) {
     return table().count(type) > 0;
 }

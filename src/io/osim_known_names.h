@@ -20,6 +20,10 @@ namespace sinew::osimnames {
 std::size_t find_unknown_children(const tinyxml2::XMLElement *e, const std::string &file,
                                   std::vector<std::string> &messages);
 
+// Whether `name` is a visual-only property (geometry, colours, display settings): it changes
+// nothing Sinew computes, so readers skip it.
+bool is_visual_element(const std::string &name);
+
 // Whether `type` has a list of known children (for tests).
 bool has_known_children(const std::string &type);
 

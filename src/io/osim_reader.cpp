@@ -185,27 +185,6 @@ struct ResolvedFrame {
     Placement placement;  // of the frame in the body
 };
 
-const std::set<std::string> &visual_elements() {
-    static const std::set<std::string> names = {"attached_geometry",
-                                                "FrameGeometry",
-                                                "Appearance",
-                                                "VisibleObject",
-                                                "geometry",
-                                                "display_preference",
-                                                "color",
-                                                "opacity",
-                                                "show_axes",
-                                                "GeometrySet",
-                                                "DisplayGeometry",
-                                                "mesh_file",
-                                                "geometry_file",
-                                                "texture_file",
-                                                "SurfaceProperties",
-                                                "visible",
-                                                "input_transform"};
-    return names;
-}
-
 const std::set<std::string> &contact_geometry_types() {
     static const std::set<std::string> names = {
         "ContactHalfSpace", "ContactSphere", "ContactMesh",  "ContactEllipsoid",
@@ -903,7 +882,7 @@ class Reader {
         const Element *fl = holder->FirstChildElement(list);
         if (!fl) return;
         for (const Element *f = fl->FirstChildElement(); f; f = f->NextSiblingElement()) {
-            if (visual_elements().count(f->Name())) continue;
+            if (osimnames::is_visual_element(f->Name())) continue;
             register_offset_frame(f, path);
         }
     }
@@ -1433,7 +1412,7 @@ class Reader {
     static void flatten(const Element *e, const std::string &prefix,
                         std::map<std::string, std::string> &out) {
         const std::string n = e->Name();
-        if (visual_elements().count(n)) return;
+        if (osimnames::is_visual_element(n)) return;
         const std::string key = prefix.empty() ? n : prefix + "." + n;
         if (!e->FirstChildElement()) {
             out[key] = squeeze(e->GetText() ? e->GetText() : "");
