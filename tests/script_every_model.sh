@@ -8,6 +8,7 @@
 # model): its skeleton is refused by forward with the massless bodies named, and `analyze`
 # works on it once it loads. Exit 77 (skipped) without the reference folder.
 set -u
+source "$(dirname "$0")/test_support.sh"
 bin=${SINEW_BIN:?}
 src=${SINEW_SOURCE_DIR:?}
 ref=${SINEW_REFERENCE_DIR:-$src/../shared/reference}

@@ -118,6 +118,8 @@ class Model:
             ctypes.byref(handle), err, _ERR_SIZE)
         if status != OK or not handle.value:
             raise SinewError(_text(err.value) or "sinew_model_load failed", status)
+        if err.value:  # what the load ignored or repaired, one "WARNING: " line each
+            warnings.warn(_text(err.value), SinewWarning, stacklevel=2)
         self._handle = handle
         lib, h = self._lib, handle
         self.num_states = lib.sinew_num_states(h)

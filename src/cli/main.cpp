@@ -236,13 +236,14 @@ std::string overview() {
     return out;
 }
 
-// Reads a model (unknown elements are errors under opts.strict), prints its warnings to
-// stderr and builds it.
+// Reads and builds a model (unknown elements are errors under opts.strict) and prints its
+// warnings to stderr.
 std::shared_ptr<const sinew::Plant> load_plant(const std::string &path,
                                                const sinew::LoadOptions &opts) {
-    const sinew::ModelSpec spec = sinew::read_model_file(path, opts.strict);
-    for (const std::string &w : spec.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    return sinew::Plant::build(spec, opts);
+    auto plant = sinew::Plant::build(sinew::read_model_file(path, opts.strict), opts);
+    // The reader's warnings and the plant's own (dropped controllers, ignored probes).
+    for (const std::string &w : plant->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    return plant;
 }
 
 // Prints a message once, prefixed with the command ("sinew forward: ..."), dropping a repeated
@@ -312,7 +313,6 @@ int cmd_info(const sinew::cli::Args &a) {
         spec.bodies.size() - 1, spec.joints.size(), plant->num_coordinates(), plant->num_muscles(),
         plant->num_actuators(), plant->num_constraints(), plant->num_path_forces());
     std::printf("gravity %g %g %g\n", spec.gravity[0], spec.gravity[1], spec.gravity[2]);
-    for (const std::string &w : plant->warnings()) std::printf("WARNING: %s\n", w.c_str());
     std::printf("states (%d), with their default values:\n", plant->num_states());
     std::vector<double> x0(plant->num_states());
     plant->state_to_x(plant->default_state(), x0.data());
@@ -528,9 +528,12 @@ int run_own(const Command &command, int argc, char **argv) {
     std::vector<std::string> spelled(argv, argv + argc);
     std::vector<char *> view_argv;
     if (command.name == "view") {
-        for (std::string &arg : spelled) {
-            if (arg == "-o") arg = "--output";
-            view_argv.push_back(arg.data());
+        for (std::size_t i = 0; i < spelled.size(); ++i) {
+            // Not when it is the value of the option before it (`--title -o`).
+            const bool is_value = i > 0 && spelled[i - 1].rfind("--", 0) == 0 &&
+                                  spelled[i - 1].find('=') == std::string::npos;
+            if (spelled[i] == "-o" && !is_value) spelled[i] = "--output";
+            view_argv.push_back(spelled[i].data());
         }
         view_argv.push_back(nullptr);
         argv = view_argv.data();

@@ -79,6 +79,7 @@ fmi2Status fail(Component *c, fmi2Status status, const std::string &text) {
 
 // The status of a core call, logged when it is not OK.
 fmi2Status report(Component *c, sinew_status s, const char *call) {
+    if (s == SINEW_OK) return fmi2OK;  // the hot path builds no message
     const std::string text = std::string(call) + ": " + sinew_last_error(c->instance);
     switch (s) {
         case SINEW_OK:

@@ -50,9 +50,17 @@ const Names kVisual = {"attached_geometry",
 const Names kComponent = {"components"};
 const Names kSet = {"objects"};
 const Names kSetIgnored = {"groups"};
-const Names kFunctionTypes = {"Constant",           "LinearFunction",          "SimmSpline",
-                              "NaturalCubicSpline", "PiecewiseLinearFunction", "PolynomialFunction",
-                              "Polynomial",         "MultiplierFunction"};
+const Names kFunctionTypes = {"Constant",
+                              "LinearFunction",
+                              "SimmSpline",
+                              "NaturalCubicSpline",
+                              "PiecewiseLinearFunction",
+                              "PiecewiseConstantFunction",
+                              "PolynomialFunction",
+                              "Polynomial",
+                              "MultiplierFunction",
+                              "Sine",
+                              "StepFunction"};
 
 const Names kJoint = {
     "socket_parent_frame", "socket_child_frame", "coordinates",           "frames",   "reverse",
@@ -121,8 +129,9 @@ void add_joints_and_coordinates(std::map<std::string, KnownChildren> &t) {
     add(t, "SpatialTransform", {"TransformAxis"});
     add(t, "TransformAxis", Names{"axis", "coordinates", "function"} + kFunctionTypes);
     add(t, "Coordinate",
-        {"default_value", "default_speed_value", "range", "clamped", "locked", "prescribed",
-         "motion_type", "prescribed_function"},
+        Names{"default_value", "default_speed_value", "range", "clamped", "locked", "prescribed",
+              "motion_type", "prescribed_function"} +
+            kFunctionTypes,
         // 2.x/3.x bookkeeping and solver hints that do not change the dynamics.
         Names{"is_free_to_satisfy_constraints", "initial_value", "tolerance", "stiffness", "keys",
               "restraint_function", "min_restraint_function", "max_restraint_function",
@@ -133,8 +142,12 @@ void add_joints_and_coordinates(std::map<std::string, KnownChildren> &t) {
 void add_functions(std::map<std::string, KnownChildren> &t) {
     add(t, "Constant", {"value"});
     add(t, "LinearFunction", {"coefficients"});
-    for (const char *type : {"SimmSpline", "NaturalCubicSpline", "PiecewiseLinearFunction"})
+    for (const char *type : {"SimmSpline", "NaturalCubicSpline", "PiecewiseLinearFunction",
+                             "PiecewiseConstantFunction"})
         add(t, type, {"x", "y"});
+    add(t, "Sine", {"amplitude", "omega", "phase", "offset"});
+    add(t, "StepFunction",
+        {"transition_start_time", "transition_end_time", "start_value", "end_value"});
     add(t, "PolynomialFunction", {"coefficients"});
     add(t, "MultiplierFunction", Names{"function", "scale"} + kFunctionTypes);
 }

@@ -152,8 +152,12 @@ std::vector<unsigned char> inflate_blocks(const std::vector<unsigned char> &raw,
                         " blocks declared, more than the data holds");
     const std::uint64_t header = (3 + blocks) * hb;
     if (raw.size() < header) ctx.fail(e, "compressed data: the block sizes are cut short");
-    std::uint64_t total = blocks == 0 ? 0 : (blocks - 1) * block_size + last_size;
-    if (blocks > 0 && (last_size > block_size || total > kMaxArrayBytes))
+    // Sizes are checked before they are multiplied, so that 64-bit headers cannot wrap.
+    const bool sizes_ok =
+        block_size <= kMaxArrayBytes && last_size <= block_size &&
+        (blocks == 0 || blocks - 1 <= kMaxArrayBytes / std::max<std::uint64_t>(block_size, 1));
+    std::uint64_t total = !sizes_ok || blocks == 0 ? 0 : (blocks - 1) * block_size + last_size;
+    if (blocks > 0 && (!sizes_ok || total > kMaxArrayBytes))
         ctx.fail(e, "compressed data: block sizes " + std::to_string(block_size) + " / " +
                         std::to_string(last_size) + " are not valid");
     std::vector<unsigned char> out(total);
@@ -163,6 +167,8 @@ std::vector<unsigned char> inflate_blocks(const std::vector<unsigned char> &raw,
         std::uint64_t usize = b + 1 == blocks ? last_size : block_size;
         if (csize > raw.size() - in_at)
             ctx.fail(e, "compressed data: block " + std::to_string(b) + " runs past the data");
+        if (usize > out.size() - out_at)
+            ctx.fail(e, "compressed data: block " + std::to_string(b) + " is larger than declared");
         uLongf got = static_cast<uLongf>(usize);
         int rc =
             uncompress(out.data() + out_at, &got, raw.data() + in_at, static_cast<uLong>(csize));

@@ -409,9 +409,8 @@ void export_fmu(const ExportFmuOptions &options) {
     if (options.output_file.empty()) throw Error("export-fmu: no output file (-o MODEL.fmu)");
     const std::string binary_path = find_fmu_binary(options.fmu_binary);
     LoadOptions load = parse_load_options(options.load_options);
-    const ModelSpec spec = read_model_file(options.model_file, load.strict);
-    for (const std::string &w : spec.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    auto plant = Plant::build(spec, load);
+    auto plant = Plant::build(read_model_file(options.model_file, load.strict), load);
+    for (const std::string &w : plant->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
     const std::string model_bytes = read_file_bytes(options.model_file);
     const std::string identifier =
         options.model_identifier.empty()

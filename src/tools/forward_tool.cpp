@@ -487,11 +487,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
         throw Error(options.setup_warnings.front() + " (strict: an error, not a warning)");
     for (const std::string &w : options.setup_warnings) warn(result, w);
     ModelSpec spec = read_model_file(options.model_file, options.load.strict);
-    for (const std::string &w : spec.warnings) warn(result, w);
     auto plant = Plant::build(spec, options.load);
-    if (!options.quiet)
-        for (const std::string &w : plant->warnings())
-            std::fprintf(stderr, "WARNING: %s\n", w.c_str());
+    for (const std::string &w : plant->warnings()) warn(result, w);  // the reader's among them
     Instance instance(plant);
     const int n = plant->num_states();
     std::vector<double> x(n);

@@ -15,10 +15,11 @@ MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options,
     if (!(options.activation >= 0 && options.activation <= 1))
         throw Error("analyze: --activation " + std::to_string(options.activation) +
                     ": must be from 0 to 1");
-    const ModelSpec spec = read_model_file(options.model_file, options.load.strict);
-    if (report)
-        report->warnings.insert(report->warnings.end(), spec.warnings.begin(), spec.warnings.end());
-    auto plant = Plant::build(spec, options.load);
+    auto plant =
+        Plant::build(read_model_file(options.model_file, options.load.strict), options.load);
+    if (report)  // the reader's warnings and the plant's own
+        report->warnings.insert(report->warnings.end(), plant->warnings().begin(),
+                                plant->warnings().end());
     // A model without muscles gives files with the time column only (OpenSim writes none).
     Storage motion = read_storage(options.motion_file);
     if (motion.in_degrees) {

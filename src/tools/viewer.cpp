@@ -512,7 +512,7 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         }
     }
 
-    auto plant = Plant::build(read_model_file(o.model_file), o.load);
+    auto plant = Plant::build(read_model_file(o.model_file, o.load.strict), o.load);
     const ModelSpec &spec = plant->spec();
     Storage results = read_storage(o.results_file);
     if (results.num_rows() == 0) throw Error(o.results_file + ": no rows");

@@ -84,7 +84,11 @@ FrameResult write_viewer_frames(const FrameOptions &o) {
         throw Error("--frames needs Chromium (apt-get install chromium, or set SINEW_CHROMIUM)");
     fs::create_directories(o.directory);
     const std::string url = "file://" + fs::absolute(o.html).lexically_normal().string();
-    const int count = 1 + static_cast<int>(std::floor((o.t1 - o.t0) * o.fps + 1e-9));
+    const double span_frames = std::floor((o.t1 - o.t0) * o.fps + 1e-9);
+    if (!(span_frames >= 0 && span_frames < 100000))
+        throw Error("--frames: " + std::to_string(span_frames) +
+                    " frames for the results' time span at --fps; at most 100000");
+    const int count = 1 + static_cast<int>(span_frames);
     // A profile of its own, so that runs beside each other (or a user's browser) do not meet.
     std::string profile = (fs::temp_directory_path() / "sinew_view_XXXXXX").string();
     if (mkdtemp(profile.data()) == nullptr) throw Error("cannot create a browser profile folder");
