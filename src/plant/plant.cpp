@@ -157,6 +157,35 @@ Plant::Plant(const ModelSpec &spec, const LoadOptions &options)
 
 Plant::~Plant() = default;
 
+namespace {
+
+// Simbody's function-based mobilizer asserts that no two of the three rotation axes, nor two of
+// the three translation axes, are parallel (|a x b| > 1e-5 for the unit axes): refused first.
+void check_transform_axes(const JointSpec &j) {
+    if (j.spatial_transform.size() != 6)
+        throw Error(where_text(j.where) + "CustomJoint '" + j.name +
+                    "': its SpatialTransform has " + std::to_string(j.spatial_transform.size()) +
+                    " TransformAxes, not 6");
+    static const int kPairs[6][2] = {{0, 1}, {0, 2}, {1, 2}, {3, 4}, {3, 5}, {4, 5}};
+    for (const auto &pair : kPairs) {
+        Vec3 a = to_vec3(j.spatial_transform[pair[0]].axis);
+        Vec3 b = to_vec3(j.spatial_transform[pair[1]].axis);
+        if (a.norm() > 0) a /= a.norm();
+        if (b.norm() > 0) b /= b.norm();
+        if ((a % b).norm() <= 1e-5)
+            throw Error(where_text(j.where) + "CustomJoint '" + j.name + "': TransformAxes " +
+                        std::to_string(pair[0] + 1) + " and " + std::to_string(pair[1] + 1) +
+                        " have parallel or zero axes (" + std::to_string(a[0]) + " " +
+                        std::to_string(a[1]) + " " + std::to_string(a[2]) + " and " +
+                        std::to_string(b[0]) + " " + std::to_string(b[1]) + " " +
+                        std::to_string(b[2]) + "); " +
+                        (pair[0] < 3 ? "the three rotation" : "the three translation") +
+                        " axes must be independent");
+    }
+}
+
+}  // namespace
+
 void Plant::build_bodies_and_joints() {
     const size_t nb = spec_.bodies.size();
     if (nb == 0 || spec_.bodies[0].name != "ground")
@@ -229,6 +258,7 @@ void Plant::build_bodies_and_joints() {
                         Transform X_BM2 = X_BM * Transform(R_axis, Vec3(0));
                         mobod = SimTK::MobilizedBody::Pin(parent, X_PF2, body, X_BM2);
                     } else {
+                        check_transform_axes(j);
                         std::vector<const SimTK::Function *> functions;
                         std::vector<std::vector<int>> indices;
                         std::vector<Vec3> axes;
