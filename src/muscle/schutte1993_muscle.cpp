@@ -46,14 +46,9 @@ std::string validate(const Schutte1993Params &p) {
         if (!(v > 0)) return std::string(name) + " must be > 0, got " + fmt(v);
         return {};
     };
-    std::string e;
-    if (!(p.max_isometric_force >= 0))
-        return "max_isometric_force must be >= 0, got " + fmt(p.max_isometric_force);
-    if (!(e = positive("optimal_fiber_length", p.optimal_fiber_length)).empty()) return e;
-    if (!(e = positive("tendon_slack_length", p.tendon_slack_length)).empty()) return e;
-    if (!(p.pennation_angle_at_optimal >= 0 && p.pennation_angle_at_optimal < kPi / 2))
-        return "pennation_angle_at_optimal must be in [0, pi/2), got " +
-               fmt(p.pennation_angle_at_optimal);
+    std::string e = validate_hill_basics(p.max_isometric_force, p.optimal_fiber_length,
+                                         p.tendon_slack_length, p.pennation_angle_at_optimal);
+    if (!e.empty()) return e;
     if (!(e = positive("time_scale", p.time_scale)).empty()) return e;
     if (!(p.activation1 >= 0)) return "activation1 must be >= 0, got " + fmt(p.activation1);
     if (!(e = positive("activation2", p.activation2)).empty()) return e;

@@ -29,14 +29,9 @@ std::string validate(const Thelen2003DeprecatedParams &p) {
         if (!(v > 0)) return std::string(name) + " must be > 0, got " + fmt(v);
         return {};
     };
-    std::string e;
-    if (!(p.max_isometric_force >= 0))
-        return "max_isometric_force must be >= 0, got " + fmt(p.max_isometric_force);
-    if (!(e = positive("optimal_fiber_length", p.optimal_fiber_length)).empty()) return e;
-    if (!(e = positive("tendon_slack_length", p.tendon_slack_length)).empty()) return e;
-    if (!(p.pennation_angle_at_optimal >= 0 && p.pennation_angle_at_optimal < kPi / 2))
-        return "pennation_angle_at_optimal must be in [0, pi/2), got " +
-               fmt(p.pennation_angle_at_optimal);
+    std::string e = validate_hill_basics(p.max_isometric_force, p.optimal_fiber_length,
+                                         p.tendon_slack_length, p.pennation_angle_at_optimal);
+    if (!e.empty()) return e;
     if (!(e = positive("activation_time_constant", p.activation_time_constant)).empty()) return e;
     if (!(e = positive("deactivation_time_constant", p.deactivation_time_constant)).empty())
         return e;
