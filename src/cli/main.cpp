@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/options.h"
+#include "stub_commands.h"
 #include "io/compare.h"
 #include "io/control_set.h"
 #include "io/model_reader.h"
@@ -26,8 +27,6 @@
 #include "tools/viewer.h"
 #include "tools/viewer_frames.h"
 
-extern "C" int sinew_stub_simulate_main(int argc, char **argv);  // hosts/stub
-extern "C" int sinew_stub_demo_main(int argc, char **argv);      // hosts/stub/demo
 
 namespace {
 

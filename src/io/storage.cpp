@@ -9,8 +9,8 @@
 #include <limits>
 #include <sstream>
 
-#include "io/compare.h"
 #include "io/io_text.h"
+#include "io/state_names.h"
 #include "model/error.h"
 
 namespace sinew {

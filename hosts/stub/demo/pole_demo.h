@@ -14,6 +14,7 @@
 
 #include "diagram.h"
 #include "solvers.h"
+#include "stub_commands.h"
 
 namespace sinew::stub {
 
@@ -115,6 +116,3 @@ PoleDemoResult run_pole_demo(const PoleDemoOptions &options, const PoleSetup &se
 
 }  // namespace sinew::stub
 
-// `sinew demo pole [options]`: argv[0] is "demo". Returns the exit code (0 ok, 1 run failed,
-// 2 usage error).
-extern "C" int sinew_stub_demo_main(int argc, char **argv);

@@ -6,6 +6,7 @@
 
 #include "bundled_files.h"
 #include "description.h"
+#include "stub_commands.h"
 
 namespace sinew::stub {
 
@@ -24,6 +25,3 @@ std::string preset_description(const std::string &preset, const PresetPaths &pat
 
 }  // namespace sinew::stub
 
-// argv[0] is the command's name ("simulate"); returns the process exit code (0 ok, 1 run
-// failed, 2 usage error). Messages go to stderr, the summary to stdout.
-extern "C" int sinew_stub_simulate_main(int argc, char **argv);
