@@ -3,7 +3,7 @@
 // sinew_model_load_ex (so its messages are the ABI's). Built as the module sinew_fmu.so, which
 // `sinew export-fmu` copies into every FMU as binaries/linux64/<modelIdentifier>.so.
 //
-// Value references follow fmu_layout() (src/tools/export_fmu.h): x, der(x), u, other outputs.
+// Value references follow fmu_layout() (src/io/fmu_format.h): x, der(x), u, other outputs.
 // Derivatives and outputs are evaluated lazily and cached until time, states or inputs change.
 // Statuses: SINEW_WARNING -> fmi2Warning, DISCARD -> fmi2Discard (the state cannot be evaluated:
 // the importer should retry with a smaller step), ERROR -> fmi2Error, FATAL -> fmi2Fatal; each
@@ -20,14 +20,14 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fmu/fmi2_api.h"
 #include "fmu/fmu2_states.h"
-#include "model/error.h"
+#include "io/fmu_format.h"
 #include "sinew/sinew.h"
-#include "tools/export_fmu.h"
 
 #define SINEW_FMI_EXPORT extern "C" __attribute__((visibility("default")))
 
@@ -167,7 +167,7 @@ std::string path_of_uri(const std::string &uri) {
 
 std::string file_bytes(const std::string &path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw sinew::Error(path + ": cannot open file");
+    if (!in) throw std::runtime_error(path + ": cannot open file");
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();

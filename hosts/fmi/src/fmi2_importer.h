@@ -12,7 +12,7 @@
 #if defined(SINEW_FMI2_STANDARD_HEADERS)
 #include "fmi2FunctionTypes.h"  // the standard's own, when the build found them
 #else
-#include "fmu/fmi2_api.h"
+#include "fmi2_types.h"  // the importer's own, from the standard
 #endif
 
 namespace fmihost {

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""The project's layering, checked on every #include "...": each folder may include only the
+folders listed for it. The layers, lowest first:
+
+  model <- io <- muscle, path <- plant <- tools, abi <- fmu, cli, sweep <- hosts, sfunction
+
+Pure-math folders (muscle, path) see no file format except the text layer io/io_text.h. Front
+ends (the S-function and host glue, the stub host, the FMI importer, the FMU runtime) reach
+Sinew through include/sinew/sinew.h alone. A folder's own files and the system's headers are
+always allowed. Usage: check_layering.py SOURCE_DIR; prints each forbidden arrow as
+file:line: folder -> included, and exits 1 if there is any."""
+import os
+import re
+import sys
+
+# folder -> allowed include prefixes (besides the folder's own files, included by bare name or
+# by "folder/...").
+RULES = {
+    "src/model": [],
+    "src/io": ["model/"],
+    "src/muscle": ["model/", "io/io_text.h"],
+    "src/path": ["model/", "io/io_text.h"],
+    "src/plant": ["model/", "io/io_text.h", "muscle/", "path/"],
+    "src/tools": ["model/", "io/", "muscle/", "path/", "plant/"],
+    "src/abi": ["sinew/", "model/", "io/", "plant/"],
+    "src/fmu": ["sinew/", "fmu/", "io/fmu_format.h", "fmi2"],
+    "src/fmu/tools": ["tools/"],
+    "src/sweep": ["sinew/", "model/", "io/", "plant/", "tools/", "sweep/", "stub_commands.h"],
+    "src/cli": ["sinew/", "model/", "io/", "plant/", "tools/", "cli/", "sweep/",
+                "stub_commands.h"],
+    "hosts/stub/src": ["sinew/", "sinew_host_controls.h", "sinew_sfun_io.h", "simstruc.h",
+                       "simulink.c", "cg_sfun.h"],
+    "hosts/stub/demo": ["sinew/", "@hosts/stub/src"],
+    "hosts/stub/tools": ["@hosts/stub/src", "@hosts/stub/demo"],
+    "hosts/stub/include": ["sinew/"],
+    "hosts/fmi/src": ["fmi2"],
+    "hosts/fmi/tools": ["@hosts/fmi/src"],
+    "sfunction": ["sinew/", "simstruc.h", "simulink.c", "cg_sfun.h", "mex.h", "scicos.h",
+                  "scicos_block4.h", "sciprint.h"],
+}
+
+INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
+
+
+def own_names(root, folder):
+    return set(os.listdir(os.path.join(root, folder)))
+
+
+def allowed(root, folder, included):
+    if included in own_names(root, folder):
+        return True
+    base = folder.split("/")[-1]
+    if folder.startswith("src/") and included.startswith(base + "/"):
+        return True
+    for rule in RULES[folder]:
+        if rule.startswith("@"):
+            if included in own_names(root, rule[1:]):
+                return True
+        elif included.startswith(rule):
+            return True
+    return False
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else "."
+    problems, checked = [], 0
+    for folder in sorted(RULES):
+        path = os.path.join(root, folder)
+        if not os.path.isdir(path):
+            continue
+        for name in sorted(os.listdir(path)):
+            if not name.endswith((".c", ".cpp", ".h", ".hpp")):
+                continue
+            with open(os.path.join(path, name), encoding="utf-8") as f:
+                for number, line in enumerate(f, 1):
+                    m = INCLUDE.match(line)
+                    if not m:
+                        continue
+                    checked += 1
+                    if not allowed(root, folder, m.group(1)):
+                        problems.append(f"{folder}/{name}:{number}: {folder} -> {m.group(1)}")
+    # Every folder holding sources must have a rule, so a new folder cannot slip past.
+    for top in ("src", "hosts", "sfunction"):
+        for dirpath, _, files in os.walk(os.path.join(root, top)):
+            rel = os.path.relpath(dirpath, root)
+            if any(f.endswith((".c", ".cpp", ".h")) for f in files) and rel not in RULES \
+                    and "/tests" not in rel:
+                problems.append(f"{rel}: a source folder with no layering rule in {__file__}")
+    for p in problems:
+        print(p)
+    print(f"{checked} includes checked, {len(problems)} forbidden")
+    if checked == 0:
+        print("nothing checked: wrong source folder?")
+        return 1
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
