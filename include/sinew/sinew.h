@@ -107,7 +107,9 @@ SINEW_API sinew_status sinew_model_load(const char *path, sinew_model **out, cha
  *                               tendon_force, fiber_velocity, normalized_fiber_length,
  *                               pennation_angle, tendon_length, active_fiber_force,
  *                               passive_fiber_force, length or lengthening_speed;
- *                               "<actuator>.control"; "<marker>.x", ".y", ".z" (ground frame). */
+ *                               "<actuator>.control"; "<path force>." (PathActuator,
+ *                               PathSpring) followed by tension, length or lengthening_speed;
+ *                               "<marker>.x", ".y", ".z" (ground frame). */
 SINEW_API sinew_status sinew_model_load_ex(const char *path, const char *options, sinew_model **out,
                                            char *err, size_t n);
 
