@@ -127,7 +127,9 @@ endforeach()
 # SUNDIALS before Simbody on every link line: Debian's libSimTKmath exports an old copy of
 # SUNDIALS' N_V* vector functions, and whichever library comes first supplies them to the
 # whole process (CVODE crashes in cvEwtSet with SimTKmath's).
-target_link_libraries(sinew_model PUBLIC SUNDIALS::nvecserial SUNDIALS::cvode
+# model, io and muscle use no Simbody; path uses SimTKcommon's vectors and transforms alone.
+target_link_libraries(sinew_path PUBLIC SimTKcommon)
+target_link_libraries(sinew_plant PUBLIC SUNDIALS::nvecserial SUNDIALS::cvode
   ${Simbody_LIBRARIES} Threads::Threads)
 target_link_libraries(sinew_io PUBLIC tinyxml2::tinyxml2 urdfdom::urdfdom_model)
 # zlib-compressed .vtp meshes (src/io/vtp_reader.cpp); without zlib they are refused clearly.
