@@ -10,7 +10,7 @@ if(SINEW_MKOCTFILE)
   add_custom_target(sinew_mex
     COMMAND ${CMAKE_CURRENT_LIST_DIR}/make_sinew_mex.sh $<TARGET_FILE_DIR:sinew> ${CMAKE_BINARY_DIR}
     DEPENDS sinew
-    SOURCES ${CMAKE_CURRENT_LIST_DIR}/sinew_mex.c ${CMAKE_CURRENT_LIST_DIR}/sinew_sfun_io.c
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/sinew_mex.c
     COMMENT "mkoctfile --mex sinew_mex.c")
 endif()
 find_path(SINEW_SCICOS_INCLUDE scicos_block4.h PATHS /usr/include/scilab)
@@ -19,6 +19,6 @@ if(SINEW_SCICOS_INCLUDE)
     COMMAND ${CMAKE_COMMAND} -E env SCILAB_INCLUDE_DIR=${SINEW_SCICOS_INCLUDE}
             ${CMAKE_CURRENT_LIST_DIR}/make_sinew_scicos.sh $<TARGET_FILE_DIR:sinew> ${CMAKE_BINARY_DIR}
     DEPENDS sinew
-    SOURCES ${CMAKE_CURRENT_LIST_DIR}/sinew_scicos.c ${CMAKE_CURRENT_LIST_DIR}/sinew_sfun_io.c
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/sinew_scicos.c
     COMMENT "gcc sinew_scicos.c (Xcos block library)")
 endif()

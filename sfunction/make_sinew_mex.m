@@ -1,7 +1,7 @@
 function make_sinew_mex(sinew_root, varargin)
 %MAKE_SINEW_MEX Build sinew_mex (Sinew's C ABI as one MEX function) with MATLAB's mex.
 %
-%   make_sinew_mex(SINEW_ROOT) compiles sinew_mex.c and sinew_sfun_io.c in the folder of this
+%   make_sinew_mex(SINEW_ROOT) compiles sinew_mex.c in the folder of this
 %   script against SINEW_ROOT/include and links the Sinew shared library found in
 %   SINEW_ROOT/lib (an installed tree) or SINEW_ROOT/build (a build tree). The MEX file is
 %   written next to this script; add that folder to the MATLAB path (it also holds
@@ -50,7 +50,7 @@ args = {'-R2017b', ...
         ['-I' opts.IncludeDir], ['-I' here], ...
         ['-L' lib_dir], '-lsinew', ...
         '-outdir', opts.OutDir, ...
-        fullfile(here, 'sinew_mex.c'), fullfile(here, 'sinew_sfun_io.c')};
+        fullfile(here, 'sinew_mex.c')};
 if opts.Debug
     args = [{'-g'}, args];
 end

@@ -26,6 +26,6 @@ sundials=()
 if [ -e "$(gcc -print-file-name=libsundials_nvecserial.so)" ]; then
   sundials=(-Wl,--no-as-needed -lsundials_nvecserial -Wl,--as-needed)
 fi
-mkoctfile --mex -I"$include" -I"$here" "$here/sinew_mex.c" "$here/sinew_sfun_io.c" \
+mkoctfile --mex -I"$include" -I"$here" "$here/sinew_mex.c" \
   "${sundials[@]}" -L"$libdir" -lsinew -Wl,-rpath,"$libdir" -o "$outdir/sinew_mex.mex"
 echo "built $outdir/sinew_mex.mex"

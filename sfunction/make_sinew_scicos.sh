@@ -19,6 +19,6 @@ scilab_include=${SCILAB_INCLUDE_DIR:-/usr/include/scilab}
 # process when link() loads this one: leave them undefined here.
 ${CC:-gcc} -std=c99 -O2 -fPIC -shared -Wall -Wextra -Wpedantic \
   -I"$include" -I"$here" -I"$scilab_include" \
-  "$here/sinew_scicos.c" "$here/sinew_sfun_io.c" \
+  "$here/sinew_scicos.c" \
   -L"$libdir" -lsinew -Wl,-rpath,"$libdir" -o "$outdir/libsinew_scicos.so"
 echo "built $outdir/libsinew_scicos.so"

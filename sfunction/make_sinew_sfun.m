@@ -1,7 +1,7 @@
 function make_sinew_sfun(sinew_root, varargin)
 %MAKE_SINEW_SFUN Build the sinew_sfun S-function (a MEX file) for Simulink.
 %
-%   make_sinew_sfun(SINEW_ROOT) compiles sinew_sfun.c and sinew_sfun_io.c in the folder of this
+%   make_sinew_sfun(SINEW_ROOT) compiles sinew_sfun.c in the folder of this
 %   script against the Sinew headers in SINEW_ROOT/include and links the Sinew shared library
 %   found in SINEW_ROOT/lib (an installed tree) or SINEW_ROOT/build (a build tree). The MEX
 %   file is written next to this script; add that folder to the MATLAB path.
@@ -54,7 +54,7 @@ args = {'-R2018a', ...
         ['-I' opts.IncludeDir], ['-I' here], ...
         ['-L' lib_dir], '-lsinew', ...
         '-outdir', opts.OutDir, ...
-        fullfile(here, 'sinew_sfun.c'), fullfile(here, 'sinew_sfun_io.c')};
+        fullfile(here, 'sinew_sfun.c')};
 if opts.Debug
     args = [{'-g'}, args];
 end

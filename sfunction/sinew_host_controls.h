@@ -1,11 +1,10 @@
-/* The controls policy every host follows (docs/controls.md), for the C hosts: the S-function,
- * the MEX function and the Xcos block. Header-only (static functions), so each host's build
- * compiles it in without another source file. Uses the C ABI and sinew_sfun_io.h.
+/* What the C hosts (the S-function, the MEX function and the Xcos block) add to the controls
+ * policy of docs/controls.md, which the C ABI implements (sinew_controls_load, _map): the
+ * host's own options and the clamp report. Header-only (static functions), so each host's
+ * build compiles it in without another source file.
  *
- * - A control feeds the input named exactly as the control, else the input its target name
- *   gives (sinew_control_target_name: "BIClong.excitation", "/forceset/BIClong").
- * - Inputs without a control get 0, with one warning naming them; with the option
- *   "controls=strict" among the host's model options, that is an error instead.
+ * - "controls=strict" among the host's model options makes inputs without a control an error
+ *   (sinew_host_take_controls_option); "equilibrate=on" likewise.
  * - Excitations outside [0, 1] are clamped by the library; the host warns once, naming the
  *   inputs that were out of range at the first clamped call. */
 #ifndef SINEW_HOST_CONTROLS_H
@@ -15,7 +14,6 @@
 #include <string.h>
 
 #include "sinew/sinew.h"
-#include "sinew_sfun_io.h"
 
 /* Appends ", name" (or "name" first) to the list in buf; "..." once it is full. */
 static inline void sinew_host_append_name(char *buf, size_t n, const char *name) {
@@ -27,31 +25,6 @@ static inline void sinew_host_append_name(char *buf, size_t n, const char *name)
     }
     if (used > 0) strcat(buf, ", ");
     strcat(buf, name);
-}
-
-/* Fills control_of_input (nu entries: the curve index for each input, -1 for none) and
- * writes the names of the inputs without a control into missing. Returns how many lack one. */
-static inline int sinew_host_match_controls(const sinew_model *m, const sinew_curve_set *controls,
-                                            int *control_of_input, char *missing,
-                                            size_t missing_size) {
-    int i, j, count = 0, nu = sinew_num_inputs(m);
-    char target[512];
-    if (missing_size > 0) missing[0] = '\0';
-    for (i = 0; i < nu; ++i) {
-        const char *input = sinew_input_name(m, i);
-        control_of_input[i] = -1;
-        for (j = 0; j < controls->n && control_of_input[i] < 0; ++j)
-            if (strcmp(controls->curves[j].name, input) == 0) control_of_input[i] = j;
-        for (j = 0; j < controls->n && control_of_input[i] < 0; ++j) {
-            sinew_control_target_name(controls->curves[j].name, target, sizeof target);
-            if (strcmp(target, input) == 0) control_of_input[i] = j;
-        }
-        if (control_of_input[i] < 0) {
-            ++count;
-            if (missing_size > 0) sinew_host_append_name(missing, missing_size, input);
-        }
-    }
-    return count;
 }
 
 /* 1 if input i is a muscle's excitation (the library clamps those to [0, 1]; other

@@ -52,7 +52,7 @@
  * the interpreter's thread only, so the registry needs no lock.
  *
  * Build: Octave `mkoctfile --mex` (sfunction/make_sinew_mex.sh, or tests/script_octave.sh);
- * MATLAB `mex` (sfunction/make_sinew_mex.m). Both compile this file and sinew_sfun_io.c. */
+ * MATLAB `mex` (sfunction/make_sinew_mex.m). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -63,7 +63,6 @@
 #include "mex.h"
 #include "sinew/sinew.h"
 #include "sinew_host_controls.h"
-#include "sinew_sfun_io.h"
 
 #define MEX_SLOTS_MAX 4096 /* live handles at once */
 #define MEX_MSG_MAX 4096
@@ -401,38 +400,40 @@ static void cmd_project(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs
     if (nlhs > 1) plhs[1] = mxCreateLogicalScalar(moved ? true : false);
 }
 
-static void cmd_read_controls(mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
+/* The struct array of sinew_mex('read_controls', file): one element per control, with its
+   nodes, flags and target (sinew_controls_target) from the C ABI's reader. */
+static mxArray *mex_control_struct(const sinew_controls *set) {
     static const char *fields[] = {"name", "target", "t", "v", "use_steps", "extrapolate"};
-    char path[MEX_TEXT_MAX], err[MEX_MSG_MAX], target[512];
-    sinew_curve_set set;
-    mxArray *s;
-    int i;
-    mex_expect_args(nrhs, 2, 2, "c = sinew_mex('read_controls', file)");
-    mex_get_text(prhs[1], "the controls file", path, sizeof path);
-    memset(&set, 0, sizeof set);
-    err[0] = '\0';
-    if (sinew_read_controls(path, &set, err, sizeof err) != 0) {
-        sinew_curve_set_free(&set);
-        mexErrMsgIdAndTxt("sinew:load", "%s", err[0] ? err : "cannot read controls");
-    }
-    s = mxCreateStructMatrix((mwSize)set.n, 1, 6, fields);
-    for (i = 0; i < set.n; ++i) {
-        const sinew_curve *c = &set.curves[i];
-        mxArray *t = mxCreateDoubleMatrix((mwSize)c->n, 1, mxREAL);
-        mxArray *v = mxCreateDoubleMatrix((mwSize)c->n, 1, mxREAL);
-        memcpy(mxGetPr(t), c->t, sizeof(double) * (size_t)c->n);
-        memcpy(mxGetPr(v), c->v, sizeof(double) * (size_t)c->n);
-        sinew_control_target_name(c->name, target, sizeof target);
-        mxSetField(s, (mwIndex)i, "name", mxCreateString(c->name));
-        mxSetField(s, (mwIndex)i, "target", mxCreateString(target));
+    int i, n = sinew_controls_num(set);
+    mxArray *s = mxCreateStructMatrix((mwSize)n, 1, 6, fields);
+    for (i = 0; i < n; ++i) {
+        const char *name = sinew_controls_name(set, i);
+        int nodes = sinew_controls_num_nodes(set, i);
+        mxArray *t = mxCreateDoubleMatrix((mwSize)nodes, 1, mxREAL);
+        mxArray *v = mxCreateDoubleMatrix((mwSize)nodes, 1, mxREAL);
+        sinew_controls_nodes(set, i, mxGetPr(t), mxGetPr(v));
+        mxSetField(s, (mwIndex)i, "name", mxCreateString(name));
+        mxSetField(s, (mwIndex)i, "target", mxCreateString(sinew_controls_target(set, i)));
         mxSetField(s, (mwIndex)i, "t", t);
         mxSetField(s, (mwIndex)i, "v", v);
-        mxSetField(s, (mwIndex)i, "use_steps", mxCreateLogicalScalar(c->use_steps ? true : false));
+        mxSetField(s, (mwIndex)i, "use_steps",
+                   mxCreateLogicalScalar(sinew_controls_use_steps(set, i) == 1 ? true : false));
         mxSetField(s, (mwIndex)i, "extrapolate",
-                   mxCreateLogicalScalar(c->extrapolate ? true : false));
+                   mxCreateLogicalScalar(sinew_controls_extrapolate(set, i) == 1 ? true : false));
     }
-    sinew_curve_set_free(&set);
-    plhs[0] = s;
+    return s;
+}
+
+static void cmd_read_controls(mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
+    char path[MEX_TEXT_MAX], err[MEX_MSG_MAX];
+    sinew_controls *set = NULL;
+    mex_expect_args(nrhs, 2, 2, "c = sinew_mex('read_controls', file)");
+    mex_get_text(prhs[1], "the controls file", path, sizeof path);
+    err[0] = '\0';
+    if (sinew_controls_load(path, NULL, &set, err, sizeof err) != SINEW_OK)
+        mexErrMsgIdAndTxt("sinew:load", "%s", err[0] ? err : "cannot read controls");
+    plhs[0] = mex_control_struct(set);
+    sinew_controls_free(set);
 }
 
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {

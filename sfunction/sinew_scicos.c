@@ -18,7 +18,8 @@
  * and the block's own 'controls=strict').
  * The interface function sfunction/sinew_block.sci builds ipar and the sizes.
  *
- * Controls follow the policy of every host (docs/controls.md, sinew_host_controls.h): inputs
+ * Controls follow the policy of every host (docs/controls.md; read and matched by the C ABI
+ * sinew_controls_*, reported as in sinew_host_controls.h): inputs
  * without a control get 0 with one warning naming them (an error with controls=strict);
  * excitations outside [0, 1] are clamped with one warning naming the inputs.
  *
@@ -33,6 +34,7 @@
  *   sinew_scicos_initial_states(path, options, x0)
  *
  * Build: sfunction/make_sinew_scicos.sh (gcc against Scilab's scicos_block4.h). */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,7 +45,6 @@
 #include "sciprint.h"
 #include "sinew/sinew.h"
 #include "sinew_host_controls.h"
-#include "sinew_sfun_io.h"
 
 #define SCS_TEXT_MAX 4096
 #define SCS_MSG_MAX 4096
@@ -54,8 +55,8 @@ typedef struct scs_work {
     sinew_instance *instance;
     int nx, nu, ny;
     double *u; /* nu excitations, from the port or the controls */
-    sinew_curve_set controls;
-    int *control_of_input; /* nu: curve index per input, -1 = none (excitation 0) */
+    sinew_controls *controls;
+    int *control_of_input; /* nu: control index per input, -1 = none (excitation 0) */
     int use_controls;
     int warned;
 } scs_work;
@@ -90,7 +91,7 @@ static void scs_free(scs_work *w) {
     if (w == NULL) return;
     if (w->instance != NULL) sinew_instance_free(w->instance);
     if (w->model != NULL) sinew_model_free(w->model);
-    sinew_curve_set_free(&w->controls);
+    sinew_controls_free(w->controls);
     free(w->control_of_input);
     free(w->u);
     free(w);
@@ -115,28 +116,26 @@ static sinew_status scs_load(const char *path, const char *options, sinew_model 
     return sinew_model_load_ex(path, own[0] ? own : NULL, m, err, n);
 }
 
-/* Matches the controls to the model's inputs; 0, or -1 with the error raised. */
+/* Reads the controls file and matches it to the model's inputs; 0, or -1 with the error
+   raised. */
 static int scs_map_controls(scs_work *w, const char *controls, int strict) {
-    char names[1024];
-    int missing =
-        sinew_host_match_controls(w->model, &w->controls, w->control_of_input, names, sizeof names);
-    if (missing == w->nu && w->nu > 0) {
-        scs_fail("sinew block: controls_file '%s': no control names an input of the model (%s)",
-                 controls, names);
+    char err[SCS_MSG_MAX];
+    sinew_status status;
+    if (sinew_controls_load(controls, w->model, &w->controls, err, sizeof err) != SINEW_OK) {
+        scs_fail("sinew block: controls_file: %s", err);
         return -1;
     }
-    if (missing > 0 && strict) {
-        scs_fail(
-            "sinew block: controls_file '%s': no control for input%s %s (options "
-            "controls=strict)",
-            controls, missing == 1 ? "" : "s", names);
+    status =
+        sinew_controls_map(w->controls, w->model, strict, w->control_of_input, err, sizeof err);
+    if (status == SINEW_ERROR) {
+        scs_fail("sinew block: controls_file '%s': %s (options controls=strict)", controls, err);
         return -1;
     }
-    if (missing > 0)
+    if (status == SINEW_WARNING)
         sciprint(
-            "sinew block: warning: controls_file '%s': no control for input%s %s; they get "
-            "0 (options 'controls=strict' makes this an error)\n",
-            controls, missing == 1 ? "" : "s", names);
+            "sinew block: warning: controls_file '%s': %s; they get 0 (options "
+            "'controls=strict' makes this an error)\n",
+            controls, err);
     return 0;
 }
 
@@ -198,11 +197,6 @@ static scs_work *scs_start(scicos_block *block) {
         return NULL;
     }
     if (w->use_controls) {
-        if (sinew_read_controls(controls, &w->controls, err, sizeof err) != 0) {
-            scs_fail("%s", err);
-            scs_free(w);
-            return NULL;
-        }
         if (scs_map_controls(w, controls, strict) != 0) {
             scs_free(w);
             return NULL;
@@ -235,7 +229,7 @@ static const double *scs_inputs(scicos_block *block, scs_work *w, double t) {
     if (w->use_controls) {
         for (i = 0; i < w->nu; ++i)
             w->u[i] = w->control_of_input[i] >= 0
-                          ? sinew_curve_value(&w->controls.curves[w->control_of_input[i]], t)
+                          ? sinew_controls_value(w->controls, w->control_of_input[i], t)
                           : 0.0;
     } else {
         const double *in = (const double *)block->inptr[0];
@@ -262,8 +256,7 @@ static int scs_status(scs_work *w, sinew_status status, double *out, int n) {
         return 0;
     }
     if (status == SINEW_DISCARD) {
-        double nan = strtod("nan", NULL);
-        for (i = 0; i < n; ++i) out[i] = nan;
+        for (i = 0; i < n; ++i) out[i] = NAN;
         return 0;
     }
     scs_fail("sinew block: %s: %s", sinew_status_name(status), sinew_last_error(w->instance));

@@ -23,7 +23,8 @@
  *                          (the fibers at equilibrium at the start, with the controls file's
  *                          excitations at t0, or 0 with an input port; default off)
  *
- * Controls follow the policy of every host (docs/controls.md, sinew_host_controls.h): inputs
+ * Controls follow the policy of every host (docs/controls.md; read and matched by the C ABI
+ * sinew_controls_*, reported as in sinew_host_controls.h): inputs
  * without a control get 0 with one warning naming them; excitations outside [0, 1] are
  * clamped with one warning naming the inputs.
  *
@@ -53,7 +54,6 @@
 #include "simstruc.h"
 #include "sinew/sinew.h"
 #include "sinew_host_controls.h"
-#include "sinew_sfun_io.h"
 
 enum {
     P_MODEL_FILE = 0,
@@ -106,8 +106,8 @@ typedef struct sfun_block {
     int nx, nu, ny, num_constraints;
     double *u;     /* nu excitations, contiguous for the ABI */
     double *xproj; /* nx, for the projection at major steps */
-    sinew_curve_set controls;
-    int *control_of_input; /* nu: curve index per input, -1 = none (excitation 0) */
+    sinew_controls *controls;
+    int *control_of_input; /* nu: control index per input, -1 = none (excitation 0) */
     int warned;
     char msg[SFUN_MSG_MAX];          /* the clamp (or other library) warning */
     char controls_msg[SFUN_MSG_MAX]; /* inputs without a control */
@@ -395,7 +395,7 @@ static void sfun_free_block(sfun_block *b) {
     if (b == NULL) return;
     sinew_instance_free(b->instance);
     sinew_model_free(b->model);
-    sinew_curve_set_free(&b->controls);
+    sinew_controls_free(b->controls);
     free(b->control_of_input);
     free(b->u);
     free(b->xproj);
@@ -416,35 +416,26 @@ static int sfun_equilibrate(const sfun_params *p) {
     return sinew_host_take_equilibrate_option(options) == 1;
 }
 
-/* Matches the controls file's curves to the model's inputs (the policy of
-   sinew_host_controls.h: inputs without a control get 0 with one warning, or fail when
-   strict). */
+/* Reads the controls file and matches it to the model's inputs (the policy of every host, in
+   the C ABI: inputs without a control get 0 with one warning, or fail when strict). */
 static int sfun_map_controls(SimStruct *S, sfun_block *b, const char *path, int strict) {
-    int missing;
-    char err[SFUN_MSG_MAX], names[1024];
-    if (sinew_read_controls(path, &b->controls, err, sizeof err) != 0) {
+    char err[SFUN_MSG_MAX];
+    sinew_status status;
+    if (sinew_controls_load(path, b->model, &b->controls, err, sizeof err) != SINEW_OK) {
         sfun_fail(S, "controls_file: %s", err);
         return -1;
     }
-    missing =
-        sinew_host_match_controls(b->model, &b->controls, b->control_of_input, names, sizeof names);
-    if (missing == b->nu && b->nu > 0) {
-        sfun_input_list(b->model, names, sizeof names);
-        sfun_fail(S, "controls_file '%s': no control names an input of the model (%s)", path,
-                  names);
+    status =
+        sinew_controls_map(b->controls, b->model, strict, b->control_of_input, err, sizeof err);
+    if (status == SINEW_ERROR) {
+        sfun_fail(S, "controls_file '%s': %s (model_options controls=strict)", path, err);
         return -1;
     }
-    if (missing > 0 && strict) {
-        sfun_fail(S,
-                  "controls_file '%s': no control for input%s %s (model_options controls=strict)",
-                  path, missing == 1 ? "" : "s", names);
-        return -1;
-    }
-    if (missing > 0) {
+    if (status == SINEW_WARNING) {
         snprintf(b->controls_msg, sizeof b->controls_msg,
-                 "sinew_sfun: controls_file '%.2048s': no control for input%s %s; they get 0 "
+                 "sinew_sfun: controls_file '%.1536s': %.2048s; they get 0 "
                  "(model_options 'controls=strict' makes this an error)",
-                 path, missing == 1 ? "" : "s", names);
+                 path, err);
         ssWarning(S, b->controls_msg);
     }
     return 0;
@@ -529,6 +520,47 @@ static void mdlStart(SimStruct *S) {
 #if defined(MDL_INITIALIZE_CONDITIONS)
 static void sfun_gather_inputs(SimStruct *S, sfun_block *b, double t);
 
+/* Sets the states the initial_states_file names to its columns at t0; 0, or -1 with the error
+   set. */
+static int sfun_initial_states_file(SimStruct *S, sfun_block *b, const sfun_params *p, double t0,
+                                    real_T *x) {
+    const char *path = p->text[P_INITIAL_STATES_FILE];
+    sinew_storage *table = NULL;
+    char err[SFUN_MSG_MAX];
+    int j, row, rows, columns, matched = 0;
+    if (sinew_storage_load(path, &table, err, sizeof err) != SINEW_OK) {
+        sfun_fail(S, "initial_states_file: %s", err);
+        return -1;
+    }
+    rows = sinew_storage_num_rows(table);
+    columns = sinew_storage_num_columns(table);
+    if (rows == 0) {
+        sfun_fail(S, "initial_states_file '%s': the table has no rows", path);
+    } else if (sinew_storage_in_degrees(table)) {
+        sfun_fail(S, "initial_states_file '%s' is in degrees (inDegrees=yes); write it in radians",
+                  path);
+    } else {
+        for (row = 1; row < rows; ++row)
+            if (sinew_storage_time(table, row) < sinew_storage_time(table, row - 1)) break;
+        if (row < rows)
+            sfun_fail(
+                S, "initial_states_file '%s': row %d: time %g is before the previous row's %g",
+                path, row + 1, sinew_storage_time(table, row), sinew_storage_time(table, row - 1));
+        for (j = 1; row == rows && j < columns; ++j) {
+            int index = sinew_state_index(b->model, sinew_storage_column_name(table, j));
+            if (index >= 0) {
+                x[index] = sinew_storage_interpolate(table, j, t0);
+                ++matched;
+            }
+        }
+        if (row == rows && matched == 0)
+            sfun_fail(S, "initial_states_file '%s': no column names a state of '%s'", path,
+                      p->text[P_MODEL_FILE]);
+    }
+    sinew_storage_free(table);
+    return matched > 0 ? 0 : -1;
+}
+
 static void mdlInitializeConditions(SimStruct *S) {
     sfun_block *b = (sfun_block *)ssGetPWork(S)[0];
     real_T *x = ssGetContStates(S);
@@ -550,34 +582,7 @@ static void mdlInitializeConditions(SimStruct *S) {
         return;
     }
     if (sfun_read_params(S, p) == 0 && p->text[P_INITIAL_STATES_FILE][0] != '\0') {
-        sinew_curve_set table;
-        char err[SFUN_MSG_MAX];
-        int j, matched = 0;
-        if (sinew_read_storage(p->text[P_INITIAL_STATES_FILE], &table, err, sizeof err) != 0) {
-            sfun_fail(S, "initial_states_file: %s", err);
-            free(p);
-            return;
-        }
-        if (table.in_degrees) {
-            sfun_fail(S,
-                      "initial_states_file '%s' is in degrees (inDegrees=yes); write it in "
-                      "radians",
-                      p->text[P_INITIAL_STATES_FILE]);
-            sinew_curve_set_free(&table);
-            free(p);
-            return;
-        }
-        for (j = 0; j < table.n; ++j) {
-            int index = sinew_state_index(b->model, table.curves[j].name);
-            if (index >= 0) {
-                x[index] = sinew_curve_value(&table.curves[j], t0);
-                ++matched;
-            }
-        }
-        sinew_curve_set_free(&table);
-        if (matched == 0) {
-            sfun_fail(S, "initial_states_file '%s': no column names a state of '%s'",
-                      p->text[P_INITIAL_STATES_FILE], p->text[P_MODEL_FILE]);
+        if (sfun_initial_states_file(S, b, p, t0, x) != 0) {
             free(p);
             return;
         }
@@ -611,7 +616,7 @@ static void sfun_gather_inputs(SimStruct *S, sfun_block *b, double t) {
     } else {
         for (i = 0; i < b->nu; ++i) {
             int c = b->control_of_input[i];
-            b->u[i] = c >= 0 ? sinew_curve_value(&b->controls.curves[c], t) : 0.0;
+            b->u[i] = c >= 0 ? sinew_controls_value(b->controls, c, t) : 0.0;
         }
     }
 }

@@ -12,7 +12,7 @@
 #include <random>
 #include <sstream>
 
-#include "sinew_sfun_io.h"
+#include "io/controls_file.h"
 #include "stubhost_support.h"
 
 using namespace sinew;
@@ -403,7 +403,7 @@ TEST(StubhostLogger, NumbersAreWrittenAsPrintfG15) {
     EXPECT_EQ(mismatches, 0) << "of " << values.size();
 }
 
-// The S-function's ControlSet reader keeps the file's order across both kinds of control.
+// The hosts' ControlSet reader keeps the file's order across both kinds of control.
 TEST(StubhostControls, MixedControlLinearAndControlConstantInFileOrder) {
     const std::string path = test::scratch_dir("stub_controls") + "/mixed.xml";
     {
@@ -427,43 +427,12 @@ TEST(StubhostControls, MixedControlLinearAndControlConstantInFileOrder) {
         constant("f", 0.75);
         f << "</objects></ControlSet>\n";
     }
-    sinew_curve_set set;
-    char err[256] = "";
-    ASSERT_EQ(sinew_read_controls(path.c_str(), &set, err, sizeof err), 0) << err;
+    const ControlSet set = read_controls_file(path);
     const char *names[] = {"a", "b", "c", "d", "e", "f"};
     const double at_half[] = {0.5, 0.25, 0.5, 0.5, 0.3, 0.75};
-    ASSERT_EQ(set.n, 6);
+    ASSERT_EQ(set.size(), 6);
     for (int i = 0; i < 6; ++i) {
-        EXPECT_STREQ(set.curves[i].name, names[i]);
-        EXPECT_NEAR(sinew_curve_value(&set.curves[i], 0.5), at_half[i], 1e-15) << names[i];
-    }
-    sinew_curve_set_free(&set);
-}
-
-// A search hint (any start, stale or out of range) changes no curve value.
-TEST(StubhostControls, SearchHintsGiveTheSameValues) {
-    std::vector<double> t = {-0.5, 0.0, 0.1, 0.1, 0.25, 0.7, 1.0}, v = {1, 2, 3, 4, 5, 6, 7};
-    for (int steps = 0; steps < 2; ++steps) {
-        sinew_curve c{};
-        c.n = static_cast<int>(t.size());
-        c.t = t.data();
-        c.v = v.data();
-        c.use_steps = steps;
-        c.extrapolate = 1;
-        int compared = 0;
-        for (double time = -1.0; time <= 1.5; time += 0.0125) {
-            for (int hint : {-3, 0, 1, 2, 3, 4, 5, 6, 7, 40}) {
-                int segment = hint;
-                EXPECT_EQ(sinew_curve_value_near(&c, time, &segment), sinew_curve_value(&c, time))
-                    << "t = " << time << ", hint " << hint;
-                ++compared;
-            }
-            for (double exact : t) {  // at the nodes themselves
-                int segment = 2;
-                EXPECT_EQ(sinew_curve_value_near(&c, exact, &segment),
-                          sinew_curve_value(&c, exact));
-            }
-        }
-        EXPECT_GT(compared, 1000);
+        EXPECT_EQ(set.controls[static_cast<size_t>(i)].name, names[i]);
+        EXPECT_NEAR(set.value(i, 0.5), at_half[i], 1e-15) << names[i];
     }
 }

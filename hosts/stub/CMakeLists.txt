@@ -21,13 +21,17 @@ if(NOT TARGET SUNDIALS::cvode)
 endif()
 
 file(GLOB SINEW_STUB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(sinew_stubhost STATIC ${SINEW_STUB_SOURCES} ${SINEW_STUB_SFUN_DIR}/sinew_sfun_io.c)
+add_library(sinew_stubhost STATIC ${SINEW_STUB_SOURCES})
 target_include_directories(sinew_stubhost PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${SINEW_STUB_SFUN_DIR}
   ${SINEW_STUB_ROOT}/include)
 target_link_libraries(sinew_stubhost PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial ${CMAKE_DL_LIBS})
+# The controlset and table blocks read files with the readers the C ABI serves (src/io, linked
+# statically with hidden symbols: linking libsinew itself would put its C symbols in the
+# process's global scope, where the stand-in library's S-function would bind to them).
+target_link_libraries(sinew_stubhost PRIVATE sinew_io)
 target_compile_options(sinew_stubhost PRIVATE ${SINEW_WARNINGS})
 # The source tree's models/, where a build tree's programs find their bundled files
 # (bundled_files.h; an installed tree has them in share/sinew).
@@ -39,7 +43,7 @@ set_target_properties(sinew_stubhost PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
 # One S-function module: sinew_sfun.c compiled as mex would (MATLAB_MEX_FILE), against the
 # stub's simstruc.h, linked to a library implementing include/sinew/sinew.h.
 function(sinew_stub_add_sfunction target abi_library)
-  add_library(${target} MODULE ${SINEW_STUB_SFUN_DIR}/sinew_sfun.c ${SINEW_STUB_SFUN_DIR}/sinew_sfun_io.c)
+  add_library(${target} MODULE ${SINEW_STUB_SFUN_DIR}/sinew_sfun.c)
   target_include_directories(${target} PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/include ${SINEW_STUB_SFUN_DIR} ${SINEW_STUB_ROOT}/include)
   target_compile_definitions(${target} PRIVATE MATLAB_MEX_FILE)
@@ -50,11 +54,16 @@ function(sinew_stub_add_sfunction target abi_library)
 endfunction()
 
 # The stand-in library and its S-function, for tests that must not depend on the real model.
-add_library(sinew_fake SHARED ${CMAKE_CURRENT_SOURCE_DIR}/tests/fake_sinew.c)
+# Its controls and storage calls are the real library's (src/abi/files_abi.cpp, which asks
+# the model only through the ABI, here the fake's).
+add_library(sinew_fake SHARED ${CMAKE_CURRENT_SOURCE_DIR}/tests/fake_sinew.c
+  ${SINEW_STUB_ROOT}/src/abi/files_abi.cpp)
 target_include_directories(sinew_fake PRIVATE ${SINEW_STUB_ROOT}/include)
-target_link_libraries(sinew_fake PRIVATE m)
+target_link_libraries(sinew_fake PRIVATE sinew_io m)
 target_compile_options(sinew_fake PRIVATE ${SINEW_WARNINGS})
-set_target_properties(sinew_fake PROPERTIES C_VISIBILITY_PRESET hidden)
+target_compile_definitions(sinew_fake PRIVATE SINEW_BUILDING_LIBRARY)
+set_target_properties(sinew_fake PROPERTIES C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
 sinew_stub_add_sfunction(sinew_sfun_fake sinew_fake)
 
 if(TARGET sinew)

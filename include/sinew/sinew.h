@@ -196,6 +196,104 @@ SINEW_API sinew_status sinew_project_ex(sinew_instance *s, double t, double *x,
 /* Number of sinew_derivatives calls made on this instance so far; -1 if s is null. */
 SINEW_API long sinew_num_derivative_calls(const sinew_instance *s);
 
+/* ---- Controls and storage files ---------------------------------------------------------
+ * The readers every host shares (docs/controls.md). A handle is immutable once loaded: share it
+ * across threads. Handles are checked as models are: a call on a freed (or never returned)
+ * handle returns -1, null, NaN or SINEW_ERROR as for a null one, and freeing twice does nothing.
+ * Load errors name the file, the line (or row) and the value. */
+
+typedef struct sinew_controls sinew_controls; /* the controls of one file */
+typedef struct sinew_storage sinew_storage;   /* one .sto/.mot table */
+
+/* Reads a controls file: an OpenSim ControlSet .xml (ControlLinear with x_nodes, use_steps,
+ * extrapolate; ControlConstant), or, when the name ends in .sto or .mot, a storage table whose
+ * columns after time are one control each (linear between rows, end values held). ERROR when
+ * the file gives no control, a ControlLinear has no node, a number is not finite or times
+ * decrease. With a model (nullable), also ERROR when no control names an input of it (the
+ * wrong file). On failure *out is null and err (nullable, of size n) holds the message. */
+SINEW_API sinew_status sinew_controls_load(const char *path, const sinew_model *m,
+                                           sinew_controls **out, char *err, size_t n);
+
+/* Frees controls (nullable). */
+SINEW_API void sinew_controls_free(sinew_controls *c);
+
+/* Number of controls, -1 if c is null; control i's name as in the file ("BIClong.excitation",
+ * a column label), null if i is out of range. */
+SINEW_API int sinew_controls_num(const sinew_controls *c);
+SINEW_API const char *sinew_controls_name(const sinew_controls *c, int i);
+
+/* Index of the control feeding the input named `input`: the control of that exact name, else
+ * the first whose name without a leading path and a trailing ".excitation" is `input`
+ * ("BIClong", "BIClong.excitation" and "/forceset/BIClong" feed input BIClong); -1 if none. */
+SINEW_API int sinew_controls_find(const sinew_controls *c, const char *input);
+
+/* The input control i feeds when no input has its own name: the name without a leading path and
+ * a trailing ".excitation"; null if i is out of range. */
+SINEW_API const char *sinew_controls_target(const sinew_controls *c, int i);
+
+/* Control i's value at time t: linear between nodes (steps with use_steps: node k+1's value on
+ * (t_k, t_k+1]); outside the nodes the end line continued (extrapolate, without use_steps) or
+ * the end value held. NaN if i is out of range. Does not allocate. */
+SINEW_API double sinew_controls_value(const sinew_controls *c, int i, double t);
+
+/* Writes every control's value at time t into values (sinew_controls_num entries, in the file's
+ * order). Does not allocate. */
+SINEW_API sinew_status sinew_controls_eval(const sinew_controls *c, double t, double *values);
+
+/* Matches the controls to m's inputs: control_of_input[i] (sinew_num_inputs entries) is
+ * sinew_controls_find of input i, -1 for none (the host feeds 0). OK when every input has a
+ * control; otherwise err holds "no control for inputs A, B" and the status is WARNING, or ERROR
+ * when strict is nonzero (the host's controls=strict). */
+SINEW_API sinew_status sinew_controls_map(const sinew_controls *c, const sinew_model *m,
+                                          int strict, int *control_of_input, char *err, size_t n);
+
+/* Control i's nodes: their number (-1 if i is out of range), the times and values (arrays of
+ * that many entries), and its use_steps and extrapolate flags (1 or 0; -1 if out of range). A
+ * ControlConstant has one node at t = 0. */
+SINEW_API int sinew_controls_num_nodes(const sinew_controls *c, int i);
+SINEW_API sinew_status sinew_controls_nodes(const sinew_controls *c, int i, double *t, double *v);
+SINEW_API int sinew_controls_use_steps(const sinew_controls *c, int i);
+SINEW_API int sinew_controls_extrapolate(const sinew_controls *c, int i);
+
+/* Reads an OpenSim storage file (.sto/.mot, version 0 or 1, as OpenSim reads it; a version-0
+ * .mot is in degrees). On failure *out is null and err holds the message. */
+SINEW_API sinew_status sinew_storage_load(const char *path, sinew_storage **out, char *err,
+                                          size_t n);
+
+/* Frees a table (nullable). */
+SINEW_API void sinew_storage_free(sinew_storage *s);
+
+/* Rows, and columns counting time (column 0); -1 if s is null. */
+SINEW_API int sinew_storage_num_rows(const sinew_storage *s);
+SINEW_API int sinew_storage_num_columns(const sinew_storage *s);
+
+/* Column col's label (column 0 is "time"), null if out of range; the index of a label, -1 if
+ * absent. */
+SINEW_API const char *sinew_storage_column_name(const sinew_storage *s, int col);
+SINEW_API int sinew_storage_column_index(const sinew_storage *s, const char *name);
+
+/* Row row's time and its value in column col (NaN if out of range); the whole row
+ * (sinew_storage_num_columns values, time first) into values. */
+SINEW_API double sinew_storage_time(const sinew_storage *s, int row);
+SINEW_API double sinew_storage_value(const sinew_storage *s, int row, int col);
+SINEW_API sinew_status sinew_storage_row(const sinew_storage *s, int row, double *values);
+
+/* Column col at time t, linear between rows, end values held (at a repeated time the later row
+ * wins); NaN for an empty table or a column out of range. Times must not decrease. */
+SINEW_API double sinew_storage_interpolate(const sinew_storage *s, int col, double t);
+
+/* Whether the values of rotational coordinates are in degrees (1) or radians (0); -1 if s is
+ * null. The library converts nothing. */
+SINEW_API int sinew_storage_in_degrees(const sinew_storage *s);
+
+/* The header: the table's name (null if s is null), version (0 or 1), nRows as declared (-1
+ * when the header has none), and its other lines, verbatim (descriptions, SIMM keys). */
+SINEW_API const char *sinew_storage_name(const sinew_storage *s);
+SINEW_API int sinew_storage_version(const sinew_storage *s);
+SINEW_API int sinew_storage_declared_rows(const sinew_storage *s);
+SINEW_API int sinew_storage_num_comments(const sinew_storage *s);
+SINEW_API const char *sinew_storage_comment(const sinew_storage *s, int i);
+
 #ifdef __cplusplus
 }
 #endif

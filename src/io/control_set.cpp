@@ -72,6 +72,10 @@ void read_nodes(const std::string &path, const XMLElement *list, const std::stri
             throw Error(at(path, t) + "<t> of " + node_owner + " must be finite, got " +
                         setupxml::text(t));
         }
+        if (!std::isfinite(node.value)) {
+            throw Error(at(path, v) + "<" + v->Name() + "> of " + node_owner +
+                        " must be finite, got " + setupxml::text(v));
+        }
         if (!nodes.empty() && node.t < nodes.back().t) {
             throw Error(at(path, t) + node_owner + ": time " + setupxml::text(t) +
                         " is before the previous node's; x_nodes must be in time order");
@@ -195,7 +199,12 @@ ControlSet control_set_from(const tinyxml2::XMLDocument &doc, const std::string 
         } else {
             const XMLElement *v = child(e, "value");
             if (!v) throw Error(at(path, e) + owner + " has no <value>");
-            c.nodes = {ControlNode{0.0, setupxml::to_double(path, v, owner)}};
+            const double value = setupxml::to_double(path, v, owner);
+            if (!std::isfinite(value)) {
+                throw Error(at(path, v) + "<value> of " + owner + " must be finite, got " +
+                            setupxml::text(v));
+            }
+            c.nodes = {ControlNode{0.0, value}};
         }
         cs.controls.push_back(std::move(c));
     }

@@ -11,8 +11,10 @@
 #include <limits>
 
 #include "host_error.h"
+#include "io/controls_file.h"
+#include "io/storage.h"
+#include "model/error.h"
 #include "sfunction_block.h"
-#include "sinew_sfun_io.h"
 
 namespace sinew::stub {
 
@@ -27,25 +29,15 @@ std::vector<double> expand(const std::vector<double> &v, size_t n) {
                     std::to_string(n));
 }
 
-std::string base_target(const std::string &name) {
-    char buf[512];
-    sinew_control_target_name(name.c_str(), buf, sizeof buf);
-    return buf;
-}
-
-std::vector<CurveSourceBlock::Curve> to_curves(const sinew_curve_set &set) {
-    std::vector<CurveSourceBlock::Curve> curves;
-    for (int i = 0; i < set.n; ++i) {
-        const sinew_curve &c = set.curves[i];
-        CurveSourceBlock::Curve k;
-        k.name = c.name;
-        k.t.assign(c.t, c.t + c.n);
-        k.v.assign(c.v, c.v + c.n);
-        k.steps = c.use_steps != 0;
-        k.extrapolate = c.extrapolate != 0;
-        curves.push_back(std::move(k));
+// The controls or table columns a reader gives, or a HostError naming the block.
+template <typename Read>
+std::vector<CurveSourceBlock::Curve> read_curves(const char *type, const std::string &block,
+                                                 Read &&read) {
+    try {
+        return read().controls;
+    } catch (const sinew::Error &e) {
+        throw HostError(std::string(type) + " '" + block + "': " + e.what());
     }
-    return curves;
 }
 
 }  // namespace
@@ -89,28 +81,12 @@ double StepBlock::next_breakpoint(double t) const {
 
 // ---- curves -----------------------------------------------------------------------------------
 
-double CurveSourceBlock::Curve::value(double time) const {
-    sinew_curve c;
-    c.name = nullptr;
-    c.n = static_cast<int>(t.size());
-    c.t = const_cast<double *>(t.data());
-    c.v = const_cast<double *>(v.data());
-    c.use_steps = steps ? 1 : 0;
-    c.extrapolate = extrapolate ? 1 : 0;
-    return c.n > 0 ? sinew_curve_value_near(&c, time, &segment) : 0.0;
-}
-
 CurveSourceBlock::CurveSourceBlock(std::string name, const char *type, std::vector<Curve> curves)
     : Block(std::move(name)), type_(type), curves_(std::move(curves)) {}
 
 std::unique_ptr<CurveSourceBlock> CurveSourceBlock::from_controls(
     std::string name, const std::string &path, const std::vector<std::string> &names) {
-    sinew_curve_set set{};
-    char err[2048];
-    if (sinew_read_controls(path.c_str(), &set, err, sizeof err) != 0)
-        throw HostError("controlset '" + name + "': " + err);
-    auto curves = to_curves(set);
-    sinew_curve_set_free(&set);
+    auto curves = read_curves("controlset", name, [&] { return sinew::read_controls_file(path); });
     auto block =
         std::make_unique<CurveSourceBlock>(std::move(name), "controlset", std::move(curves));
     if (!names.empty()) block->reorder(names);
@@ -119,12 +95,8 @@ std::unique_ptr<CurveSourceBlock> CurveSourceBlock::from_controls(
 
 std::unique_ptr<CurveSourceBlock> CurveSourceBlock::from_storage(
     std::string name, const std::string &path, const std::vector<std::string> &columns) {
-    sinew_curve_set set{};
-    char err[2048];
-    if (sinew_read_storage(path.c_str(), &set, err, sizeof err) != 0)
-        throw HostError("table '" + name + "': " + err);
-    auto curves = to_curves(set);
-    sinew_curve_set_free(&set);
+    auto curves = read_curves(
+        "table", name, [&] { return sinew::controls_from_table(sinew::read_storage(path), path); });
     std::vector<Curve> chosen;
     if (columns.empty()) {
         chosen = std::move(curves);
@@ -145,7 +117,7 @@ void CurveSourceBlock::reorder(const std::vector<std::string> &names) {
     missing_.clear();
     for (const auto &n : names) {
         auto it = std::find_if(curves_.begin(), curves_.end(), [&](const Curve &k) {
-            return k.name == n || base_target(k.name) == n;
+            return k.name == n || sinew::control_target(k.name) == n;
         });
         if (it != curves_.end()) {
             ordered.push_back(*it);
@@ -153,8 +125,7 @@ void CurveSourceBlock::reorder(const std::vector<std::string> &names) {
         } else {
             Curve zero;
             zero.name = n;
-            zero.t = {0.0};
-            zero.v = {0.0};
+            zero.nodes = {sinew::ControlNode{0.0, 0.0}};
             ordered.push_back(zero);
             missing_.push_back(n);
         }

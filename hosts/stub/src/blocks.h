@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "diagram.h"
+#include "io/control_set.h"
 
 namespace sinew::stub {
 
@@ -42,13 +43,9 @@ class StepBlock : public Block {
 // Named curves (a ControlSet, a .sto table, or inline points), linear interpolation.
 class CurveSourceBlock : public Block {
   public:
-    struct Curve {
-        std::string name;
-        std::vector<double> t, v;
-        bool steps = false, extrapolate = false;
-        mutable int segment = 0;  // the node interval of the last value (a search hint)
-        double value(double time) const;
-    };
+    // The controls reader's curve (src/io/control_set.h), so a file's controls are evaluated
+    // here as in every other host.
+    using Curve = sinew::ControlCurve;
     CurveSourceBlock(std::string name, const char *type, std::vector<Curve> curves);
     const char *type() const override { return type_; }
     std::vector<int> declare() override;

@@ -1,8 +1,7 @@
 // The diagram description parser and builder; see description.h.
 #include "description.h"
 
-#include <cerrno>
-#include <cstdlib>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -10,6 +9,7 @@
 #include "blocks.h"
 #include "bundled_files.h"
 #include "host_error.h"
+#include "io/io_text.h"
 #include "sfunction_block.h"
 
 #ifndef SINEW_STUB_DEFAULT_SFUNCTION
@@ -56,11 +56,12 @@ std::vector<std::string> tokenize(const std::string &line, const std::string &at
     return words;
 }
 
+// Locale-independent (the host runs inside MATLAB, Octave or Python, whose locale the user
+// sets); a value beyond double's range is refused rather than taken as infinite.
 double to_number(const std::string &text, const std::string &what) {
-    char *end = nullptr;
-    errno = 0;
-    double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || *end != '\0' || errno == ERANGE)
+    double v = 0;
+    if (!sinew::iotext::parse_double(text, v) ||
+        (std::isinf(v) && sinew::iotext::lower(text).find("inf") == std::string::npos))
         throw HostError(what + ": expected a number, got '" + text + "'");
     return v;
 }
@@ -323,13 +324,15 @@ std::unique_ptr<Block> make_block(const BlockLine &b, const std::string &at,
         } else {
             CurveSourceBlock::Curve c;
             c.name = b.name;
-            c.t = p.numbers("times");
-            c.v = p.numbers("values");
-            if (c.t.size() != c.v.size())
+            c.extrapolate = false;  // a table holds its end values
+            const std::vector<double> times = p.numbers("times"), values = p.numbers("values");
+            if (times.size() != values.size())
                 throw HostError(at + "table '" + b.name + "': times and values differ in length");
-            for (size_t i = 1; i < c.t.size(); ++i)
-                if (c.t[i] < c.t[i - 1])
+            for (size_t i = 1; i < times.size(); ++i)
+                if (times[i] < times[i - 1])
                     throw HostError(at + "table '" + b.name + "': times must increase");
+            for (size_t i = 0; i < times.size(); ++i)
+                c.nodes.push_back(sinew::ControlNode{times[i], values[i]});
             block = std::make_unique<CurveSourceBlock>(b.name, "table",
                                                        std::vector<CurveSourceBlock::Curve>{c});
         }

@@ -14,7 +14,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef SINEW_BUILDING_LIBRARY
 #define SINEW_BUILDING_LIBRARY
+#endif
 #include "sinew/sinew.h"
 
 #define FAKE_MAX_OUTPUTS 8
