@@ -69,6 +69,26 @@ def _declare(lib):
         "sinew_project": (c_int, [c_void_p, c_double, _c_double_p, c_double]),
         "sinew_project_ex": (c_int, [c_void_p, c_double, _c_double_p, c_double, c_double]),
         "sinew_num_derivative_calls": (c_long, [c_void_p]),
+        "sinew_controls_load": (c_int, [c_char_p, c_void_p, pp, c_char_p, c_size_t]),
+        "sinew_controls_free": (None, [c_void_p]),
+        "sinew_controls_num": (c_int, [c_void_p]),
+        "sinew_controls_name": (c_char_p, [c_void_p, c_int]),
+        "sinew_controls_num_nodes": (c_int, [c_void_p, c_int]),
+        "sinew_controls_nodes": (c_int, [c_void_p, c_int, _c_double_p, _c_double_p]),
+        "sinew_controls_use_steps": (c_int, [c_void_p, c_int]),
+        "sinew_controls_extrapolate": (c_int, [c_void_p, c_int]),
+        "sinew_storage_load": (c_int, [c_char_p, pp, c_char_p, c_size_t]),
+        "sinew_storage_free": (None, [c_void_p]),
+        "sinew_storage_num_rows": (c_int, [c_void_p]),
+        "sinew_storage_num_columns": (c_int, [c_void_p]),
+        "sinew_storage_column_name": (c_char_p, [c_void_p, c_int]),
+        "sinew_storage_row": (c_int, [c_void_p, c_int, _c_double_p]),
+        "sinew_storage_in_degrees": (c_int, [c_void_p]),
+        "sinew_storage_name": (c_char_p, [c_void_p]),
+        "sinew_storage_version": (c_int, [c_void_p]),
+        "sinew_storage_declared_rows": (c_int, [c_void_p]),
+        "sinew_storage_num_comments": (c_int, [c_void_p]),
+        "sinew_storage_comment": (c_char_p, [c_void_p, c_int]),
     }
     for name, (restype, argtypes) in sig.items():
         fn = getattr(lib, name)
@@ -100,3 +120,24 @@ def library():
 def library_path():
     library()
     return _lib_path
+
+
+def load_file(kind, path, *extra):
+    """Reads a file with sinew_<kind>_load (kind "controls" or "storage"): the handle, or a
+    ValueError with the library's message (naming the file, line and value). A file that cannot
+    be opened raises the OSError open() gives."""
+    path = os.fspath(path)
+    open(path, "rb").close()
+    lib = library()
+    handle = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(4096)
+    status = getattr(lib, "sinew_%s_load" % kind)(path.encode(), *extra, ctypes.byref(handle),
+                                                   err, len(err))
+    if status != OK or not handle:
+        raise ValueError(err.value.decode(errors="replace") or "%s: cannot read" % path)
+    return lib, handle
+
+
+def doubles(n):
+    """A ctypes array of n doubles and its pointer type, for the ABI's copying calls."""
+    return (ctypes.c_double * max(n, 1))()

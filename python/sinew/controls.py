@@ -1,7 +1,8 @@
 """Controls files: an OpenSim ControlSet XML (a Forward tool's controls file) or a storage
-table (.sto/.mot, one column per control), read with the standard library.
+table (.sto/.mot, one column per control), read by the library's reader (sinew_controls_load,
+the one every host uses), so files are accepted and refused with the same messages.
 
-Evaluated as the C++ reader (src/io/control_set.h) and OpenSim's ControlLinear do: linear
+Evaluated as the library (src/io/control_set.h) and OpenSim's ControlLinear do: linear
 interpolation between nodes (or steps with use_steps: node i+1's value on (t_i, t_i+1]);
 outside the nodes the line through the two end nodes continued when extrapolate is on (and
 use_steps off), else the end value held. ControlConstant is one value for all t. A table's
@@ -15,15 +16,12 @@ import bisect
 import difflib
 import os
 import warnings
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from . import _abi
+
 _SUFFIX = ".excitation"
-
-
-def _bool(text):
-    return text.strip().lower() in ("true", "1", "yes")
 
 
 class ControlCurve:
@@ -138,91 +136,30 @@ def _report_missing(control_set, absent, strict):
 
 
 def read_controls(path):
-    """A ControlSet from a controls file: ControlSet XML, or a .sto/.mot table by its name."""
-    if os.fspath(path).lower().endswith((".sto", ".mot")):
-        return read_control_table(path)
-    return read_control_set(path)
-
-
-def read_control_table(path):
-    """Each non-time column of a storage table as a control (linear, end values held)."""
-    from .storage import read_sto
-    table = read_sto(path)
-    t = table["time"]
-    if len(t) == 0:
-        raise ValueError("%s: the table has no rows" % path)
-    if np.any(np.diff(t) < 0):
-        k = int(np.argmax(np.diff(t) < 0)) + 1
-        raise ValueError("%s: row %d: time %g is before the previous row's %g" % (
-            path, k + 1, t[k], t[k - 1]))
-    curves = [ControlCurve(label, t, v, extrapolate=False) for label, v in table.items()
-              if label != "time"]
-    if not curves:
-        raise ValueError("%s: the table has no control columns" % path)
+    """A ControlSet from a controls file: ControlSet XML, or a .sto/.mot table by its name.
+    A file the reader refuses raises ValueError naming the file, line and value."""
+    lib, handle = _abi.load_file("controls", path, None)
+    try:
+        curves = [_curve(lib, handle, i) for i in range(lib.sinew_controls_num(handle))]
+    finally:
+        lib.sinew_controls_free(handle)
     return ControlSet(curves, os.fspath(path))
 
 
-def _number(element, tag, path, where):
-    """The float in element's child <tag>, or a ValueError naming the file, element and text."""
-    child = element.find(tag) if element is not None else None
-    if child is None or child.text is None:
-        raise ValueError("%s: %s has no <%s>" % (path, where, tag))
-    try:
-        value = float(child.text)
-    except ValueError:
-        value = float("nan")
-    if not np.isfinite(value):
-        raise ValueError("%s: <%s> of %s must be a finite number, got '%s'" % (
-            path, tag, where, child.text.strip()))
-    return value
+def _curve(lib, handle, i):
+    n = lib.sinew_controls_num_nodes(handle, i)
+    t, v = _abi.doubles(n), _abi.doubles(n)
+    lib.sinew_controls_nodes(handle, i, t, v)
+    return ControlCurve(lib.sinew_controls_name(handle, i).decode(errors="replace"), t[:n], v[:n],
+                        extrapolate=lib.sinew_controls_extrapolate(handle, i) == 1,
+                        use_steps=lib.sinew_controls_use_steps(handle, i) == 1)
+
+
+def read_control_table(path):
+    """Each non-time column of a .sto/.mot table as a control (linear, end values held)."""
+    return read_controls(path)
 
 
 def read_control_set(path):
     """A ControlSet from an OpenSim ControlSet XML (ControlLinear, ControlConstant)."""
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as e:
-        raise ValueError("%s: XML error: %s" % (path, e)) from None
-    cs = root if root.tag == "ControlSet" else root.find("ControlSet")
-    if cs is None:
-        raise ValueError("%s: no <ControlSet> element (expected a ControlSet XML or a .sto "
-                         "table)" % path)
-    defaults = {"extrapolate": True, "use_steps": False}
-    d = cs.find("defaults/ControlLinear")
-    if d is not None:
-        for key in defaults:
-            if d.find(key) is not None:
-                defaults[key] = _bool(d.find(key).text or "")
-    curves = []
-    objects = cs.find("objects")
-    for e in (objects if objects is not None else []):
-        name = e.get("name", "")
-        props = dict(defaults)
-        for key in props:
-            if e.find(key) is not None:
-                props[key] = _bool(e.find(key).text or "")
-        if e.tag == "ControlLinear":
-            nodes = e.find("x_nodes")
-            if nodes is None:
-                nodes = e.find("nodes")
-            times, values = [], []
-            for k, n in enumerate(nodes if nodes is not None else [], start=1):
-                where = "ControlLinearNode %d of ControlLinear '%s'" % (k, name)
-                times.append(_number(n, "t", path, where))
-                values.append(_number(n, "value" if n.find("value") is not None else "x", path,
-                                      where))
-            if not times:
-                raise ValueError("%s: ControlLinear '%s' has no x_nodes" % (path, name))
-            if any(b < a for a, b in zip(times, times[1:])):
-                raise ValueError("%s: ControlLinear '%s': nodes are not in time order" % (
-                    path, name))
-            curves.append(ControlCurve(name, times, values, **props))
-        elif e.tag == "ControlConstant":
-            value = _number(e, "value", path, "ControlConstant '%s'" % name)
-            curves.append(ControlCurve(name, [0.0], [value], **props))
-        else:
-            raise ValueError("%s: unsupported control type <%s> ('%s'); only ControlLinear and "
-                             "ControlConstant are read" % (path, e.tag, name))
-    if not curves:
-        raise ValueError("%s: the ControlSet has no ControlLinear or ControlConstant" % path)
-    return ControlSet(curves, os.fspath(path))
+    return read_controls(path)

@@ -3,13 +3,16 @@
 The layout is OpenSim 4's, as src/io/storage.h reads and writes it: a header of `key=value`
 lines (name, version, nRows, nColumns, inDegrees) and free text up to `endheader`, a label
 line starting with `time`, then one row of numbers per time, separated by tabs (or spaces).
-Version-0 files without `version=` and files that start straight with the label line read
-too. Values are written in the shortest form that reads back to the same double.
+Files are read by the library's reader (sinew_storage_load, the one every host uses), so
+version-0 files and SIMM headers read as in OpenSim. Values are written in the shortest form
+that reads back to the same double.
 """
 
 import os
 
 import numpy as np
+
+from . import _abi
 
 _TIME = "time"
 
@@ -36,62 +39,39 @@ class StoTable(dict):
         return list(self.keys())
 
 
-def _is_label_line(line):
-    fields = line.split()
-    return bool(fields) and fields[0] == _TIME
-
-
-def _split_header(lines, path):
-    """(name, header dict, comments, index of the label line)."""
-    if lines and _is_label_line(lines[0]):
-        return os.path.splitext(os.path.basename(path))[0], {}, [], 0
-    try:
-        end = next(i for i, line in enumerate(lines) if line.strip() == "endheader")
-    except StopIteration:
-        raise ValueError("%s: no 'endheader' line and no 'time' label line" % path) from None
-    name = lines[0].strip() if end > 0 and "=" not in lines[0] else ""
-    header, comments = {}, []
-    for line in lines[1 if name else 0:end]:
-        key, eq, value = line.partition("=")
-        if eq and key.strip() and " " not in key.strip():
-            header[key.strip()] = value.strip()
-        else:
-            comments.append(line)
-    label = end + 1
-    while label < len(lines) and not lines[label].strip():
-        label += 1
-    if label >= len(lines) or not _is_label_line(lines[label]):
-        raise ValueError("%s:%d: expected the column label line starting with 'time'" % (
-            path, label + 1))
-    return name, header, comments, label
-
-
 def read_sto(path, as_frame=False):
     """Reads a .sto/.mot file: a StoTable (dict of numpy arrays), or with as_frame=True a
-    pandas DataFrame (needs pandas) whose .attrs hold name, header and comments."""
-    path = os.fspath(path)
-    with open(path) as f:
-        lines = f.read().splitlines()
-    name, header, comments, label = _split_header(lines, path)
-    text = lines[label]
-    labels = text.split("\t") if "\t" in text else text.split()
-    labels = [s.strip() for s in labels if s.strip()]
-    rows = []
-    for number, line in enumerate(lines[label + 1:], start=label + 2):
-        if not line.strip():
-            continue
-        fields = line.split()
-        if len(fields) != len(labels):
-            raise ValueError("%s:%d: %d values for %d columns" % (
-                path, number, len(fields), len(labels)))
-        try:
-            rows.append([float(v) for v in fields])
-        except ValueError as e:
-            raise ValueError("%s:%d: %s" % (path, number, e)) from None
-    data = np.array(rows, dtype=float).reshape(len(rows), len(labels))
-    table = StoTable(((lab, data[:, j].copy()) for j, lab in enumerate(labels)), name, header,
-                     comments)
+    pandas DataFrame (needs pandas) whose .attrs hold name, header and comments. The header
+    holds version (when the file has one), nRows (when declared), nColumns and inDegrees; the
+    header's other lines are the comments. A file the reader refuses raises ValueError naming
+    the file, line and value."""
+    lib, handle = _abi.load_file("storage", path)
+    try:
+        table = _table(lib, handle)
+    finally:
+        lib.sinew_storage_free(handle)
     return _to_frame(table) if as_frame else table
+
+
+def _table(lib, handle):
+    rows, cols = lib.sinew_storage_num_rows(handle), lib.sinew_storage_num_columns(handle)
+    labels = [lib.sinew_storage_column_name(handle, j).decode(errors="replace") for j in range(cols)]
+    data = np.zeros((rows, cols))
+    row = _abi.doubles(cols)
+    for r in range(rows):
+        lib.sinew_storage_row(handle, r, row)
+        data[r, :] = row[:cols]
+    header = {}
+    if lib.sinew_storage_version(handle) >= 1:
+        header["version"] = str(lib.sinew_storage_version(handle))
+    if lib.sinew_storage_declared_rows(handle) >= 0:
+        header["nRows"] = str(lib.sinew_storage_declared_rows(handle))
+    header["nColumns"] = str(cols)
+    header["inDegrees"] = "yes" if lib.sinew_storage_in_degrees(handle) == 1 else "no"
+    comments = [lib.sinew_storage_comment(handle, i).decode(errors="replace")
+                for i in range(lib.sinew_storage_num_comments(handle))]
+    return StoTable(((lab, data[:, j].copy()) for j, lab in enumerate(labels)),
+                    lib.sinew_storage_name(handle).decode(errors="replace"), header, comments)
 
 
 def _to_frame(table):

@@ -234,8 +234,8 @@ class ControlsPolicy(unittest.TestCase):
             ("<Other/>", "no <ControlSet> element"),
             ("<ControlSet><objects>%s</objects></ControlSet>" % (
                 node % "<ControlLinearNode><t>0</t><value>high</value></ControlLinearNode>"),
-             "<value> of ControlLinearNode 1 of ControlLinear 'BRA.excitation' must be a finite "
-             "number, got 'high'"),
+             "<value> of ControlLinearNode 1 of ControlLinear 'BRA.excitation' must be a number, "
+             "got 'high'"),
             ("<ControlSet><objects>%s</objects></ControlSet>" % (
                 node % "<ControlLinearNode><value>1</value></ControlLinearNode>"),
              "ControlLinearNode 1 of ControlLinear 'BRA.excitation' has no <t>"),
@@ -251,7 +251,7 @@ class ControlsPolicy(unittest.TestCase):
                 f.write(text)
             with self.assertRaises(ValueError) as ctx:
                 sinew.read_controls(path)
-            self.assertIn(path + ": ", str(ctx.exception))
+            self.assertIn(path + ":", str(ctx.exception))  # path:line: or path:
             self.assertIn(expected, str(ctx.exception))
 
     def test_sto_controls_equal_the_xml(self):
@@ -302,7 +302,7 @@ class Storage(unittest.TestCase):
             f.write("x\nendheader\ntime\ta\n0\t1\n1\n")
         with self.assertRaises(ValueError) as ctx:
             sinew.read_sto(path)
-        self.assertIn("short_row.sto:5: 1 values for 2 columns", str(ctx.exception))
+        self.assertIn("short_row.sto:5: row has 1 values, expected 2", str(ctx.exception))
 
     def test_pandas_frame_or_a_clear_import_error(self):
         path = sinew.write_sto(os.path.join(TMP, "frame.sto"), {"time": [0.0, 1.0],
