@@ -61,3 +61,15 @@ endif()
 # needs (the reference collection, Octave, Scilab) says so in one line and exits 77.
 get_property(SINEW_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_tests_properties(${SINEW_ALL_TESTS} PROPERTIES SKIP_RETURN_CODE 77)
+
+# The C ABI's file readers, and the locale test reading a ControlSet through them and a CLI
+# option value: their sources compiled in beside the core, as above.
+foreach(name test_abi_files test_locale)
+  if(TARGET ${name})
+    target_sources(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src/abi/sinew_abi.cpp
+      ${CMAKE_SOURCE_DIR}/src/abi/files_abi.cpp)
+  endif()
+endforeach()
+if(TARGET test_locale)
+  target_sources(test_locale PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/options.cpp)
+endif()

@@ -1,6 +1,7 @@
 // Numbers are read and written the same whatever the process locale: arm26 loaded and run
 // under a decimal-comma locale (de_DE.UTF-8, as MATLAB, Octave or Python may set it) gives the
-// same results, to the bit, as under the C locale. The locale is generated into the build
+// same results, to the bit, as under the C locale; so do a ControlSet read through the C ABI
+// and a CLI option's value. The locale is generated into the build
 // folder with Debian's localedef when the system lacks it; without localedef the test is
 // skipped (77).
 #include <gtest/gtest.h>
@@ -12,8 +13,11 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include "cli/options.h"
 #include "plant/load_options.h"
+#include "sinew/sinew.h"
 #include "test_support.h"
 #include "tools/forward_tool.h"
 
@@ -82,6 +86,68 @@ TEST(Locale, DecimalCommaLocaleGivesIdenticalResults) {
     const std::string c_file = file_text(c.states_path), de_file = file_text(de.states_path);
     EXPECT_FALSE(c_file.empty());
     EXPECT_EQ(de_file, c_file) << de.states_path << " differs from " << c.states_path;
+}
+
+// Runs f with the decimal-comma locale set, restoring the C locale even when f throws.
+template <typename F>
+auto in_decimal_comma_locale(F &&f) {
+    EXPECT_NE(std::setlocale(LC_ALL, kLocale), nullptr);
+    try {
+        auto result = f();
+        std::setlocale(LC_ALL, "C");
+        return result;
+    } catch (...) {
+        std::setlocale(LC_ALL, "C");
+        throw;
+    }
+}
+
+// Every control's value at t = 0, 0.01, ... 1.2, through the C ABI's reader.
+std::vector<double> controls_through_the_abi(const std::string &path) {
+    sinew_controls *c = nullptr;
+    char err[1024];
+    EXPECT_EQ(sinew_controls_load(path.c_str(), nullptr, &c, err, sizeof err), SINEW_OK) << err;
+    std::vector<double> values;
+    for (int k = 0; k <= 120; ++k)
+        for (int i = 0; i < sinew_controls_num(c); ++i)
+            values.push_back(sinew_controls_value(c, i, 0.01 * k));
+    sinew_controls_free(c);
+    return values;
+}
+
+TEST(Locale, ControlSetThroughTheAbiReadsTheSame) {
+    const std::string path = sinew::test::source_path("models/arm26_flexion_controls.xml");
+    const std::vector<double> c = controls_through_the_abi(path);
+    const std::vector<double> de =
+        in_decimal_comma_locale([&] { return controls_through_the_abi(path); });
+    ASSERT_GT(c.size(), 120u);
+    ASSERT_EQ(de.size(), c.size());
+    for (std::size_t i = 0; i < c.size(); ++i)
+        ASSERT_EQ(std::memcmp(&de[i], &c[i], sizeof(double)), 0)
+            << i << ": " << de[i] << " vs " << c[i];
+}
+
+TEST(Locale, CliOptionValuesReadTheSame) {
+    sinew::cli::Command command;
+    command.name = "forward";
+    sinew::cli::Option tolerance;
+    tolerance.name = "tolerance";
+    tolerance.kind = sinew::cli::Kind::Number;
+    tolerance.min = 0;
+    tolerance.min_exclusive = true;
+    command.options.push_back(tolerance);
+    std::string program = "sinew", option = "--tolerance", value = "2.5e-7";
+    char *argv[] = {program.data(), option.data(), value.data()};
+    const double c = sinew::cli::parse(command, 3, argv, 1).number("tolerance", 0);
+    const double de = in_decimal_comma_locale(
+        [&] { return sinew::cli::parse(command, 3, argv, 1).number("tolerance", 0); });
+    EXPECT_EQ(c, 2.5e-7);
+    EXPECT_EQ(std::memcmp(&de, &c, sizeof c), 0) << de << " vs " << c;
+    // The decimal comma stays a mistake, whatever the locale.
+    std::string comma = "2,5";
+    char *bad[] = {program.data(), option.data(), comma.data()};
+    EXPECT_THROW(in_decimal_comma_locale([&] { return sinew::cli::parse(command, 3, bad, 1); }),
+                 sinew::cli::UsageError);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "cli/options.h"
 #include "io/compare.h"
 #include "io/control_set.h"
+#include "io/io_text.h"
 #include "io/model_reader.h"
 #include "io/storage.h"
 #include "model/error.h"
@@ -358,9 +359,8 @@ std::vector<double> parse_pose(const std::string &text, const sinew::Plant &plan
     std::stringstream in(text);
     std::string item;
     while (std::getline(in, item, ',')) {
-        char *end = nullptr;
-        double v = std::strtod(item.c_str(), &end);
-        if (item.empty() || *end != '\0' || !std::isfinite(v))
+        double v = 0;
+        if (!sinew::iotext::parse_double(item, v) || !std::isfinite(v))
             throw UsageError("--pose: '" + item + "' is not a finite number");
         q.push_back(v);
     }

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+
+#include "io/io_text.h"
 
 namespace sinew::cli {
 
@@ -51,12 +52,10 @@ void check_value(const Option &o, const std::string &value) {
         return;
     }
     if (o.kind != Kind::Number && o.kind != Kind::Integer) return;
-    char *end = nullptr;
-    errno = 0;
-    double v = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0')
+    double v = 0;
+    if (!iotext::parse_double(value, v))
         throw UsageError(what + ": not a number (allowed: " + range_text(o) + ")");
-    if (!std::isfinite(v) || errno == ERANGE)
+    if (!std::isfinite(v))
         throw UsageError(what + ": must be a finite number (allowed: " + range_text(o) + ")");
     if (o.kind == Kind::Integer && (v != std::floor(v) || std::fabs(v) > 2e9))
         throw UsageError(what + ": must be a whole number (allowed: " + range_text(o) + ")");
@@ -92,6 +91,13 @@ std::string placeholder(const Option &o) {
     return o.placeholder.empty() ? "VALUE" : o.placeholder;
 }
 
+// A value parse() has checked, as a number (locale-independent, as every reader in src/io).
+double parsed_number(const std::string &text) {
+    double v = 0;
+    iotext::parse_double(text, v);
+    return v;
+}
+
 }  // namespace
 
 bool Args::has(const std::string &name) const {
@@ -107,12 +113,12 @@ const std::string *Args::text(const std::string &name) const {
 
 double Args::number(const std::string &name, double fallback) const {
     const std::string *v = text(name);
-    return v ? std::strtod(v->c_str(), nullptr) : fallback;
+    return v ? parsed_number(*v) : fallback;
 }
 
 int Args::integer(const std::string &name, int fallback) const {
     const std::string *v = text(name);
-    return v ? static_cast<int>(std::strtod(v->c_str(), nullptr)) : fallback;
+    return v ? static_cast<int>(parsed_number(*v)) : fallback;
 }
 
 Args parse(const Command &command, int argc, char **argv, int first) {

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/io_text.h"
 #include "io/model_reader.h"
 #include "io/osim_geometry.h"
 #include "io/storage.h"
@@ -481,9 +482,8 @@ ViewerArrow parse_viewer_arrow(const std::string &text) {
     std::string item;
     int k = 0;
     while (std::getline(point, item, ',')) {
-        char *end = nullptr;
-        double v = std::strtod(item.c_str(), &end);
-        if (k >= 3 || item.empty() || *end != '\0' || !std::isfinite(v))
+        double v = 0;
+        if (k >= 3 || !iotext::parse_double(item, v) || !std::isfinite(v))
             throw Error("--arrow '" + text + "': the point needs three numbers x,y,z");
         a.point[k++] = v;
     }

@@ -17,6 +17,7 @@
 
 #include "fmi2_importer.h"
 #include "io/control_set.h"
+#include "io/io_text.h"
 #include "io/storage.h"
 
 namespace {
@@ -32,9 +33,9 @@ bool is_directory(const std::string &p) {
 }
 
 double number(const std::string &option, const char *text) {
-    char *end = nullptr;
-    double v = std::strtod(text, &end);
-    if (!*text || *end) throw fmihost::ImportError("--" + option + ": not a number: " + text);
+    double v = 0;  // locale-independent, as the readers in src/io
+    if (!sinew::iotext::parse_double(text, v))
+        throw fmihost::ImportError("--" + option + ": not a number: " + text);
     return v;
 }
 
