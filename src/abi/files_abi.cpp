@@ -85,18 +85,46 @@ std::string input_list(const sinew_model *m) {
     return names;
 }
 
-// Runs a load, turning exceptions into ERROR with the message in err.
-template <typename F>
-sinew_status guarded_load(const char *path, char *err, size_t n, F &&load) {
+// Reads a file into a new handle: read(handle) fills it and returns "" or why the file is
+// refused. On OK the handle is live and in *out; otherwise *out is null and err holds the
+// message (an exception's too).
+template <typename Handle, typename Read>
+sinew_status load_handle(const char *call, const char *path, Handle **out, HandleRegistry &live,
+                         char *err, size_t n, Read &&read) {
+    if (out) *out = nullptr;
+    if (!path || !out) {
+        copy_message(std::string(call) + ": null path or output argument", err, n);
+        return SINEW_ERROR;
+    }
+    copy_message("", err, n);
     try {
-        copy_message("", err, n);
-        return load();
+        auto handle = std::make_unique<Handle>();
+        const std::string refused = read(*handle);
+        if (!refused.empty()) {
+            copy_message(refused, err, n);
+            return SINEW_ERROR;
+        }
+        live.add(handle.get());
+        *out = handle.release();
+        return SINEW_OK;
     } catch (const std::exception &e) {
         copy_message(e.what(), err, n);
     } catch (...) {
         copy_message(std::string(path) + ": unknown error while reading", err, n);
     }
     return SINEW_ERROR;
+}
+
+// Why controls read from `path` do not fit the model m (nullable: any fits), or "".
+std::string wrong_file_for(const sinew_controls &c, const sinew_model *m, const char *path) {
+    if (!m) return "";
+    const int nu = sinew_num_inputs(m);
+    if (nu < 0) return std::string(path) + ": the model is null or freed";
+    std::string unmatched;
+    if (nu > 0 && unmatched_inputs(&c, m, nullptr, unmatched) == nu)
+        return std::string(path) + ": no control names an input of the model (" + input_list(m) +
+               ")";
+    return "";
 }
 
 const std::vector<double> *row_of(const sinew_storage *s, int row) {
@@ -112,34 +140,13 @@ extern "C" {
 
 sinew_status sinew_controls_load(const char *path, const sinew_model *m, sinew_controls **out,
                                  char *err, size_t n) {
-    if (out) *out = nullptr;
-    if (!path || !out) {
-        copy_message("sinew_controls_load: null path or output argument", err, n);
-        return SINEW_ERROR;
-    }
-    return guarded_load(path, err, n, [&] {
-        auto controls = std::make_unique<sinew_controls>();
-        controls->set = sinew::read_controls_file(path);
-        for (const sinew::ControlCurve &k : controls->set.controls)
-            controls->targets.push_back(sinew::control_target(k.name));
-        if (m) {
-            if (sinew_num_inputs(m) < 0) {
-                copy_message(std::string(path) + ": the model is null or freed", err, n);
-                return SINEW_ERROR;
-            }
-            std::string unmatched;
-            const int nu = sinew_num_inputs(m);
-            if (nu > 0 && unmatched_inputs(controls.get(), m, nullptr, unmatched) == nu) {
-                copy_message(std::string(path) + ": no control names an input of the model (" +
-                                 input_list(m) + ")",
-                             err, n);
-                return SINEW_ERROR;
-            }
-        }
-        live_controls().add(controls.get());
-        *out = controls.release();
-        return SINEW_OK;
-    });
+    return load_handle("sinew_controls_load", path, out, live_controls(), err, n,
+                       [&](sinew_controls &c) {
+                           c.set = sinew::read_controls_file(path);
+                           for (const sinew::ControlCurve &k : c.set.controls)
+                               c.targets.push_back(sinew::control_target(k.name));
+                           return wrong_file_for(c, m, path);
+                       });
 }
 
 void sinew_controls_free(sinew_controls *c) {
@@ -224,18 +231,11 @@ int sinew_controls_extrapolate(const sinew_controls *c, int i) {
 /* ---- Storage tables ----------------------------------------------------------------------- */
 
 sinew_status sinew_storage_load(const char *path, sinew_storage **out, char *err, size_t n) {
-    if (out) *out = nullptr;
-    if (!path || !out) {
-        copy_message("sinew_storage_load: null path or output argument", err, n);
-        return SINEW_ERROR;
-    }
-    return guarded_load(path, err, n, [&] {
-        auto storage = std::make_unique<sinew_storage>();
-        storage->table = sinew::read_storage(path);
-        live_storages().add(storage.get());
-        *out = storage.release();
-        return SINEW_OK;
-    });
+    return load_handle("sinew_storage_load", path, out, live_storages(), err, n,
+                       [&](sinew_storage &s) {
+                           s.table = sinew::read_storage(path);
+                           return std::string();
+                       });
 }
 
 void sinew_storage_free(sinew_storage *s) {
