@@ -1,6 +1,7 @@
 // The C ABI's file readers (sinew_controls_*, sinew_storage_*): the values of good files against
 // the src/io readers they serve, errors that name the file, line and value, the matching of
-// controls to a model's inputs, and handles that are freed twice or used after free.
+// controls to a model's inputs, evaluation without allocation, and handles that are freed twice
+// or used after free.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.h"
 #include "io/control_set.h"
 #include "io/storage.h"
 #include "sinew/sinew.h"
@@ -219,6 +221,25 @@ TEST(AbiControls, MatchedToTheModelsInputs) {
     EXPECT_EQ(r.status, SINEW_OK) << r.err;
     sinew_controls_free(r.controls);
     sinew_model_free(m);
+}
+
+TEST(AbiControls, EvaluationDoesNotAllocate) {
+    Loaded r = load_controls(source_path("models/arm26_flexion_controls.xml"));
+    ASSERT_EQ(r.status, SINEW_OK) << r.err;
+    const int n = sinew_controls_num(r.controls);
+    std::vector<double> values(static_cast<size_t>(n));
+    double sum = 0;
+    int calls = 0;
+    const long allocations = allocation_counter::during([&] {
+        for (double t = -0.5; t < 1.5; t += 0.001, ++calls) {
+            sinew_controls_eval(r.controls, t, values.data());
+            for (int i = 0; i < n; ++i) sum += sinew_controls_value(r.controls, i, t);
+        }
+    });
+    EXPECT_EQ(allocations, 0) << "in " << calls << " evaluations";
+    EXPECT_GT(calls, 1000);
+    EXPECT_TRUE(std::isfinite(sum));
+    sinew_controls_free(r.controls);
 }
 
 TEST(AbiControls, DoubleFreeAndUseAfterFree) {
