@@ -18,10 +18,10 @@
  * and the block's own 'controls=strict').
  * The interface function sfunction/sinew_block.sci builds ipar and the sizes.
  *
- * Controls follow the policy of every host (docs/controls.md; read and matched by the C ABI
- * sinew_controls_*, reported as in sinew_host_controls.h): inputs
- * without a control get 0 with one warning naming them (an error with controls=strict);
- * excitations outside [0, 1] are clamped with one warning naming the inputs.
+ * Controls follow the policy of every host (docs/controls.md; read and matched by the C ABI's
+ * sinew_controls_*, reported as in sinew_host_controls.h): inputs without a control get 0 with
+ * one warning naming them (an error with controls=strict); excitations outside [0, 1] are
+ * clamped with one warning naming the inputs.
  *
  * Errors end the simulation with Coserror and the library's message. A state the library
  * cannot evaluate (DISCARD) fills the derivatives with NaN: the solvers then reject the step.

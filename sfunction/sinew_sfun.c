@@ -23,10 +23,10 @@
  *                          (the fibers at equilibrium at the start, with the controls file's
  *                          excitations at t0, or 0 with an input port; default off)
  *
- * Controls follow the policy of every host (docs/controls.md; read and matched by the C ABI
- * sinew_controls_*, reported as in sinew_host_controls.h): inputs
- * without a control get 0 with one warning naming them; excitations outside [0, 1] are
- * clamped with one warning naming the inputs.
+ * Controls follow the policy of every host (docs/controls.md; read and matched by the C ABI's
+ * sinew_controls_*, reported as in sinew_host_controls.h): inputs without a control get 0 with
+ * one warning naming them; excitations outside [0, 1] are clamped with one warning naming the
+ * inputs. The initial_states_file is read by sinew_storage_load.
  *
  * Ports: input 1 = excitations (when controls_file is ''), output 1 = the selection. Direct
  * feedthrough only when the library says a selected output depends on the excitations.
@@ -520,6 +520,30 @@ static void mdlStart(SimStruct *S) {
 #if defined(MDL_INITIALIZE_CONDITIONS)
 static void sfun_gather_inputs(SimStruct *S, sfun_block *b, double t);
 
+/* 0 if the initial_states_file's table has rows, in time order, in radians; else -1 with the
+   error set. */
+static int sfun_check_states_table(SimStruct *S, const sinew_storage *table, const char *path) {
+    int row, rows = sinew_storage_num_rows(table);
+    if (rows == 0) {
+        sfun_fail(S, "initial_states_file '%s': the table has no rows", path);
+        return -1;
+    }
+    if (sinew_storage_in_degrees(table)) {
+        sfun_fail(S, "initial_states_file '%s' is in degrees (inDegrees=yes); write it in radians",
+                  path);
+        return -1;
+    }
+    for (row = 1; row < rows; ++row) {
+        if (sinew_storage_time(table, row) < sinew_storage_time(table, row - 1)) {
+            sfun_fail(
+                S, "initial_states_file '%s': row %d: time %g is before the previous row's %g",
+                path, row + 1, sinew_storage_time(table, row), sinew_storage_time(table, row - 1));
+            return -1;
+        }
+    }
+    return 0;
+}
+
 /* Sets the states the initial_states_file names to its columns at t0; 0, or -1 with the error
    set. */
 static int sfun_initial_states_file(SimStruct *S, sfun_block *b, const sfun_params *p, double t0,
@@ -527,33 +551,20 @@ static int sfun_initial_states_file(SimStruct *S, sfun_block *b, const sfun_para
     const char *path = p->text[P_INITIAL_STATES_FILE];
     sinew_storage *table = NULL;
     char err[SFUN_MSG_MAX];
-    int j, row, rows, columns, matched = 0;
+    int j, matched = 0;
     if (sinew_storage_load(path, &table, err, sizeof err) != SINEW_OK) {
         sfun_fail(S, "initial_states_file: %s", err);
         return -1;
     }
-    rows = sinew_storage_num_rows(table);
-    columns = sinew_storage_num_columns(table);
-    if (rows == 0) {
-        sfun_fail(S, "initial_states_file '%s': the table has no rows", path);
-    } else if (sinew_storage_in_degrees(table)) {
-        sfun_fail(S, "initial_states_file '%s' is in degrees (inDegrees=yes); write it in radians",
-                  path);
-    } else {
-        for (row = 1; row < rows; ++row)
-            if (sinew_storage_time(table, row) < sinew_storage_time(table, row - 1)) break;
-        if (row < rows)
-            sfun_fail(
-                S, "initial_states_file '%s': row %d: time %g is before the previous row's %g",
-                path, row + 1, sinew_storage_time(table, row), sinew_storage_time(table, row - 1));
-        for (j = 1; row == rows && j < columns; ++j) {
+    if (sfun_check_states_table(S, table, path) == 0) {
+        for (j = 1; j < sinew_storage_num_columns(table); ++j) {
             int index = sinew_state_index(b->model, sinew_storage_column_name(table, j));
             if (index >= 0) {
                 x[index] = sinew_storage_interpolate(table, j, t0);
                 ++matched;
             }
         }
-        if (row == rows && matched == 0)
+        if (matched == 0)
             sfun_fail(S, "initial_states_file '%s': no column names a state of '%s'", path,
                       p->text[P_MODEL_FILE]);
     }

@@ -108,6 +108,43 @@ TEST(StubhostErrors, BadParametersFake) {
     EXPECT_TRUE(called(r.calls, "mdlTerminate"));
 }
 
+// The initial_states_file and controls_file, read through the C ABI: each problem stops the run
+// naming the file and, from the reader, the line and value.
+TEST(StubhostErrors, BadInitialStatesAndControlsFilesFake) {
+    auto dir = test::scratch_dir("stubhost_err_files");
+    auto model = test::write_scratch_file(dir, "osc.fake", "k 1\n");
+    const std::string head = "s\nversion=1\ninDegrees=no\nendheader\n";
+    const struct {
+        const char *file, *text, *expected;
+    } cases[] = {
+        {"degrees.sto", "s\nversion=1\ninDegrees=yes\nendheader\ntime\tq\n0\t1\n",
+         "is in degrees (inDegrees=yes)"},
+        {"backwards.sto", "time\tq\n0\t1\n1\t1\n0.5\t1\n",
+         "row 3: time 0.5 is before the previous row's 1"},
+        {"nostate.sto", "time\tknee\n0\t1\n", "no column names a state"},
+        {"cell.sto", "time\tq\n0\t1,5\n", "cell.sto:6: column 2 (q): '1,5' is not a number"},
+        {"empty.sto", "time\tq\n", "the table has no rows"},
+    };
+    for (const auto &c : cases) {
+        const bool with_head = std::string(c.file) != "degrees.sto";
+        test::write_scratch_file(dir, c.file, (with_head ? head : "") + c.text);
+        auto r = stubtest::run_text(
+            single_block(model, "0", std::string("initial_states_file=") + c.file), dir,
+            stubtest::fake_module());
+        EXPECT_FALSE(r.ok) << c.file;
+        EXPECT_NE(r.error.find(c.expected), std::string::npos) << c.file << ": " << r.error;
+    }
+    test::write_scratch_file(dir, "comma.xml",
+                             "<ControlSet><objects>\n<ControlLinear name=\"tau\"><x_nodes>\n"
+                             "<ControlLinearNode><t>0</t><value>0,5</value></ControlLinearNode>\n"
+                             "</x_nodes></ControlLinear></objects></ControlSet>\n");
+    auto r = stubtest::run_text(single_block(model, "", "controls_file=comma.xml"), dir,
+                                stubtest::fake_module());
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("comma.xml:3:"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("'0,5'"), std::string::npos) << r.error;
+}
+
 // Run-time errors from the library (NaN input -> SINEW_ERROR) stop the run with its message.
 TEST(StubhostErrors, RuntimeErrorFromLibraryFake) {
     auto dir = test::scratch_dir("stubhost_err_runtime");
