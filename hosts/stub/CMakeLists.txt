@@ -30,8 +30,9 @@ target_include_directories(sinew_stubhost PUBLIC
 target_link_libraries(sinew_stubhost PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial ${CMAKE_DL_LIBS})
 # The controlset and table blocks read files with the readers the C ABI serves (src/io, linked
 # statically with hidden symbols: linking libsinew itself would put its C symbols in the
-# process's global scope, where the stand-in library's S-function would bind to them).
-target_link_libraries(sinew_stubhost PRIVATE sinew_io)
+# process's global scope, where the stand-in library's S-function would bind to them). PUBLIC:
+# blocks.h holds their curves.
+target_link_libraries(sinew_stubhost PUBLIC sinew_io)
 target_compile_options(sinew_stubhost PRIVATE ${SINEW_WARNINGS})
 # The source tree's models/, where a build tree's programs find their bundled files
 # (bundled_files.h; an installed tree has them in share/sinew).

@@ -2,7 +2,6 @@
 // and storage files"), over src/io's readers, so that every host reads them alike. Model
 // queries go through the public calls (sinew_num_inputs, sinew_input_name), which lets the
 // stub host's stand-in library compile this file unchanged.
-#include <cmath>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -59,7 +58,8 @@ const sinew::ControlCurve *curve(const sinew_controls *c, int i) {
     return &c->set.controls[static_cast<std::size_t>(i)];
 }
 
-// "A, B, C": the inputs of m without a control in c, also filling control_of_input when given.
+// Counts the inputs of m without a control in c, listing them in names ("A, B"), and fills
+// control_of_input (nullable) with each input's control, -1 for none.
 int unmatched_inputs(const sinew_controls *c, const sinew_model *m, int *control_of_input,
                      std::string &names) {
     int count = 0;
