@@ -244,8 +244,8 @@ SINEW_API sinew_status sinew_controls_eval(const sinew_controls *c, double t, do
  * sinew_controls_find of input i, -1 for none (the host feeds 0). OK when every input has a
  * control; otherwise err holds "no control for inputs A, B" and the status is WARNING, or ERROR
  * when strict is nonzero (the host's controls=strict). */
-SINEW_API sinew_status sinew_controls_map(const sinew_controls *c, const sinew_model *m,
-                                          int strict, int *control_of_input, char *err, size_t n);
+SINEW_API sinew_status sinew_controls_map(const sinew_controls *c, const sinew_model *m, int strict,
+                                          int *control_of_input, char *err, size_t n);
 
 /* Control i's nodes: their number (-1 if i is out of range), the times and values (arrays of
  * that many entries), and its use_steps and extrapolate flags (1 or 0; -1 if out of range). A
