@@ -28,13 +28,16 @@ RULES = {
     "src/sweep": ["sinew/", "model/", "io/", "plant/", "tools/", "sweep/", "stub_commands.h"],
     "src/cli": ["sinew/", "model/", "io/", "plant/", "tools/", "cli/", "sweep/",
                 "stub_commands.h"],
-    "hosts/stub/src": ["sinew/", "sinew_host_controls.h", "sinew_sfun_io.h", "simstruc.h",
+    # The stub host's source and sink blocks read and write files with io/, as Simulink's own
+    # From File and To File blocks do without the model's library; the model itself is reached
+    # through the S-function, which is a client of sinew.h.
+    "hosts/stub/src": ["sinew/", "io/", "model/error.h", "sinew_host_controls.h", "simstruc.h",
                        "simulink.c", "cg_sfun.h"],
     "hosts/stub/demo": ["sinew/", "@hosts/stub/src"],
     "hosts/stub/tools": ["@hosts/stub/src", "@hosts/stub/demo"],
     "hosts/stub/include": ["sinew/"],
     "hosts/fmi/src": ["fmi2"],
-    "hosts/fmi/tools": ["@hosts/fmi/src"],
+    "hosts/fmi/tools": ["@hosts/fmi/src", "sinew/sinew.h"],
     "sfunction": ["sinew/", "simstruc.h", "simulink.c", "cg_sfun.h", "mex.h", "scicos.h",
                   "scicos_block4.h", "sciprint.h"],
 }

@@ -1,9 +1,9 @@
 # A small FMI 2.0 Model Exchange importer (sinew-fmi-run): unpacks an FMU, dlopens its binary,
-# and integrates it with its own Dormand-Prince 5(4) method. It reads the ControlSet and writes
-# the .sto with the project's io module, but touches the FMU only through the fmi2* functions.
+# and integrates it with its own Dormand-Prince 5(4) method. It reads the controls file through
+# Sinew's C ABI (libsinew) and touches the FMU only through the fmi2* functions, declared by the
+# standard's headers or its own copy (src/fmi2_types.h), never by the FMU binary's.
 add_library(sinew_fmihost STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/fmi2_importer.cpp)
-target_include_directories(sinew_fmihost PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
-  ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(sinew_fmihost PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sinew_fmihost PUBLIC tinyxml2::tinyxml2 ${CMAKE_DL_LIBS})
 target_compile_options(sinew_fmihost PRIVATE ${SINEW_WARNINGS})
 # The FMI types and function types from the standard's own headers when the reference collection
@@ -25,5 +25,5 @@ endif()
 add_executable(sinew_fmi_run ${CMAKE_CURRENT_SOURCE_DIR}/tools/fmi_run_main.cpp)
 set_target_properties(sinew_fmi_run PROPERTIES OUTPUT_NAME sinew-fmi-run
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(sinew_fmi_run PRIVATE sinew_fmihost sinew_io)
+target_link_libraries(sinew_fmi_run PRIVATE sinew_fmihost sinew)
 target_compile_options(sinew_fmi_run PRIVATE ${SINEW_WARNINGS})

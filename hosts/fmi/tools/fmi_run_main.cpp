@@ -6,19 +6,24 @@
 //
 // An .fmu is unpacked into --workdir (default: a new folder under $TMPDIR); a folder is used as
 // already unpacked. Inputs are matched to the ControlSet's controls by name (NAME or
-// NAME.excitation); inputs without a control keep their start values.
+// NAME.excitation); inputs without a control keep their start values. The controls file is read
+// by Sinew's C ABI (sinew_controls_*), the importer's one use of Sinew: the FMU itself is
+// reached only through the fmi2* functions.
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "fmi2_importer.h"
-#include "io/control_set.h"
-#include "io/io_text.h"
-#include "io/storage.h"
+#include "sinew/sinew.h"
 
 namespace {
 
@@ -33,10 +38,45 @@ bool is_directory(const std::string &p) {
 }
 
 double number(const std::string &option, const char *text) {
-    double v = 0;  // locale-independent, as the readers in src/io
-    if (!sinew::iotext::parse_double(text, v))
+    double v = 0;  // from_chars: independent of the process locale
+    const char *end = text + std::strlen(text);
+    const auto [stop, error] = std::from_chars(text, end, v);
+    if (error != std::errc() || stop != end || end == text)
         throw fmihost::ImportError("--" + option + ": not a number: " + text);
     return v;
+}
+
+using Controls = std::unique_ptr<sinew_controls, void (*)(sinew_controls *)>;
+
+Controls load_controls(const std::string &path) {
+    sinew_controls *c = nullptr;
+    char err[1024] = "";
+    if (sinew_controls_load(path.c_str(), nullptr, &c, err, sizeof err) >= SINEW_ERROR)
+        throw fmihost::ImportError(err);
+    return Controls(c, sinew_controls_free);
+}
+
+// The states as an OpenSim storage (version 1, radians), written beside the target and renamed
+// over it, so a failed write leaves no truncated file in its place.
+void write_states(const std::string &path, const std::string &name,
+                  const std::vector<std::string> &states,
+                  const std::vector<std::vector<double>> &rows) {
+    const std::string partial = path + ".partial";
+    FILE *f = std::fopen(partial.c_str(), "w");
+    if (!f) throw fmihost::ImportError(path + ": cannot open for writing: " + std::strerror(errno));
+    std::fprintf(f, "%s\nversion=1\nnRows=%zu\nnColumns=%zu\ninDegrees=no\nendheader\ntime",
+                 name.c_str(), rows.size(), states.size() + 1);
+    for (const std::string &label : states) std::fprintf(f, "\t%s", label.c_str());
+    std::fputc('\n', f);
+    for (const std::vector<double> &row : rows) {
+        for (size_t i = 0; i < row.size(); ++i) std::fprintf(f, i ? "\t%.14g" : "%.14g", row[i]);
+        std::fputc('\n', f);
+    }
+    const bool ok = std::ferror(f) == 0;
+    if (std::fclose(f) != 0 || !ok || std::rename(partial.c_str(), path.c_str()) != 0) {
+        std::remove(partial.c_str());
+        throw fmihost::ImportError(path + ": error while writing the states");
+    }
 }
 
 }  // namespace
@@ -113,26 +153,22 @@ int main(int argc, char **argv) {
                 d.states.size(), d.inputs.size(), d.outputs.size(), d.variables.size(),
                 d.guid.c_str());
         }
-        sinew::ControlSet cs;
-        if (!controls.empty()) cs = sinew::read_control_set(controls);
+        Controls cs(nullptr, sinew_controls_free);
+        if (!controls.empty()) cs = load_controls(controls);
         int matched = 0;
         o.input_source = [&](const std::string &name, std::function<double(double)> &u) {
-            if (controls.empty()) return false;
-            const int k = cs.find(name);
+            if (!cs) return false;
+            const int k = sinew_controls_find(cs.get(), name.c_str());
             if (k < 0) return false;
             ++matched;
-            u = [&cs, k](double t) { return cs.value(k, t); };
+            const sinew_controls *c = cs.get();
+            u = [c, k](double t) { return sinew_controls_value(c, k, t); };
             return true;
         };
         if (out.empty() && !info) return 0;
         if (out.empty()) return 0;
         fmihost::RunResult r = fmihost::run(dir, d, o);
-        sinew::Storage s;
-        s.name = d.model_name + "_fmu";
-        s.labels.push_back("time");
-        s.labels.insert(s.labels.end(), r.state_names.begin(), r.state_names.end());
-        s.rows = r.rows;
-        sinew::write_storage(out, s, 14);
+        write_states(out, d.model_name + "_fmu", r.state_names, r.rows);
         std::printf(
             "%s: %zu rows, %ld steps (%ld rejected, %ld discarded), %ld evaluations, "
             "%ld warnings, %d of %zu inputs from controls\n",
