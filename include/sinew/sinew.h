@@ -196,6 +196,47 @@ SINEW_API sinew_status sinew_project_ex(sinew_instance *s, double t, double *x,
 /* Number of sinew_derivatives calls made on this instance so far; -1 if s is null. */
 SINEW_API long sinew_num_derivative_calls(const sinew_instance *s);
 
+/* ---- Linearisation (docs/linearization.md) ---------------------------------------------- */
+
+/* The block linearised at (t, x, u): xdot ~ f0 + A dx + B du, y ~ g0 + C dx + D du, with
+ * A = df/dx (nx by nx), B = df/du (nx by nu), C = dg/dx (ny by nx), D = dg/du (ny by nu),
+ * row-major, nx, nu, ny = sinew_num_states, sinew_num_inputs, sinew_num_outputs. Each of A, B,
+ * C, D is nullable (not computed; C and D null skip the outputs' evaluations); u is nullable
+ * for a model without inputs. Exact: the rows of coordinates whose rate is their speed
+ * (qdot = u: pins, sliders, custom, universal and planar joints), the rows of outputs that are
+ * states. Elsewhere central differences, column j with the step cbrt(eps) max(|v_j|, 1) for
+ * the state or input value v_j; an excitation within that step of 0 or 1 is differenced
+ * one-sided into [0, 1] with sqrt(eps). Changes the instance's cached evaluation, nothing else.
+ * Statuses: OK; WARNING (matrices written) if the operating point's excitations were clamped;
+ * DISCARD if the point or a perturbed point cannot be evaluated, ERROR for null x (or null u
+ * with inputs), non-finite t, x or u: the message names the state or input perturbed, and the
+ * matrices are untouched. */
+SINEW_API sinew_status sinew_linearize(sinew_instance *s, double t, const double *x,
+                                       const double *u, double *A, double *B, double *C,
+                                       double *D);
+
+/* Independent coordinates at (t, x) for the reduced linearisation: nz reduced states
+ * z_k = x[states[k]] - x0[states[k]], with x - x0 = T z to first order on the constraint
+ * manifold (T nx by nz, row-major). The reduced states are the independent coordinates, their
+ * speeds, then every muscle state; a coordinate is dependent if it is a pivot column of the
+ * position constraint Jacobian at x (complete pivoting, so the dependent block is well
+ * conditioned); locked and prescribed coordinates are in neither. A model without constraints
+ * keeps every free coordinate. u (nullable) only matters through the state it loads. nz is
+ * written always (call with states and T null to size them), states (nz ints) and T if not
+ * null. WARNING if x is off the constraint manifold by more than 1e-6 (sinew_project it first);
+ * ERROR for joints whose speeds are not their coordinates' rates (ball, free, gimbal) in a
+ * constrained model. */
+SINEW_API sinew_status sinew_reduced_basis(sinew_instance *s, double t, const double *x,
+                                           const double *u, int *nz, int *states, double *T);
+
+/* The linearisation in those reduced states: A = P (df/dx) T (nz by nz), B = P df/du (nz by
+ * nu), C = (dg/dx) T (ny by nz), D = dg/du (ny by nu), P selecting the rows `states` of the
+ * full rates; each nullable; differences along the columns of T, steps and statuses as
+ * sinew_linearize. */
+SINEW_API sinew_status sinew_linearize_reduced(sinew_instance *s, double t, const double *x,
+                                               const double *u, double *A, double *B, double *C,
+                                               double *D);
+
 #ifdef __cplusplus
 }
 #endif

@@ -324,6 +324,40 @@ class Instance:
                 return nan.copy()
         return f
 
+    def reduced_basis(self, t, x, u=None):
+        """Independent coordinates at (t, x): (states, T), states the indices in x of the nz
+        reduced states (independent coordinates, their speeds, the muscle states), T the
+        nx-by-nz array with x - x0 = T z to first order on the constraint manifold
+        (docs/linearization.md)."""
+        xv = _vector(x, self.model.num_states, "x")
+        uv = self._inputs(u) if u is not None or self.model.num_inputs == 0 else None
+        up = None if uv is None else _ptr(uv)
+        nz = ctypes.c_int(0)
+        h = self._checked()
+        self._check(self._lib.sinew_reduced_basis(h, float(t), _ptr(xv), up, ctypes.byref(nz),
+                                                  None, None), "sinew_reduced_basis")
+        states = (ctypes.c_int * max(nz.value, 1))()
+        T = np.zeros((self.model.num_states, nz.value))
+        self._check(self._lib.sinew_reduced_basis(h, float(t), _ptr(xv), up, ctypes.byref(nz),
+                                                  states, _ptr(T)), "sinew_reduced_basis")
+        return np.array(states[:nz.value], dtype=int), T
+
+    def linearize(self, t, x, u=None, reduced=False):
+        """(A, B, C, D) of the block at (t, x, u) as numpy arrays: A = df/dx, B = df/du,
+        C = dg/dx, D = dg/du (sinew_linearize). reduced=True: in the independent
+        coordinates of reduced_basis (sinew_linearize_reduced), A nz by nz, C ny by nz."""
+        xv = _vector(x, self.model.num_states, "x")
+        uv = self._inputs(u)
+        nx, nu, ny = self.model.num_states, self.model.num_inputs, self.model.num_outputs
+        call = "sinew_linearize_reduced" if reduced else "sinew_linearize"
+        if reduced:
+            nx = self.reduced_basis(t, xv, uv)[1].shape[1]
+        A, B, C, D = np.zeros((nx, nx)), np.zeros((nx, nu)), np.zeros((ny, nx)), np.zeros((ny, nu))
+        fn = getattr(self._lib, call)
+        self._check(fn(self._checked(), float(t), _ptr(xv), _ptr(uv), _ptr(A), _ptr(B), _ptr(C),
+                       _ptr(D)), call, uv)
+        return A, B, C, D
+
     @property
     def num_derivative_calls(self):
         return int(self._lib.sinew_num_derivative_calls(self._checked()))

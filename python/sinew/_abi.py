@@ -69,6 +69,13 @@ def _declare(lib):
         "sinew_project": (c_int, [c_void_p, c_double, _c_double_p, c_double]),
         "sinew_project_ex": (c_int, [c_void_p, c_double, _c_double_p, c_double, c_double]),
         "sinew_num_derivative_calls": (c_long, [c_void_p]),
+        "sinew_linearize": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p] +
+                            [_c_double_p] * 4),
+        "sinew_linearize_reduced": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p] +
+                                    [_c_double_p] * 4),
+        "sinew_reduced_basis": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p,
+                                        ctypes.POINTER(c_int), ctypes.POINTER(c_int),
+                                        _c_double_p]),
     }
     for name, (restype, argtypes) in sig.items():
         fn = getattr(lib, name)

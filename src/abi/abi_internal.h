@@ -12,3 +12,18 @@ namespace sinew::abi {
 sinew_status latch_fatal(sinew_instance *s, const std::string &message);
 
 }  // namespace sinew::abi
+
+namespace sinew {
+class Instance;
+}
+
+namespace sinew::abi {
+
+// For entry points in other files of the ABI: the core instance behind s if s is live, not
+// latched FATAL and past sinew_initial_states; else null with *status the answer (FATAL, or
+// ERROR with the message naming `call`).
+sinew::Instance *ready_instance(sinew_instance *s, const char *call, sinew_status *status);
+// Sets the message sinew_last_error returns for s (a live handle).
+void set_message(sinew_instance *s, const std::string &text);
+
+}  // namespace sinew::abi

@@ -331,3 +331,13 @@ long sinew_num_derivative_calls(const sinew_instance *s) {
 }
 
 }  // extern "C"
+
+namespace sinew::abi {
+sinew::Instance *ready_instance(sinew_instance *s, const char *call, sinew_status *status) {
+    *status = check_ready(s, s, s, call);
+    return *status == SINEW_OK ? s->instance.get() : nullptr;
+}
+void set_message(sinew_instance *s, const std::string &text) {
+    s->message = text;
+}
+}  // namespace sinew::abi
