@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/linearize_command.h"
 #include "cli/options.h"
 #include "io/compare.h"
 #include "io/control_set.h"
@@ -191,6 +192,8 @@ const Delegated kDelegated[] = {
     {"export-fmu", "MODEL.osim -o OUT.fmu", "an FMI 2.0 Model Exchange FMU of the model"},
     {"export-urdf", "MODEL.osim [-o OUT.urdf] [--sidecar OUT_muscles.xml]",
      "the skeleton as URDF plus a muscle sidecar"},
+    {"linearize", "MODEL --states F.sto -o lin.txt|lin.npz",
+     "the block's A, B, C, D at a state (docs/linearization.md)"},
 };
 
 const Command &view_command() {
@@ -482,6 +485,7 @@ int run_delegated(const std::string &name, int argc, char **argv) {
     if (name == "export-urdf") return sinew::export_urdf_main(argc, argv);
     if (name == "export-fmu") return sinew::export_fmu_main(argc - 1, argv + 1);
     if (name == "demo") return sinew_stub_demo_main(argc - 1, argv + 1);
+    if (name == "linearize") return sinew::cli::linearize_main(argc, argv);
     return sinew_stub_simulate_main(argc - 1, argv + 1);
 }
 
