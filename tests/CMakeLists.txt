@@ -61,3 +61,9 @@ endif()
 # needs (the reference collection, Octave, Scilab) says so in one line and exits 77.
 get_property(SINEW_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_tests_properties(${SINEW_ALL_TESTS} PROPERTIES SKIP_RETURN_CODE 77)
+
+# The linearisation's C ABI (tests/test_linearization.cpp), compiled in as above.
+if(TARGET test_linearization)
+  target_sources(test_linearization PRIVATE ${CMAKE_SOURCE_DIR}/src/abi/sinew_abi.cpp
+    ${CMAKE_SOURCE_DIR}/src/abi/sinew_linearize.cpp)
+endif()

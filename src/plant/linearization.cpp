@@ -58,6 +58,19 @@ double relative_change(const std::vector<double> &a, const std::vector<double> &
     return change;
 }
 
+// The relative rounding error of estimate rows est (from values plus and minus over span),
+// over the rows significant against `largest`, the column's largest estimate.
+double relative_rounding(const std::vector<double> &plus, const std::vector<double> &minus,
+                         double span, const double *est, double largest) {
+    const double floor = std::max(kRowFloor * largest, std::numeric_limits<double>::min());
+    const double eps = std::numeric_limits<double>::epsilon();
+    double rounding = 0.0;
+    for (size_t i = 0; i < plus.size(); ++i)
+        rounding = std::max(rounding, eps * (std::fabs(plus[i]) + std::fabs(minus[i])) / span /
+                                          std::max(std::fabs(est[i]), floor));
+    return rounding;
+}
+
 // Evaluates f and g around one operating point; differences along state directions and input
 // columns. Every evaluation's failure is thrown naming what was perturbed.
 class Differencer {
@@ -160,19 +173,25 @@ class Differencer {
     }
 
     // Runs `perturb(h)` (which fills fp_, fm_, gp_, gm_ and returns the span) at each step and
-    // keeps in best_ the estimate whose change from the next larger step is least.
+    // keeps in best_ the estimate of least error: the larger of its change from the next
+    // larger step (truncation) and its rounding error, the larger step on a tie.
     template <typename Perturb>
     void choose_step(Perturb &&perturb) {
         double least = std::numeric_limits<double>::infinity();
+        const size_t nf = fp_.size();
         for (int k = 0; k < kSteps; ++k) {
             const double span = perturb(kLargestStep * std::pow(10.0, -k));
-            const size_t nf = fp_.size();
             for (size_t i = 0; i < nf; ++i) estimate_[i] = (fp_[i] - fm_[i]) / span;
             for (size_t i = 0; i < gp_.size(); ++i) estimate_[nf + i] = (gp_[i] - gm_[i]) / span;
             if (k > 0) {
-                const double change = relative_change(previous_, estimate_);
-                if (change < least) {
-                    least = change;
+                double largest = 0.0;
+                for (double v : estimate_) largest = std::max(largest, std::fabs(v));
+                const double error = std::max(
+                    relative_change(previous_, estimate_),
+                    std::max(relative_rounding(fp_, fm_, span, estimate_.data(), largest),
+                             relative_rounding(gp_, gm_, span, estimate_.data() + nf, largest)));
+                if (error < least) {
+                    least = error;
                     best_ = estimate_;
                 }
             }
