@@ -1,6 +1,6 @@
 // Linearisation by directional differences on Instance's public calls (derivatives, outputs,
 // load), with the rows the model knows exactly written directly. Steps and coordinates are
-// explained in docs/linearization.md and design note 30.
+// explained in docs/linearization.md (and docs/design_notes.md, "Linearisation").
 #include "plant/linearization.h"
 
 #include <algorithm>
