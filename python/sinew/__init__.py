@@ -330,7 +330,7 @@ class Instance:
         nx-by-nz array with x - x0 = T z to first order on the constraint manifold
         (docs/linearization.md)."""
         xv = _vector(x, self.model.num_states, "x")
-        uv = self._inputs(u) if u is not None or self.model.num_inputs == 0 else None
+        uv = None if u is None else _vector(u, self.model.num_inputs, "u")
         up = None if uv is None else _ptr(uv)
         nz = ctypes.c_int(0)
         h = self._checked()
@@ -351,7 +351,7 @@ class Instance:
         nx, nu, ny = self.model.num_states, self.model.num_inputs, self.model.num_outputs
         call = "sinew_linearize_reduced" if reduced else "sinew_linearize"
         if reduced:
-            nx = self.reduced_basis(t, xv, uv)[1].shape[1]
+            nx = self.reduced_basis(t, xv, u)[1].shape[1]
         A, B, C, D = np.zeros((nx, nx)), np.zeros((nx, nu)), np.zeros((ny, nx)), np.zeros((ny, nu))
         fn = getattr(self._lib, call)
         self._check(fn(self._checked(), float(t), _ptr(xv), _ptr(uv), _ptr(A), _ptr(B), _ptr(C),

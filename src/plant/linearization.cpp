@@ -235,10 +235,13 @@ class Differencer {
     std::string note_;
 };
 
-void check_arguments(const Instance &instance, double t, const double *x, const double *u) {
+// need_u: the call evaluates f or g (the reduced basis only loads the state: u may be null).
+void check_arguments(const Instance &instance, double t, const double *x, const double *u,
+                     bool need_u = true) {
     const Plant &plant = instance.plant();
     if (!x) throw Error("linearize: null x");
-    if (!u && plant.num_inputs() > 0) throw Error("linearize: null u for a model with inputs");
+    if (need_u && !u && plant.num_inputs() > 0)
+        throw Error("linearize: null u for a model with inputs");
     if (!std::isfinite(t)) throw Error("linearize: time is not finite");
 }
 
@@ -368,10 +371,14 @@ void check_reducible(const Instance &instance, const SimTK::State &state) {
                     " coordinates; independent coordinates need one each");
     for (int c = 0; c < nc; ++c) {
         if (plant.coordinate_motion(c) || rate_is_speed(plant, c)) continue;
-        const JointSpec &j = plant.spec().joints[plant.spec().coordinates[c].joint];
-        throw Error("linearize_reduced: coordinate '" + plant.spec().coordinates[c].name + "' of " +
-                    joint_type_name(j.type) + " joint '" + j.name +
-                    "': its speed is not its rate; independent coordinates need pin, slider, "
+        const int joint = plant.spec().coordinates[c].joint;
+        const std::string of = joint < 0 ? std::string()
+                                         : std::string(" of ") +
+                                               joint_type_name(plant.spec().joints[joint].type) +
+                                               " joint '" + plant.spec().joints[joint].name + "'";
+        throw Error("linearize_reduced: coordinate '" + plant.spec().coordinates[c].name + "'" +
+                    of +
+                    ": its speed is not its rate; independent coordinates need pin, slider, "
                     "custom, universal or planar joints");
     }
 }
@@ -394,7 +401,7 @@ LinearModel linearize(Instance &instance, double t, const double *x, const doubl
 }
 
 ReducedBasis reduced_basis(Instance &instance, double t, const double *x, const double *u) {
-    check_arguments(instance, t, x, u);
+    check_arguments(instance, t, x, u, false);
     const Plant &plant = instance.plant();
     const int nc = plant.num_coordinates(), nx = plant.num_states();
     ConstraintSplit split;
@@ -496,6 +503,7 @@ ReducedBasis reduced_basis(Instance &instance, double t, const double *x, const 
 
 LinearModel linearize_reduced(Instance &instance, double t, const double *x, const double *u,
                               const LinearRequest &want) {
+    check_arguments(instance, t, x, u);
     ReducedBasis basis = reduced_basis(instance, t, x, u);
     const Plant &plant = instance.plant();
     Differencer diff(instance, t, x, u, want.A || want.B, want.C || want.D);
