@@ -204,16 +204,17 @@ SINEW_API long sinew_num_derivative_calls(const sinew_instance *s);
  * C, D is nullable (not computed; C and D null skip the outputs' evaluations); u is nullable
  * for a model without inputs. Exact: the rows of coordinates whose rate is their speed
  * (qdot = u: pins, sliders, custom, universal and planar joints), the rows of outputs that are
- * states. Elsewhere central differences, column j with the step cbrt(eps) max(|v_j|, 1) for
- * the state or input value v_j; an excitation within that step of 0 or 1 is differenced
- * one-sided into [0, 1] with sqrt(eps). Changes the instance's cached evaluation, nothing else.
+ * states. Elsewhere central differences, each column at the steps 1e-3 .. 1e-9 times
+ * max(|v|, 1) for the state or input value v, keeping the estimate whose change from the next
+ * larger step and whose rounding error are least; an excitation within the step of 0 or 1 is
+ * differenced one-sided into [0, 1]. About 14 (nx + nu) evaluations of f (and of g unless C
+ * and D are null). Changes the instance's cached evaluation, nothing else.
  * Statuses: OK; WARNING (matrices written) if the operating point's excitations were clamped;
  * DISCARD if the point or a perturbed point cannot be evaluated, ERROR for null x (or null u
  * with inputs), non-finite t, x or u: the message names the state or input perturbed, and the
  * matrices are untouched. */
 SINEW_API sinew_status sinew_linearize(sinew_instance *s, double t, const double *x,
-                                       const double *u, double *A, double *B, double *C,
-                                       double *D);
+                                       const double *u, double *A, double *B, double *C, double *D);
 
 /* Independent coordinates at (t, x) for the reduced linearisation: nz reduced states
  * z_k = x[states[k]] - x0[states[k]], with x - x0 = T z to first order on the constraint
@@ -221,9 +222,9 @@ SINEW_API sinew_status sinew_linearize(sinew_instance *s, double t, const double
  * speeds, then every muscle state; a coordinate is dependent if it is a pivot column of the
  * position constraint Jacobian at x (complete pivoting, so the dependent block is well
  * conditioned); locked and prescribed coordinates are in neither. A model without constraints
- * keeps every free coordinate. u (nullable) only matters through the state it loads. nz is
- * written always (call with states and T null to size them), states (nz ints) and T if not
- * null. WARNING if x is off the constraint manifold by more than 1e-6 (sinew_project it first);
+ * keeps every free coordinate. u (nullable) only matters through the state it loads. On success
+ * nz (not null) is written (call with states and T null to size them), and states (nz ints)
+ * and T if not null. WARNING if x is off the constraint manifold by more than 1e-6 (sinew_project it first);
  * ERROR for joints whose speeds are not their coordinates' rates (ball, free, gimbal) in a
  * constrained model. */
 SINEW_API sinew_status sinew_reduced_basis(sinew_instance *s, double t, const double *x,
