@@ -8,9 +8,15 @@ py=/usr/bin/python3
 export SINEW_LIBRARY=$SINEW_BINARY_DIR/libsinew.so
 export SINEW_TEST_TMP=$SINEW_BINARY_DIR/test_tmp
 [ -f "$SINEW_LIBRARY" ] || { echo "missing $SINEW_LIBRARY"; exit 1; }
+if [ "${SINEW_SANITIZED:-0}" = 1 ]; then
+  # An ASan-built library inside an uninstrumented interpreter needs the runtime preloaded.
+  export LD_PRELOAD=$(gcc -print-file-name=libasan.so)
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
+fi
 cd "$SINEW_SOURCE_DIR/tests/python"
 "$py" -m unittest -v test_linearize
 if command -v octave > /dev/null; then
+  unset LD_PRELOAD
   dir=$SINEW_TEST_TMP/linearize
   octave --no-gui --norc --quiet --eval "
     load('$dir/lin.txt');

@@ -357,11 +357,6 @@ SimTK::Matrix constraint_jacobian(Instance &instance, double t, const double *x,
     return pq;
 }
 
-struct ConstraintSplit {
-    std::vector<int> independent, dependent;  // coordinates
-    std::vector<int> rows;                    // independent constraint rows of Pq
-};
-
 void check_reducible(const Instance &instance, const SimTK::State &state) {
     const Plant &plant = instance.plant();
     const int nc = plant.num_coordinates();
@@ -381,6 +376,107 @@ void check_reducible(const Instance &instance, const SimTK::State &state) {
                     ": its speed is not its rate; independent coordinates need pin, slider, "
                     "custom, universal or planar joints");
     }
+}
+
+// The coordinates split by the position constraint Jacobian: dq_dependent = -X dq_independent.
+struct ConstraintSplit {
+    std::vector<int> independent, dependent;  // coordinates, in model order
+    std::vector<int> rows;                    // Pq's independent rows (pivot rows)
+    std::vector<double> Md;                   // Pq_D on those rows (r x r)
+    std::vector<double> X;                    // Pq_D^-1 Pq_I (r x ni; rows: dependents)
+    int r() const { return static_cast<int>(dependent.size()); }
+    int ni() const { return static_cast<int>(independent.size()); }
+};
+
+// Splits the free coordinates by complete pivoting on Pq's columns of them (m = 0: all
+// independent).
+ConstraintSplit split_coordinates(const Plant &plant, const SimTK::Matrix &pq, int m) {
+    std::vector<int> free;
+    for (int c = 0; c < plant.num_coordinates(); ++c)
+        if (!plant.coordinate_motion(c)) free.push_back(c);
+    const int nf = static_cast<int>(free.size());
+    std::vector<double> phi(static_cast<size_t>(m) * nf);
+    for (int i = 0; i < m; ++i)
+        for (int j = 0; j < nf; ++j) phi[i * nf + j] = pq(i, plant.coordinate_q_index(free[j]));
+    ConstraintSplit split;
+    std::vector<int> pivot_cols;
+    pivot_split(phi, m, nf, split.rows, pivot_cols);
+    std::vector<bool> dependent(nf, false);
+    for (int pc : pivot_cols) dependent[pc] = true;
+    for (int j = 0; j < nf; ++j)
+        (dependent[j] ? split.dependent : split.independent).push_back(free[j]);
+    const int r = split.r(), ni = split.ni();
+    split.Md.assign(static_cast<size_t>(r) * r, 0.0);
+    split.X.assign(static_cast<size_t>(r) * ni, 0.0);
+    for (int i = 0; i < r; ++i) {
+        int di = 0, ii = 0;
+        for (int j = 0; j < nf; ++j) {
+            const double v = phi[split.rows[i] * nf + j];
+            if (dependent[j])
+                split.Md[i * r + di++] = v;
+            else
+                split.X[i * ni + ii++] = v;
+        }
+    }
+    std::vector<double> M = split.Md;
+    if (r > 0) solve_in_place(M, split.X, r, ni);
+    return split;
+}
+
+// z: the independent coordinates, their speeds, then every state after the speeds; T for a
+// state at rest.
+void fill_basis(const ConstraintSplit &split, int nc, ReducedBasis &basis) {
+    const int nx = basis.nx, r = split.r(), ni = split.ni();
+    for (int c : split.independent) basis.states.push_back(c);
+    for (int c : split.independent) basis.states.push_back(nc + c);
+    for (int j = 2 * nc; j < nx; ++j) basis.states.push_back(j);
+    const int nz = basis.nz();
+    basis.T.assign(static_cast<size_t>(nx) * nz, 0.0);
+    auto T = [&](int row, int col) -> double & {
+        return basis.T[static_cast<size_t>(row) * nz + col];
+    };
+    for (int k = 0; k < ni; ++k) {
+        T(split.independent[k], k) = 1.0;
+        T(nc + split.independent[k], ni + k) = 1.0;
+        for (int i = 0; i < r; ++i) {
+            T(split.dependent[i], k) = -split.X[i * ni + k];
+            T(nc + split.dependent[i], ni + k) = -split.X[i * ni + k];
+        }
+    }
+    for (int j = 2 * nc; j < nx; ++j) T(j, 2 * ni + (j - 2 * nc)) = 1.0;
+}
+
+// Moving speeds: a position change turns the velocity constraint Pq(q) u = 0, so the
+// dependent speeds follow the position columns too: Pq_D du_D = -(dPq/dq dq) u0.
+void follow_moving_speeds(Instance &instance, double t, const double *x, const double *u,
+                          const ConstraintSplit &split, ReducedBasis &basis) {
+    const Plant &plant = instance.plant();
+    const int nc = plant.num_coordinates(), nx = basis.nx, nz = basis.nz();
+    const int r = split.r(), ni = split.ni();
+    SimTK::Vector qdot(instance.state().getNQ(), 0.0);
+    for (int c = 0; c < nc; ++c) qdot[plant.coordinate_q_index(c)] = x[nc + c];
+    std::vector<double> xs(x, x + nx), rhs(static_cast<size_t>(r) * ni);
+    for (int k = 0; k < ni; ++k) {
+        double h = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < nc; ++j) {
+            const double d = basis.T[static_cast<size_t>(j) * nz + k];
+            if (d != 0.0) h = std::min(h, kGeometryStep * step_scale(x[j]) / std::fabs(d));
+        }
+        SimTK::Vector turned[2];
+        for (int side = 0; side < 2; ++side) {
+            const double s = side == 0 ? h : -h;
+            for (int j = 0; j < nc; ++j)
+                xs[j] = x[j] + s * basis.T[static_cast<size_t>(j) * nz + k];
+            turned[side] = constraint_jacobian(instance, t, xs.data(), u) * qdot;
+        }
+        for (int i = 0; i < r; ++i)
+            rhs[i * ni + k] = (turned[0][split.rows[i]] - turned[1][split.rows[i]]) / (2 * h);
+    }
+    std::vector<double> M = split.Md;
+    solve_in_place(M, rhs, r, ni);
+    for (int k = 0; k < ni; ++k)
+        for (int i = 0; i < r; ++i)
+            basis.T[static_cast<size_t>(nc + split.dependent[i]) * nz + k] = -rhs[i * ni + k];
 }
 
 }  // namespace
@@ -403,14 +499,9 @@ LinearModel linearize(Instance &instance, double t, const double *x, const doubl
 ReducedBasis reduced_basis(Instance &instance, double t, const double *x, const double *u) {
     check_arguments(instance, t, x, u, false);
     const Plant &plant = instance.plant();
-    const int nc = plant.num_coordinates(), nx = plant.num_states();
-    ConstraintSplit split;
-    std::vector<double> X;  // dq_dependent = -X dq_independent (rows: dependents)
-    std::vector<int> free;
-    for (int c = 0; c < nc; ++c)
-        if (!plant.coordinate_motion(c)) free.push_back(c);
+    const int nc = plant.num_coordinates();
     ReducedBasis basis;
-    basis.nx = nx;
+    basis.nx = plant.num_states();
     SimTK::Matrix pq;
     int m = 0;
     if (plant.num_constraints() > 0) {
@@ -425,79 +516,11 @@ ReducedBasis reduced_basis(Instance &instance, double t, const double *x, const 
         }
         m = pq.nrow();
     }
-    const int nf = static_cast<int>(free.size());
-    std::vector<double> phi(static_cast<size_t>(m) * nf);
-    for (int i = 0; i < m; ++i)
-        for (int j = 0; j < nf; ++j) phi[i * nf + j] = pq(i, plant.coordinate_q_index(free[j]));
-    std::vector<int> pivot_rows, pivot_cols;
-    pivot_split(phi, m, nf, pivot_rows, pivot_cols);
-    std::vector<bool> dependent(nf, false);
-    for (int pc : pivot_cols) dependent[pc] = true;
-    std::vector<int> dep_cols(pivot_cols);
-    std::sort(dep_cols.begin(), dep_cols.end());
-    for (int j = 0; j < nf; ++j)
-        (dependent[j] ? split.dependent : split.independent).push_back(free[j]);
-    const int r = static_cast<int>(dep_cols.size()), ni = nf - r;
-    std::vector<double> Md(static_cast<size_t>(r) * r);
-    X.assign(static_cast<size_t>(r) * ni, 0.0);
-    for (int i = 0; i < r; ++i) {
-        int di = 0, ii = 0;
-        for (int j = 0; j < nf; ++j) {
-            const double v = phi[pivot_rows[i] * nf + j];
-            if (dependent[j])
-                Md[i * r + di++] = v;
-            else
-                X[i * ni + ii++] = v;
-        }
-    }
-    std::vector<double> Mcopy(Md);
-    if (r > 0) solve_in_place(Md, X, r, ni);
-
-    // z: the independent coordinates, their speeds, then every state after the speeds.
-    for (int c : split.independent) basis.states.push_back(c);
-    for (int c : split.independent) basis.states.push_back(nc + c);
-    for (int j = 2 * nc; j < nx; ++j) basis.states.push_back(j);
-    const int nz = basis.nz();
-    basis.T.assign(static_cast<size_t>(nx) * nz, 0.0);
-    auto T = [&](int row, int col) -> double & {
-        return basis.T[static_cast<size_t>(row) * nz + col];
-    };
-    for (int k = 0; k < ni; ++k) {
-        T(split.independent[k], k) = 1.0;
-        T(nc + split.independent[k], ni + k) = 1.0;
-        for (int i = 0; i < r; ++i) {
-            T(split.dependent[i], k) = -X[i * ni + k];
-            T(nc + split.dependent[i], ni + k) = -X[i * ni + k];
-        }
-    }
-    for (int j = 2 * nc; j < nx; ++j) T(j, 2 * ni + (j - 2 * nc)) = 1.0;
-
-    // Moving speeds: a position change turns the velocity constraint Pq(q) u = 0, so the
-    // dependent speeds follow: Pq_D du_D = -(dPq/dq dq) u0 (zero at rest).
+    const ConstraintSplit split = split_coordinates(plant, pq, m);
+    fill_basis(split, nc, basis);
     bool moving = false;
     for (int c = 0; c < nc; ++c) moving = moving || x[nc + c] != 0.0;
-    if (r > 0 && moving) {
-        std::vector<double> xs(x, x + nx), rhs(static_cast<size_t>(r) * ni);
-        SimTK::Vector qdot(pq.ncol(), 0.0);
-        for (int c = 0; c < nc; ++c) qdot[plant.coordinate_q_index(c)] = x[nc + c];
-        for (int k = 0; k < ni; ++k) {
-            double h = std::numeric_limits<double>::infinity();
-            for (int j = 0; j < nc; ++j)
-                if (T(j, k) != 0.0)
-                    h = std::min(h, kGeometryStep * step_scale(x[j]) / std::fabs(T(j, k)));
-            SimTK::Vector pv[2];
-            for (int side = 0; side < 2; ++side) {
-                const double s = side == 0 ? h : -h;
-                for (int j = 0; j < nc; ++j) xs[j] = x[j] + s * T(j, k);
-                pv[side] = constraint_jacobian(instance, t, xs.data(), u) * qdot;
-            }
-            for (int i = 0; i < r; ++i)
-                rhs[i * ni + k] = (pv[0][pivot_rows[i]] - pv[1][pivot_rows[i]]) / (2 * h);
-        }
-        solve_in_place(Mcopy, rhs, r, ni);
-        for (int k = 0; k < ni; ++k)
-            for (int i = 0; i < r; ++i) T(nc + split.dependent[i], k) = -rhs[i * ni + k];
-    }
+    if (split.r() > 0 && moving) follow_moving_speeds(instance, t, x, u, split, basis);
     return basis;
 }
 
