@@ -36,9 +36,9 @@ if [ "${SINEW_SKIP_SANITIZERS:-0}" != 1 ]; then
   start=$(date +%s)
   SINEW_BUILD_DIR=$root/build-asan "$root/scripts/build.sh" -DSINEW_SANITIZE=ON
   # Octave, Scilab, Python (the viewer's checker and script_linearize too), the find_package
-  # consumer and the FMI call test's C program load the instrumented libsinew into uninstrumented programs (ASan must
-  # come first in a process); their glue is covered by the Release run, the library itself by
-  # every other test here.
+  # consumer and the FMI call test's C program load the instrumented libsinew into
+  # uninstrumented programs (ASan must come first in a process); their glue is covered by the
+  # Release run, the library itself by every other test here.
   ASAN_OPTIONS=detect_leaks=0 SINEW_SANITIZED=1 run_ctest "$root/build-asan" -j"$(nproc)" \
     --timeout 1800 -E 'script_(octave|scilab|python|find_package|fmu_calls|viewer|linearize)'
   echo "sanitizer suite: $(( $(date +%s) - start )) s"
