@@ -136,8 +136,10 @@ std::vector<double> read_state(const Plant &plant, const std::string &path, cons
 std::vector<double> read_inputs(const Plant &plant, const std::vector<double> &x,
                                 const std::string *text) {
     std::vector<double> u(plant.num_inputs(), 0.0);
-    for (const auto &m : plant.muscles())
-        if (m.input >= 0) u[m.input] = x[m.first_state];  // the activation state comes first
+    for (const auto &m : plant.muscles()) {
+        const int a = plant.state_index(m.model->name() + ".activation");
+        if (m.input >= 0 && a >= 0) u[m.input] = x[a];
+    }
     if (!text) return u;
     const std::vector<std::string> items = split(*text, ',');
     const bool by_name = !items.empty() && items[0].find('=') != std::string::npos;
