@@ -190,7 +190,7 @@ class Differencer {
                     relative_change(previous_, estimate_),
                     std::max(relative_rounding(fp_, fm_, span, estimate_.data(), largest),
                              relative_rounding(gp_, gm_, span, estimate_.data() + nf, largest)));
-                if (error < least) {
+                if (k == 1 || error < least) {  // the first pair stands if none is finite
                     least = error;
                     best_ = estimate_;
                 }
