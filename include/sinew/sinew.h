@@ -222,11 +222,11 @@ SINEW_API sinew_status sinew_linearize(sinew_instance *s, double t, const double
  * speeds, then every muscle state; a coordinate is dependent if it is a pivot column of the
  * position constraint Jacobian at x (complete pivoting, so the dependent block is well
  * conditioned); locked and prescribed coordinates are in neither. A model without constraints
- * keeps every free coordinate. u (nullable) only matters through the state it loads. On success
- * nz (not null) is written (call with states and T null to size them), and states (nz ints)
- * and T if not null. WARNING if x is off the constraint manifold by more than 1e-6 (sinew_project it first);
- * ERROR for joints whose speeds are not their coordinates' rates (ball, free, gimbal) in a
- * constrained model. */
+ * keeps every free coordinate. u (nullable) only matters through the state it loads. On
+ * success nz (not null) is written (call with states and T null to size them), and states
+ * (nz ints) and T if not null. WARNING if x is off the constraint manifold by more than 1e-6
+ * (sinew_project it first); ERROR for joints whose speeds are not their coordinates' rates
+ * (ball, free, gimbal) in a constrained model. */
 SINEW_API sinew_status sinew_reduced_basis(sinew_instance *s, double t, const double *x,
                                            const double *u, int *nz, int *states, double *T);
 

@@ -14,8 +14,8 @@ namespace sinew {
 namespace {
 
 // Each column is differenced at the steps h_k = kLargestStep 10^-k max(|v|, 1), k < kSteps,
-// for the perturbed value v, and keeps the estimate whose change from the next larger step is
-// least: truncation error shrinks with the step, rounding and solver noise grow as it shrinks,
+// for the perturbed value v, and keeps the estimate of least error (its change from the next
+// larger step, or its rounding if larger): truncation error shrinks with the step, rounding grows,
 // and muscles make the right step differ by orders of magnitude between columns (a fiber
 // length near zero fiber velocity needs 1e-8 m, a joint angle is smooth at 1e-4 rad).
 const double kLargestStep = 1e-3;
