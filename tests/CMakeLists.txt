@@ -73,3 +73,9 @@ endforeach()
 if(TARGET test_locale)
   target_sources(test_locale PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/options.cpp)
 endif()
+
+# The linearisation's C ABI (tests/test_linearization.cpp), compiled in as above.
+if(TARGET test_linearization)
+  target_sources(test_linearization PRIVATE ${CMAKE_SOURCE_DIR}/src/abi/sinew_abi.cpp
+    ${CMAKE_SOURCE_DIR}/src/abi/sinew_linearize.cpp)
+endif()

@@ -89,6 +89,13 @@ def _declare(lib):
         "sinew_storage_declared_rows": (c_int, [c_void_p]),
         "sinew_storage_num_comments": (c_int, [c_void_p]),
         "sinew_storage_comment": (c_char_p, [c_void_p, c_int]),
+        "sinew_linearize": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p] +
+                            [_c_double_p] * 4),
+        "sinew_linearize_reduced": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p] +
+                                    [_c_double_p] * 4),
+        "sinew_reduced_basis": (c_int, [c_void_p, c_double, _c_double_p, _c_double_p,
+                                        ctypes.POINTER(c_int), ctypes.POINTER(c_int),
+                                        _c_double_p]),
     }
     for name, (restype, argtypes) in sig.items():
         fn = getattr(lib, name)
