@@ -75,7 +75,7 @@ Status Instance::load(double t, const double *x, const double *u, SimTK::Stage s
         int &kinematics = direct_.tree.current;  // Sinew's own kinematics, as the stages
         if (loaded_ && t == loaded_t_ && same(0, nc)) {
             const bool same_speeds = same(nc, 2 * nc);
-            if (!defer) plant_->x_tail_to_state(x, same_speeds ? 2 * nc : nc, state_);
+            if (!defer) plant_->layout().x_tail_to_state(x, same_speeds ? 2 * nc : nc, state_);
             if (!same_speeds) kinematics = std::min(kinematics, 1);
         } else {
             if (!defer) {
@@ -190,7 +190,7 @@ Status Instance::derivatives(double t, const double *x, const double *u, double 
             status = note_path_warning(status);
         } else {
             status = note_path_warning(load(t, x, u, SimTK::Stage::Acceleration));
-            plant_->ydot_to_xdot(state_, xdot_scratch_.data());
+            plant_->layout().ydot_to_xdot(state_, xdot_scratch_.data());
         }
         const int nx = plant_->num_states();
         for (int i = 0; i < nx; ++i) {

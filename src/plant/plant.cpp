@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "model/error.h"
 #include "muscle/smooth_curves.h"
@@ -184,6 +183,87 @@ void check_transform_axes(const JointSpec &j) {
     }
 }
 
+SimTK::Body::Rigid rigid_body(const BodySpec &b) {
+    SimTK::Inertia central(Vec3(b.inertia[0], b.inertia[1], b.inertia[2]),
+                           Vec3(b.inertia[3], b.inertia[4], b.inertia[5]));
+    Vec3 com = to_vec3(b.mass_center);
+    return SimTK::Body::Rigid(
+        SimTK::MassProperties(b.mass, com, central.shiftFromMassCenter(-com, b.mass)));
+}
+
+// A CustomJoint that is one plain rotation (custom_joint_is_pin): a Pin whose joint frames are
+// rotated so that their z axis is the rotation axis.
+SimTK::MobilizedBody custom_pin(SimTK::MobilizedBody &parent, const Transform &X_PF,
+                                const SimTK::Body::Rigid &body, const Transform &X_BM,
+                                const Vec3 &axis, const Vec3 &translation) {
+    Rotation R_axis(SimTK::UnitVec3(axis), SimTK::ZAxis);
+    return SimTK::MobilizedBody::Pin(parent, X_PF * Transform(R_axis, translation), body,
+                                     X_BM * Transform(R_axis, Vec3(0)));
+}
+
+// Any other CustomJoint: Simbody's function-based mobilizer, each TransformAxis a function of
+// at most one of the joint's own coordinates.
+SimTK::MobilizedBody function_based(const ModelSpec &spec, const JointSpec &j,
+                                    SimTK::MobilizedBody &parent, const Transform &X_PF,
+                                    const SimTK::Body::Rigid &body, const Transform &X_BM) {
+    check_transform_axes(j);
+    std::vector<const SimTK::Function *> functions;
+    std::vector<std::vector<int>> indices;
+    std::vector<Vec3> axes;
+    for (const auto &axis : j.spatial_transform) {
+        std::vector<int> idx;
+        for (int c : axis.coordinates) {
+            auto it = std::find(j.coordinates.begin(), j.coordinates.end(), c);
+            if (it == j.coordinates.end())
+                throw Error(where_text(j.where) + "CustomJoint '" + j.name +
+                            "': a TransformAxis names coordinate '" + spec.coordinates[c].name +
+                            "' that belongs to another joint");
+            idx.push_back(static_cast<int>(it - j.coordinates.begin()));
+        }
+        if (idx.size() > 1)
+            throw Error(where_text(j.where) + "CustomJoint '" + j.name +
+                        "': a TransformAxis function of several coordinates is not supported");
+        functions.push_back(new FunctionAdapter(axis.function, static_cast<int>(idx.size())));
+        indices.push_back(idx);
+        Vec3 a = to_vec3(axis.axis);
+        axes.push_back(a.norm() > 0 ? a / a.norm() : a);
+    }
+    return SimTK::MobilizedBody::FunctionBased(
+        parent, X_PF, body, X_BM, static_cast<int>(j.coordinates.size()), functions, indices, axes);
+}
+
+// The mobilizer of joint j, by its kind, between `parent` and the new `body`.
+SimTK::MobilizedBody make_mobilizer(const ModelSpec &spec, const JointSpec &j,
+                                    SimTK::MobilizedBody &parent, const SimTK::Body::Rigid &body) {
+    using MB = SimTK::MobilizedBody;
+    const Transform X_PF = to_transform(j.parent_frame), X_BM = to_transform(j.child_frame);
+    switch (j.type) {
+        case JointType::Weld:
+            return MB::Weld(parent, X_PF, body, X_BM);
+        case JointType::Pin:
+            return MB::Pin(parent, X_PF, body, X_BM);
+        case JointType::Slider:
+            return MB::Slider(parent, X_PF, body, X_BM);
+        case JointType::Ball:
+            return MB::Ball(parent, X_PF, body, X_BM);
+        case JointType::Free:
+            return MB::Free(parent, X_PF, body, X_BM);
+        case JointType::Planar:
+            return MB::Planar(parent, X_PF, body, X_BM);
+        case JointType::Universal:
+            return MB::Universal(parent, X_PF, body, X_BM);
+        case JointType::Gimbal:
+            return MB::Gimbal(parent, X_PF, body, X_BM);
+        case JointType::Custom: {
+            Vec3 axis, translation(0);
+            if (custom_joint_is_pin(j, axis, translation))
+                return custom_pin(parent, X_PF, body, X_BM, axis, translation);
+            return function_based(spec, j, parent, X_PF, body, X_BM);
+        }
+    }
+    throw Error(where_text(j.where) + "joint '" + j.name + "': unknown joint type");
+}
+
 }  // namespace
 
 void Plant::build_bodies_and_joints() {
@@ -192,13 +272,28 @@ void Plant::build_bodies_and_joints() {
         throw Error(spec_.source_file + ": the model has no ground body");
     body_mobod_.assign(nb, SimTK::MobilizedBodyIndex());
     body_mobod_[0] = SimTK::GroundIndex;
-    coordinate_q_.assign(spec_.coordinates.size(), -1);
-    coordinate_u_.assign(spec_.coordinates.size(), -1);
-
     // Mobilizer-local index of each coordinate, to map onto Simbody's Q and U after topology.
-    std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> coord_mobility(spec_.coordinates.size());
+    CoordinateMobility coord_mobility(spec_.coordinates.size());
+    build_joints_in_tree_order(coord_mobility);
+    for (size_t b = 1; b < nb; ++b)
+        if (!body_mobod_[b].isValid())
+            throw Error(where_text(spec_.bodies[b].where) + "Body '" + spec_.bodies[b].name +
+                        "' has no joint connecting it to the model");
+    for (size_t c = 0; c < spec_.coordinates.size(); ++c)
+        if (!coord_mobility[c].first.isValid())
+            throw Error(where_text(spec_.coordinates[c].where) + "Coordinate '" +
+                        spec_.coordinates[c].name + "' belongs to no joint");
 
-    // Build joints in tree order: a joint can be built once its parent body exists.
+    build_coordinate_motions(coord_mobility);
+    build_constraints(coord_mobility);
+    if (spec_.gravity != Vec3d{0, 0, 0})
+        gravity_index_ =
+            SimTK::Force::UniformGravity(forces_, matter_, to_vec3(spec_.gravity)).getForceIndex();
+    map_coordinates(coord_mobility);
+}
+
+// A joint is built once its parent body exists.
+void Plant::build_joints_in_tree_order(CoordinateMobility &coord_mobility) {
     std::vector<bool> built(spec_.joints.size(), false);
     size_t remaining = spec_.joints.size();
     while (remaining > 0) {
@@ -214,81 +309,9 @@ void Plant::build_bodies_and_joints() {
                 throw Error(where_text(j.where) + joint_type_name(j.type) + " '" + j.name +
                             "': body '" + spec_.bodies[j.child_body].name +
                             "' already has a joint (closed loops need a constraint)");
-            const BodySpec &b = spec_.bodies[j.child_body];
-            SimTK::Inertia central(Vec3(b.inertia[0], b.inertia[1], b.inertia[2]),
-                                   Vec3(b.inertia[3], b.inertia[4], b.inertia[5]));
-            Vec3 com = to_vec3(b.mass_center);
-            SimTK::MassProperties mp(b.mass, com, central.shiftFromMassCenter(-com, b.mass));
-            SimTK::Body::Rigid body(mp);
             SimTK::MobilizedBody &parent = matter_.updMobilizedBody(body_mobod_[j.parent_body]);
-            Transform X_PF = to_transform(j.parent_frame);
-            Transform X_BM = to_transform(j.child_frame);
-            SimTK::MobilizedBody mobod;
-            Vec3 pin_axis, pin_translation(0);
-            switch (j.type) {
-                case JointType::Weld:
-                    mobod = SimTK::MobilizedBody::Weld(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Pin:
-                    mobod = SimTK::MobilizedBody::Pin(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Slider:
-                    mobod = SimTK::MobilizedBody::Slider(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Ball:
-                    mobod = SimTK::MobilizedBody::Ball(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Free:
-                    mobod = SimTK::MobilizedBody::Free(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Planar:
-                    mobod = SimTK::MobilizedBody::Planar(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Universal:
-                    mobod = SimTK::MobilizedBody::Universal(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Gimbal:
-                    mobod = SimTK::MobilizedBody::Gimbal(parent, X_PF, body, X_BM);
-                    break;
-                case JointType::Custom:
-                    if (custom_joint_is_pin(j, pin_axis, pin_translation)) {
-                        // Rotate both joint frames so that their z axis is the rotation axis.
-                        Rotation R_axis(SimTK::UnitVec3(pin_axis), SimTK::ZAxis);
-                        Transform X_PF2 = X_PF * Transform(R_axis, pin_translation);
-                        Transform X_BM2 = X_BM * Transform(R_axis, Vec3(0));
-                        mobod = SimTK::MobilizedBody::Pin(parent, X_PF2, body, X_BM2);
-                    } else {
-                        check_transform_axes(j);
-                        std::vector<const SimTK::Function *> functions;
-                        std::vector<std::vector<int>> indices;
-                        std::vector<Vec3> axes;
-                        for (const auto &axis : j.spatial_transform) {
-                            std::vector<int> idx;
-                            for (int c : axis.coordinates) {
-                                auto it = std::find(j.coordinates.begin(), j.coordinates.end(), c);
-                                if (it == j.coordinates.end())
-                                    throw Error(where_text(j.where) + "CustomJoint '" + j.name +
-                                                "': a TransformAxis names coordinate '" +
-                                                spec_.coordinates[c].name +
-                                                "' that belongs to another joint");
-                                idx.push_back(static_cast<int>(it - j.coordinates.begin()));
-                            }
-                            if (idx.size() > 1)
-                                throw Error(where_text(j.where) + "CustomJoint '" + j.name +
-                                            "': a TransformAxis function of several coordinates "
-                                            "is not supported");
-                            functions.push_back(
-                                new FunctionAdapter(axis.function, static_cast<int>(idx.size())));
-                            indices.push_back(idx);
-                            Vec3 a = to_vec3(axis.axis);
-                            axes.push_back(a.norm() > 0 ? a / a.norm() : a);
-                        }
-                        mobod = SimTK::MobilizedBody::FunctionBased(
-                            parent, X_PF, body, X_BM, static_cast<int>(j.coordinates.size()),
-                            functions, indices, axes);
-                    }
-                    break;
-            }
+            const SimTK::MobilizedBody mobod =
+                make_mobilizer(spec_, j, parent, rigid_body(spec_.bodies[j.child_body]));
             body_mobod_[j.child_body] = mobod.getMobilizedBodyIndex();
             for (size_t k = 0; k < j.coordinates.size(); ++k)
                 coord_mobility[j.coordinates[k]] = {mobod.getMobilizedBodyIndex(),
@@ -297,29 +320,18 @@ void Plant::build_bodies_and_joints() {
             --remaining;
             progress = true;
         }
-        if (!progress) {
-            for (size_t ji = 0; ji < spec_.joints.size(); ++ji)
-                if (!built[ji])
-                    throw Error(where_text(spec_.joints[ji].where) + "joint '" +
-                                spec_.joints[ji].name + "' is not connected to ground");
-        }
+        if (progress) continue;
+        for (size_t ji = 0; ji < spec_.joints.size(); ++ji)
+            if (!built[ji])
+                throw Error(where_text(spec_.joints[ji].where) + "joint '" + spec_.joints[ji].name +
+                            "' is not connected to ground");
     }
-    for (size_t b = 1; b < nb; ++b)
-        if (!body_mobod_[b].isValid())
-            throw Error(where_text(spec_.bodies[b].where) + "Body '" + spec_.bodies[b].name +
-                        "' has no joint connecting it to the model");
-    for (size_t c = 0; c < spec_.coordinates.size(); ++c)
-        if (!coord_mobility[c].first.isValid())
-            throw Error(where_text(spec_.coordinates[c].where) + "Coordinate '" +
-                        spec_.coordinates[c].name + "' belongs to no joint");
+}
 
-    build_coordinate_motions(coord_mobility);
-    build_constraints(coord_mobility);
-    if (spec_.gravity != Vec3d{0, 0, 0})
-        gravity_index_ =
-            SimTK::Force::UniformGravity(forces_, matter_, to_vec3(spec_.gravity)).getForceIndex();
-
-    // Map coordinates onto the state's Q and U after building the topology.
+// Each coordinate's Q and U index in the State, known once the topology is.
+void Plant::map_coordinates(const CoordinateMobility &coord_mobility) {
+    coordinate_q_.assign(spec_.coordinates.size(), -1);
+    coordinate_u_.assign(spec_.coordinates.size(), -1);
     system_.realizeTopology();
     SimTK::State s = system_.getDefaultState();
     matter_.setUseEulerAngles(s, true);
@@ -336,8 +348,7 @@ void Plant::build_bodies_and_joints() {
 // locked or prescribed gets a Motion instead: Simbody then takes its mobilities out of the
 // dynamics, so a locked coordinate's rates are exactly 0 and a prescribed one's acceleration is
 // exactly f''(t). Each counts as one constraint equation.
-void Plant::build_coordinate_motions(
-    const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility) {
+void Plant::build_coordinate_motions(const CoordinateMobility &coord_mobility) {
     coordinate_motion_.assign(spec_.coordinates.size(), nullptr);
     for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
         const CoordinateSpec &cs = spec_.coordinates[c];
@@ -405,8 +416,7 @@ std::string Plant::massless_motion(double t, const double *x) const {
            ", with nothing of mass beyond them); such a model is for kinematics (sinew analyze)";
 }
 
-void Plant::build_constraints(
-    const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility) {
+void Plant::build_constraints(const CoordinateMobility &coord_mobility) {
     for (const ConstraintSpec &c : spec_.constraints) {
         if (!c.enabled) continue;
         auto body = [&](int b) -> SimTK::MobilizedBody & {
@@ -631,190 +641,27 @@ void Plant::build_layout() {
         throw Error(spec_.source_file + ": internal: " + std::to_string(nq) + " q and " +
                     std::to_string(nu) + " u for " + std::to_string(num_coordinates()) +
                     " coordinates");
-    auto joint_name = [&](int c) { return spec_.joints[spec_.coordinates[c].joint].name; };
-    for (int c = 0; c < num_coordinates(); ++c) {
-        state_names_.push_back(spec_.coordinates[c].name);
-        state_alias_names_.push_back("/jointset/" + joint_name(c) + "/" +
-                                     spec_.coordinates[c].name + "/value");
-        x_to_y_.push_back(coordinate_q_[c]);
-    }
-    for (int c = 0; c < num_coordinates(); ++c) {
-        state_names_.push_back(spec_.coordinates[c].name + "_u");
-        state_alias_names_.push_back("/jointset/" + joint_name(c) + "/" +
-                                     spec_.coordinates[c].name + "/speed");
-        x_to_y_.push_back(nq + coordinate_u_[c]);
-    }
+    layout_ = StateLayout(spec_, coordinate_q_, coordinate_u_, nq);
     if (muscle_force_) {
         const int z0 = nq + nu + default_state_.getZStart(muscle_force_->subsystem()) +
                        muscle_force_->first_z();
         int k = 0;
         for (auto &m : muscles_) {
             m.first_state = num_states();
-            for (int i = 0; i < m.model->num_states(); ++i) {
-                state_names_.push_back(m.model->name() + "." + m.model->state_suffix(i));
-                state_alias_names_.push_back("/forceset/" + m.model->name() + "/" +
-                                             m.model->state_suffix(i));
-                x_to_y_.push_back(z0 + k++);
-            }
+            for (int i = 0; i < m.model->num_states(); ++i)
+                layout_.add_muscle_state(m.model->name(), m.model->state_suffix(i), z0 + k++);
         }
     }
 }
 
 void Plant::build_outputs() {
-    for (int i = 0; i < num_states(); ++i)
-        available_outputs_.push_back({state_names_[i], OutputKind::State, i, 0, false});
-    for (int c = 0; c < num_coordinates(); ++c)
-        available_outputs_.push_back({spec_.coordinates[c].name + ".acceleration",
-                                      OutputKind::CoordinateAccel, c, 0, false});
-    static const struct {
-        const char *suffix;
-        MuscleField field;
-    } fields[] = {{"tendon_force", MuscleField::TendonForce},
-                  {"fiber_velocity", MuscleField::FiberVelocity},
-                  {"normalized_fiber_length", MuscleField::NormalizedFiberLength},
-                  {"pennation_angle", MuscleField::PennationAngle},
-                  {"tendon_length", MuscleField::TendonLength},
-                  {"active_fiber_force", MuscleField::ActiveFiberForce},
-                  {"passive_fiber_force", MuscleField::PassiveFiberForce},
-                  {"length", MuscleField::Length},
-                  {"lengthening_speed", MuscleField::LengtheningSpeed}};
-    for (int m = 0; m < num_muscles(); ++m) {
-        available_outputs_.push_back({muscles_[m].model->name() + ".excitation",
-                                      OutputKind::Excitation, muscles_[m].input, 0, true});
-        for (const auto &f : fields)
-            available_outputs_.push_back({muscles_[m].model->name() + "." + f.suffix,
-                                          OutputKind::MuscleQuantity, m, static_cast<int>(f.field),
-                                          false});
-    }
-    for (const auto &a : actuators_)
-        available_outputs_.push_back(
-            {a.model->name() + ".control", OutputKind::Excitation, a.input, 0, true});
-    for (int j = 0; j < num_path_forces(); ++j) {
-        const PathForceEntry &p = path_forces_[j];
-        const std::string &name = spec_.forces[p.force_index].name;
-        const int k = num_muscles() + j;  // its workspace index
-        if (p.input >= 0)
-            available_outputs_.push_back(
-                {name + ".control", OutputKind::Excitation, p.input, 0, true});
-        available_outputs_.push_back({name + ".tension", OutputKind::MuscleQuantity, k,
-                                      static_cast<int>(MuscleField::TendonForce), p.input >= 0});
-        available_outputs_.push_back({name + ".length", OutputKind::MuscleQuantity, k,
-                                      static_cast<int>(MuscleField::Length), false});
-        available_outputs_.push_back({name + ".lengthening_speed", OutputKind::MuscleQuantity, k,
-                                      static_cast<int>(MuscleField::LengtheningSpeed), false});
-    }
-    for (size_t k = 0; k < spec_.markers.size(); ++k)
-        for (int axis = 0; axis < 3; ++axis)
-            available_outputs_.push_back({spec_.markers[k].name + "." + "xyz"[axis],
-                                          OutputKind::MarkerPosition, static_cast<int>(k), axis,
-                                          false});
-
-    // Selection: comma-separated groups or names.
-    std::stringstream list(options_.outputs.empty() ? "states" : options_.outputs);
-    std::string item;
-    auto add_suffix = [&](const std::string &suffix) {
-        for (const auto &o : available_outputs_)
-            if (o.name.size() > suffix.size() &&
-                o.name.compare(o.name.size() - suffix.size(), suffix.size(), suffix) == 0)
-                outputs_.push_back(o);
-    };
-    while (std::getline(list, item, ',')) {
-        while (!item.empty() && item.front() == ' ') item.erase(item.begin());
-        while (!item.empty() && item.back() == ' ') item.pop_back();
-        if (item.empty()) continue;
-        if (item == "states") {
-            for (int i = 0; i < num_states(); ++i) outputs_.push_back(available_outputs_[i]);
-        } else if (item == "coordinates") {
-            for (int i = 0; i < num_coordinates(); ++i) outputs_.push_back(available_outputs_[i]);
-        } else if (item == "speeds") {
-            for (int i = 0; i < num_coordinates(); ++i)
-                outputs_.push_back(available_outputs_[num_coordinates() + i]);
-        } else if (item == "activations") {
-            add_suffix(".activation");
-        } else if (item == "fiber_lengths") {
-            add_suffix(".fiber_length");
-        } else if (item == "muscle_forces") {
-            add_suffix(".tendon_force");
-        } else if (item == "excitations") {
-            add_suffix(".excitation");
-        } else if (item == "accelerations") {
-            add_suffix(".acceleration");
-        } else {
-            bool found = false;
-            for (const auto &o : available_outputs_)
-                if (o.name == item) {
-                    outputs_.push_back(o);
-                    found = true;
-                }
-            if (!found)
-                throw Error(spec_.source_file + ": output '" + item +
-                            "' is not an output of this model (see `sinew info`)");
-        }
-    }
-}
-
-bool Plant::output_feedthrough() const {
-    for (const auto &o : outputs_)
-        if (o.feedthrough) return true;
-    return false;
-}
-
-int Plant::state_index(const std::string &name) const {
-    for (int i = 0; i < num_states(); ++i)
-        if (state_names_[i] == name || state_alias_names_[i] == name) return i;
-    return -1;
+    outputs_ = OutputSelection(*this, options_.outputs);
 }
 
 int Plant::input_index(const std::string &name) const {
     for (int i = 0; i < num_inputs(); ++i)
         if (input_names_[i] == name || input_names_[i] + ".excitation" == name) return i;
     return -1;
-}
-
-// The state's Y is one contiguous vector; its elements are written through a pointer because
-// each Vector element access is an out-of-line call.
-void Plant::x_to_state(const double *x, SimTK::State &s) const {
-    SimTK::Vector &y = s.updY();
-    if (!y.hasContiguousData() || y.size() == 0) {
-        for (size_t i = 0; i < x_to_y_.size(); ++i) y[x_to_y_[i]] = x[i];
-        return;
-    }
-    double *yp = &y[0];
-    for (size_t i = 0; i < x_to_y_.size(); ++i) yp[x_to_y_[i]] = x[i];
-}
-
-void Plant::x_tail_to_state(const double *x, int first, SimTK::State &s) const {
-    const int nx = num_states(), nc = num_coordinates(), nq = s.getNQ(), nu = s.getNU();
-    if (first <= nc && nu > 0) {
-        SimTK::Vector &u = s.updU();  // invalidates Velocity
-        for (int i = nc; i < 2 * nc; ++i) u[x_to_y_[i] - nq] = x[i];
-    }
-    if (nx > 2 * nc) {
-        SimTK::Vector &z = s.updZ();  // invalidates Dynamics
-        double *zp = z.hasContiguousData() ? &z[0] : nullptr;
-        for (int i = 2 * nc; i < nx; ++i) {
-            const int k = x_to_y_[i] - nq - nu;
-            if (zp)
-                zp[k] = x[i];
-            else
-                z[k] = x[i];
-        }
-    }
-}
-
-void Plant::state_to_x(const SimTK::State &s, double *x) const {
-    const SimTK::Vector &y = s.getY();
-    for (size_t i = 0; i < x_to_y_.size(); ++i) x[i] = y[x_to_y_[i]];
-}
-
-void Plant::ydot_to_xdot(const SimTK::State &s, double *xdot) const {
-    const SimTK::Vector &ydot = s.getYDot();
-    if (!ydot.hasContiguousData() || ydot.size() == 0) {
-        for (size_t i = 0; i < x_to_y_.size(); ++i) xdot[i] = ydot[x_to_y_[i]];
-        return;
-    }
-    const double *yp = &ydot[0];
-    for (size_t i = 0; i < x_to_y_.size(); ++i) xdot[i] = yp[x_to_y_[i]];
 }
 
 void Plant::make_direct_scratch(DirectScratch &w) const {
@@ -879,8 +726,8 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
     const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
     const double *qdot = qdot_v.size() > 0 ? &qdot_v[0] : nullptr;
     const double *zdot = zdot_v.size() > 0 ? &zdot_v[0] : nullptr;
-    for (size_t i = 0; i < x_to_y_.size(); ++i) {
-        const int y = x_to_y_[i];
+    for (int i = 0; i < layout_.size(); ++i) {
+        const int y = layout_.y_index(i);
         xdot[i] = y < nq ? qdot[y] : y < nq + nu ? w.udot[y - nq] : zdot[y - nq - nu];
     }
 }

@@ -19,6 +19,8 @@
 #include "muscle/muscle_model.h"
 #include "path/geometry_path.h"
 #include "plant/force_elements.h"
+#include "plant/output_selection.h"
+#include "plant/state_layout.h"
 #include "plant/tree_dynamics.h"
 
 namespace sinew {
@@ -29,35 +31,6 @@ class ExcitationProvider {
   public:
     virtual ~ExcitationProvider() = default;
     virtual void excitations(double t, double *u) const = 0;
-};
-
-// What one output of the block is.
-enum class OutputKind {
-    State,            // x[index]
-    Excitation,       // u[index] (after clamping)
-    MuscleQuantity,   // muscle `index`, field `field`
-    CoordinateAccel,  // coordinate `index`'s acceleration
-    MarkerPosition,   // marker `index`, component `field` (ground frame)
-};
-enum class MuscleField {
-    TendonForce,
-    Activation,
-    FiberLength,
-    FiberVelocity,
-    NormalizedFiberLength,
-    PennationAngle,
-    TendonLength,
-    ActiveFiberForce,
-    PassiveFiberForce,
-    Length,
-    LengtheningSpeed
-};
-struct OutputSpec {
-    std::string name;
-    OutputKind kind = OutputKind::State;
-    int index = 0;
-    int field = 0;
-    bool feedthrough = false;  // depends directly on u
 };
 
 class MuscleForceImpl;  // the Force::Custom implementation (plant.cpp)
@@ -75,7 +48,7 @@ class Plant {
     const SimTK::MultibodySystem &system() const { return system_; }
     const SimTK::SimbodyMatterSubsystem &matter() const { return matter_; }
 
-    int num_states() const { return static_cast<int>(state_names_.size()); }
+    int num_states() const { return layout_.size(); }
     int num_inputs() const { return static_cast<int>(input_names_.size()); }
     int num_coordinates() const { return static_cast<int>(spec_.coordinates.size()); }
     int num_muscles() const { return static_cast<int>(muscles_.size()); }
@@ -88,13 +61,17 @@ class Plant {
         return i >= 0 && i < static_cast<int>(input_is_excitation_.size()) &&
                input_is_excitation_[i];
     }
-    const std::vector<std::string> &state_names() const { return state_names_; }
-    // The same states as OpenSim 4 names them (/jointset/J/C/value, /forceset/M/activation).
-    const std::vector<std::string> &state_path_names() const { return state_alias_names_; }
+    // The state vector's names and its mapping onto Simbody's State (state_layout.h); the
+    // accessors below it are its most used parts.
+    const StateLayout &layout() const { return layout_; }
+    const std::vector<std::string> &state_names() const { return layout_.names(); }
+    const std::vector<std::string> &state_path_names() const { return layout_.path_names(); }
     const std::vector<std::string> &input_names() const { return input_names_; }
-    const std::vector<OutputSpec> &outputs() const { return outputs_; }
-    const std::vector<OutputSpec> &available_outputs() const { return available_outputs_; }
-    bool output_feedthrough() const;
+    // The outputs offered and selected (output_selection.h).
+    const OutputSelection &output_selection() const { return outputs_; }
+    const std::vector<OutputSpec> &outputs() const { return outputs_.selected(); }
+    const std::vector<OutputSpec> &available_outputs() const { return outputs_.available(); }
+    bool output_feedthrough() const { return outputs_.feedthrough(); }
     int num_constraints() const { return num_constraints_; }
     // The function of time a locked (constant) or prescribed coordinate follows; null if free.
     const FunctionPtr &coordinate_motion(int c) const { return coordinate_motion_[c]; }
@@ -106,7 +83,7 @@ class Plant {
 
     // Index of a state by name; accepts OpenSim 4.x paths (/jointset/J/C/value, .../speed,
     // /forceset/M/activation) as well as the 3.x names. -1 if absent.
-    int state_index(const std::string &name) const;
+    int state_index(const std::string &name) const { return layout_.index(name); }
     int input_index(const std::string &name) const;
 
     struct MuscleEntry {
@@ -161,13 +138,8 @@ class Plant {
     const SimTK::State &default_state() const { return default_state_; }
 
     // x <-> Simbody State.
-    void x_to_state(const double *x, SimTK::State &s) const;
-    // Writes only x[first..]: first = num_coordinates() sets the speeds and muscle states (the
-    // Position stage stays valid), 2 num_coordinates() the muscle states alone (Velocity stays
-    // valid). x's other entries must already be in s.
-    void x_tail_to_state(const double *x, int first, SimTK::State &s) const;
-    void state_to_x(const SimTK::State &s, double *x) const;
-    void ydot_to_xdot(const SimTK::State &s, double *xdot) const;
+    void x_to_state(const double *x, SimTK::State &s) const { layout_.x_to_state(x, s); }
+    void state_to_x(const SimTK::State &s, double *x) const { layout_.state_to_x(s, x); }
 
     // Derivatives without Simbody's Dynamics and Acceleration stages (unconstrained trees,
     // unless the load option dynamics=simbody): the forces summed here and TreeDynamics.
@@ -231,11 +203,13 @@ class Plant {
     Plant(const ModelSpec &spec, const LoadOptions &options);
     // Throws DiscardError naming the body whose joint makes the mass matrix singular.
     [[noreturn]] void throw_singular(int mobilized_body, double t) const;
+    // Each coordinate's mobilizer and its index among that mobilizer's coordinates.
+    using CoordinateMobility = std::vector<std::pair<SimTK::MobilizedBodyIndex, int>>;
     void build_bodies_and_joints();
-    void build_coordinate_motions(
-        const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
-    void build_constraints(
-        const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
+    void build_joints_in_tree_order(CoordinateMobility &coord_mobility);
+    void map_coordinates(const CoordinateMobility &coord_mobility);
+    void build_coordinate_motions(const CoordinateMobility &coord_mobility);
+    void build_constraints(const CoordinateMobility &coord_mobility);
     void build_muscles();
     void build_controllers();
     void build_layout();
@@ -271,10 +245,9 @@ class Plant {
     std::vector<ExternalLoadEntry> external_loads_;
     int num_constraints_ = 0;
 
-    std::vector<std::string> state_names_, input_names_;
-    std::vector<std::string> state_alias_names_;  // 4.x path names, same order as state_names_
-    std::vector<int> x_to_y_;                     // x index -> Simbody Y index
-    std::vector<OutputSpec> outputs_, available_outputs_;
+    std::vector<std::string> input_names_;
+    StateLayout layout_;
+    OutputSelection outputs_;
     SimTK::State default_state_;
 };
 
