@@ -5,6 +5,7 @@
 
 #include "model/error.h"
 #include "muscle/smooth_curves.h"
+#include "plant/evaluation_stages.h"
 #include "plant/muscle_force.h"
 #include "plant/simbody_build.h"
 #include "plant/spec_geometry.h"
@@ -605,27 +606,7 @@ void Plant::build_layout() {
     default_state_ = system_.getDefaultState();
     matter_.setUseEulerAngles(default_state_, true);
     system_.realizeModel(default_state_);
-    // Contact forces read the contact subsystem's Dynamics-stage cache: those plants take
-    // Simbody's realize.
-    if (options_.direct_dynamics && num_constraints_ == 0 && !system_.hasContactSubsystem()) {
-        tree_ = std::make_unique<TreeDynamics>(matter_, default_state_);
-        body_weight_.assign(matter_.getNumBodies(), Vec3(0));
-        body_mass_center_.assign(matter_.getNumBodies(), Vec3(0));
-        for (int b = 1; b < matter_.getNumBodies(); ++b) {
-            const SimTK::MassProperties &mp = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b))
-                                                  .getBodyMassProperties(default_state_);
-            body_weight_[b] = mp.getMass() * to_vec3(spec_.gravity);
-            body_mass_center_[b] = mp.getMassCenter();
-        }
-        // Own kinematics need every force to be one that takes poses and velocities from them:
-        // gravity, and the muscle force (external loads, coordinate actuators).
-        int own_forces = (gravity_index_ >= 0 ? 1 : 0) + (muscle_force_index_ >= 0 ? 1 : 0);
-        bool actuators_ok = true;
-        for (const auto &a : actuators_)
-            if (a.model->type() != "CoordinateActuator") actuators_ok = false;
-        own_kinematics_ = options_.own_kinematics && tree_->own_kinematics() &&
-                          forces_.getNumForces() == own_forces && actuators_ok;
-    }
+    stages_ = make_evaluation_stages(*this, default_state_);
     const int nq = default_state_.getNQ();
     const int nu = default_state_.getNU();
     for (size_t c = 0; c < spec_.coordinates.size(); ++c) {
@@ -664,113 +645,12 @@ int Plant::input_index(const std::string &name) const {
     return -1;
 }
 
-void Plant::make_direct_scratch(DirectScratch &w) const {
-    if (!tree_) return;
-    const int nb = matter_.getNumBodies(), nu = default_state_.getNU();
-    w.body_forces.resize(nb);
-    w.body_one.resize(nb);
-    w.particles.resize(matter_.getNumParticles());
-    w.mobility_forces.resize(nu);
-    w.mobility_one.resize(nu);
-    w.udot.assign(nu, 0.0);
-    w.q.assign(default_state_.getNQ(), 0.0);
-    w.u.assign(nu, 0.0);
-    tree_->make_scratch(w.tree);
+bool Plant::has_direct_dynamics() const {
+    return stages_->kind() != EvaluationStages::Kind::Simbody;
 }
 
-void Plant::throw_singular(int mobilized_body, double t) const {
-    std::string name = "#" + std::to_string(mobilized_body);
-    for (size_t b = 0; b < body_mobod_.size(); ++b)
-        if (body_mobod_[b] == mobilized_body) name = "'" + spec_.bodies[b].name + "'";
-    throw DiscardError("body " + name +
-                       " makes the mass matrix singular at t = " + std::to_string(t) +
-                       " (it has no mass or inertia for its joint to move): the model cannot "
-                       "be evaluated here");
-}
-
-void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const {
-    const int nb = w.body_forces.size(), nu = w.mobility_forces.size();
-    // Contiguous data through pointers: each Vector element access is an out-of-line call.
-    SimTK::SpatialVec *body = nb > 0 ? &w.body_forces[0] : nullptr;
-    double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
-    for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
-    for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
-    tree_->load_poses(s, w.tree);
-    // Every force element, as Simbody's Dynamics stage would sum them. The muscle force adds
-    // to what is there; the others write their own arrays.
-    const int nf = forces_.getNumForces();
-    for (int f = 0; f < nf; ++f) {
-        const SimTK::Force &force = forces_.getForce(SimTK::ForceIndex(f));
-        if (force.isDisabled(s)) continue;
-        if (f == muscle_force_index_) {
-            muscle_force_->calcForce(s, w.body_forces, w.particles, w.mobility_forces);
-            continue;
-        }
-        if (f == gravity_index_) {  // m g at each body's mass centre, as Force::UniformGravity
-            for (int b = 1; b < nb; ++b) {
-                const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
-                body[b] += SimTK::SpatialVec(r % body_weight_[b], body_weight_[b]);
-            }
-            continue;
-        }
-        force.calcForceContribution(s, w.body_one, w.particles, w.mobility_one);
-        const SimTK::SpatialVec *body_one = nb > 0 ? &w.body_one[0] : nullptr;
-        const double *mobility_one = nu > 0 ? &w.mobility_one[0] : nullptr;
-        for (int b = 0; b < nb; ++b) body[b] += body_one[b];
-        for (int i = 0; i < nu; ++i) mobility[i] += mobility_one[i];
-    }
-    const int singular = tree_->accelerations(s, body, mobility, w.tree, w.udot.data());
-    if (singular) throw_singular(singular, s.getTime());
-    const int nq = s.getNQ();
-    const SimTK::Vector &qdot_v = s.getQDot();
-    const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
-    const double *qdot = qdot_v.size() > 0 ? &qdot_v[0] : nullptr;
-    const double *zdot = zdot_v.size() > 0 ? &zdot_v[0] : nullptr;
-    for (int i = 0; i < layout_.size(); ++i) {
-        const int y = layout_.y_index(i);
-        xdot[i] = y < nq ? qdot[y] : y < nq + nu ? w.udot[y - nq] : zdot[y - nq - nu];
-    }
-}
-
-void Plant::own_derivatives(const SimTK::State &s, double t, const double *x, const double *u,
-                            DirectScratch &w, double *xdot) const {
-    const int nb = w.body_forces.size(), nu = w.mobility_forces.size(), nc = num_coordinates();
-    SimTK::SpatialVec *body = nb > 0 ? &w.body_forces[0] : nullptr;
-    double *mobility = nu > 0 ? &w.mobility_forces[0] : nullptr;
-    for (int b = 0; b < nb; ++b) body[b] = SimTK::SpatialVec(Vec3(0), Vec3(0));
-    for (int i = 0; i < nu; ++i) mobility[i] = 0.0;
-    if (w.tree.current < 2) {  // what the kinematics will read
-        for (int c = 0; c < nc; ++c) {
-            w.q[coordinate_q_[c]] = x[c];
-            w.u[coordinate_u_[c]] = x[nc + c];
-        }
-    }
-    tree_->kinematics(w.q.data(), w.u.data(), w.tree);
-    // The plant's only forces (build_layout allows own kinematics with no others); Sinew never
-    // disables a force.
-    if (gravity_index_ >= 0) {
-        for (int b = 1; b < nb; ++b) {
-            const Vec3 r = w.tree.pose[b].R() * body_mass_center_[b];
-            body[b] += SimTK::SpatialVec(r % body_weight_[b], body_weight_[b]);
-        }
-    }
-    if (muscle_force_) {
-        MuscleForceImpl::Arguments args;
-        args.time = t;
-        args.q = x;
-        args.qdot = x + nc;  // pins and sliders
-        args.z = x + 2 * nc;
-        args.zdot = xdot + 2 * nc;
-        args.input = u;
-        muscle_force_->calc_force_given(s, args, w.tree.pose.data(), w.tree.velocity.data(),
-                                        w.body_forces, w.mobility_forces);
-    }
-    if (const int singular = tree_->accelerations(body, mobility, w.tree, w.udot.data()))
-        throw_singular(singular, t);
-    for (int c = 0; c < nc; ++c) {
-        xdot[c] = x[nc + c];
-        xdot[nc + c] = w.udot[coordinate_u_[c]];
-    }
+bool Plant::has_own_kinematics() const {
+    return stages_->kind() == EvaluationStages::Kind::OwnTree;
 }
 
 void Plant::set_excitations(SimTK::State &s, const double *u) const {

@@ -21,7 +21,6 @@
 #include "plant/force_elements.h"
 #include "plant/output_selection.h"
 #include "plant/state_layout.h"
-#include "plant/tree_dynamics.h"
 
 namespace sinew {
 
@@ -33,7 +32,8 @@ class ExcitationProvider {
     virtual void excitations(double t, double *u) const = 0;
 };
 
-class MuscleForceImpl;  // the Force::Custom implementation (plant.cpp)
+class MuscleForceImpl;   // the Force::Custom implementation (muscle_force.h)
+class EvaluationStages;  // evaluation_stages.h
 
 class Plant {
   public:
@@ -141,35 +141,19 @@ class Plant {
     void x_to_state(const double *x, SimTK::State &s) const { layout_.x_to_state(x, s); }
     void state_to_x(const SimTK::State &s, double *x) const { layout_.state_to_x(s, x); }
 
-    // Derivatives without Simbody's Dynamics and Acceleration stages (unconstrained trees,
-    // unless the load option dynamics=simbody): the forces summed here and TreeDynamics.
-    bool has_direct_dynamics() const { return tree_ != nullptr; }
-    // Direct dynamics on Sinew's own kinematics too (a tree of pins, sliders and welds whose
-    // forces are gravity, muscles, coordinate actuators and external loads; unless the load
-    // option kinematics=simbody): the derivatives need the State loaded only, not realized.
-    bool has_own_kinematics() const { return own_kinematics_; }
-    // The stage the direct evaluation needs the State realized to (own_derivatives: Instance;
-    // direct_derivatives: Velocity).
-    SimTK::Stage direct_stage() const {
-        return own_kinematics_ ? SimTK::Stage::Instance : SimTK::Stage::Velocity;
-    }
-    struct DirectScratch {
-        SimTK::Vector_<SimTK::SpatialVec> body_forces, body_one;
-        SimTK::Vector_<SimTK::Vec3> particles;
-        SimTK::Vector mobility_forces, mobility_one;
-        std::vector<double> udot;
-        std::vector<double> q, u;  // Simbody's Q and U order (own kinematics from x)
-        TreeDynamics::Scratch tree;
-    };
-    void make_direct_scratch(DirectScratch &w) const;
-    // xdot at s realized to Velocity (has_direct_dynamics()), on Simbody's kinematics; throws
-    // DiscardError where the mass matrix is singular.
-    void direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const;
-    // The same on own kinematics (has_own_kinematics()) straight from t, x and the clamped
-    // inputs u, which need not be in s: s (realized to Instance) only holds the muscle
-    // workspace. w.tree.current as above, for x's coordinates and speeds.
-    void own_derivatives(const SimTK::State &s, double t, const double *x, const double *u,
-                         DirectScratch &w, double *xdot) const;
+    // How the evaluation's stages are computed (evaluation_stages.h), chosen at build: direct
+    // dynamics are Sinew's articulated-body pass rather than Simbody's Dynamics and Acceleration
+    // stages (unconstrained trees without contact, unless the load option dynamics=simbody);
+    // own kinematics are Sinew's too (trees of pins, sliders and welds whose forces are
+    // gravity, muscles, coordinate actuators and external loads; unless kinematics=simbody).
+    const EvaluationStages &stages() const { return *stages_; }
+    bool has_direct_dynamics() const;
+    bool has_own_kinematics() const;
+    // The parts of the force subsystem the stages sum themselves (internal to src/plant).
+    const SimTK::GeneralForceSubsystem &force_subsystem() const { return forces_; }
+    const MuscleForceImpl *muscle_force() const { return muscle_force_; }  // null if none
+    int muscle_force_index() const { return muscle_force_index_; }         // -1 if none
+    int gravity_force_index() const { return gravity_index_; }             // -1 if none
 
     // Inputs held in the state (a Dynamics-stage discrete variable).
     void set_excitations(SimTK::State &s, const double *u) const;
@@ -201,8 +185,6 @@ class Plant {
 
   private:
     Plant(const ModelSpec &spec, const LoadOptions &options);
-    // Throws DiscardError naming the body whose joint makes the mass matrix singular.
-    [[noreturn]] void throw_singular(int mobilized_body, double t) const;
     // Each coordinate's mobilizer and its index among that mobilizer's coordinates.
     using CoordinateMobility = std::vector<std::pair<SimTK::MobilizedBodyIndex, int>>;
     void build_bodies_and_joints();
@@ -222,11 +204,8 @@ class Plant {
     SimTK::GeneralForceSubsystem forces_;
     MuscleForceImpl *muscle_force_ = nullptr;  // owned by the Force::Custom in forces_
     int muscle_force_index_ = -1;              // its index in forces_
-    std::unique_ptr<TreeDynamics> tree_;       // null: Simbody's realize(Acceleration)
-    bool own_kinematics_ = false;              // tree_ on its own kinematics
     int gravity_index_ = -1;                   // the UniformGravity's index in forces_
-    std::vector<SimTK::Vec3> body_weight_;     // m g, by MobilizedBodyIndex (with tree_)
-    std::vector<SimTK::Vec3> body_mass_center_;
+    std::unique_ptr<const EvaluationStages> stages_;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate

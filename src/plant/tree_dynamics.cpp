@@ -177,7 +177,6 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.eps.assign(num_u_, 0.0);
     w.rhs.assign(num_u_, 0.0);
     w.D.assign(num_d_, 0.0);
-    w.current = 0;
 }
 
 void TreeDynamics::load_poses(const SimTK::State &s, Scratch &w) const {
@@ -202,12 +201,6 @@ int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_fo
             w.H[node.first_u + k] = mobod.getHCol(s, SimTK::MobilizerUIndex(k));
     }
     return recursion(body_forces, mobility_forces, w, udot);
-}
-
-void TreeDynamics::kinematics(const double *q, const double *u, Scratch &w) const {
-    if (w.current < 1) positions(q, w);
-    if (w.current < 2) velocities(u, w);
-    w.current = 2;
 }
 
 int TreeDynamics::accelerations(const SpatialVec *body_forces, const double *mobility_forces,

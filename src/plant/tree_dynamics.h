@@ -14,7 +14,8 @@
 //                          udot = D^-1 (eps - (P H)^T A_P),  A = A_P + H udot + a.
 // Those quantities come from one of two sources:
 //  - Simbody's, after realize(Velocity) (load_poses, accelerations(State...)): any mobilizer;
-//  - its own kinematics (kinematics(), accelerations(Scratch...)), when every mobilizer is a
+//  - its own kinematics (positions(), velocities(), accelerations(Scratch...)), when every
+//    mobilizer is a
 //    Pin, Slider or Weld (own_kinematics()): poses, velocities and articulated inertias from q
 //    and u directly, with Simbody's conventions (velocities of the body origins; Pin rotates
 //    about the inboard frame's z, Slider moves along its x), and qdot = u.
@@ -39,8 +40,8 @@ class TreeDynamics {
     // State realized to Model stage.
     TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter, const SimTK::State &model_state);
 
-    // True when every mobilizer is a Pin, Slider or Weld, so kinematics() can stand in for
-    // Simbody's Position and Velocity stages.
+    // True when every mobilizer is a Pin, Slider or Weld, so positions() and velocities() can
+    // stand in for Simbody's Position and Velocity stages.
     bool own_kinematics() const { return own_kinematics_; }
 
     // Per-evaluation scratch, sized by make_scratch (one per instance: evaluations allocate
@@ -59,10 +60,6 @@ class TreeDynamics {
         // Bodies welded to Ground (directly or through welds) have a constant pose, velocity 0
         // and a constant rigid inertia: kept from the first positions() (fixed_ready).
         bool fixed_ready = false;
-        // What kinematics() holds for the loaded q and u: 0 nothing, 1 the poses, hinges and
-        // articulated inertias (they depend on q alone), 2 the velocities too. The owner lowers
-        // it when it changes q (to 0) or u (to at most 1).
-        int current = 0;
     };
     void make_scratch(Scratch &w) const;
 
@@ -77,11 +74,12 @@ class TreeDynamics {
     int accelerations(const SimTK::State &s, const SimTK::SpatialVec *body_forces,
                       const double *mobility_forces, Scratch &w, double *udot) const;
 
-    // Own source (own_kinematics()): poses, hinges and articulated inertias from q, then
-    // velocities, Coriolis accelerations and gyroscopic forces from u (Simbody's Q and U
-    // vectors), as far as w.current says they are not yet computed.
-    void kinematics(const double *q, const double *u, Scratch &w) const;
-    // As accelerations(s, ...), after kinematics().
+    // Own source (own_kinematics()): poses, hinges and articulated inertias from q (Simbody's
+    // Q vector); then, after positions(), velocities, Coriolis accelerations and gyroscopic
+    // forces from u (its U vector). The caller knows which of them its q and u changed.
+    void positions(const double *q, Scratch &w) const;
+    void velocities(const double *u, Scratch &w) const;
+    // As accelerations(s, ...), after positions() and velocities().
     int accelerations(const SimTK::SpatialVec *body_forces, const double *mobility_forces,
                       Scratch &w, double *udot) const;
 
@@ -101,8 +99,6 @@ class TreeDynamics {
         double mass_center[3] = {};        // in B
         double origin_inertia[3][3] = {};  // about B's origin, in B
     };
-    void positions(const double *q, Scratch &w) const;
-    void velocities(const double *u, Scratch &w) const;
     // The recursion on w's inertia, hinges, Coriolis accelerations and gyroscopic forces.
     int recursion(const SimTK::SpatialVec *body_forces, const double *mobility_forces, Scratch &w,
                   double *udot) const;
