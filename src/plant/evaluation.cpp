@@ -88,9 +88,9 @@ void EvaluationCache::forget() {
     valid_ = 0;
 }
 
-// ---- Evaluation -----------------------------------------------------------------------------
+// ---- EvaluationPipeline ---------------------------------------------------------------------
 
-Evaluation::Evaluation(const Plant &plant)
+EvaluationPipeline::EvaluationPipeline(const Plant &plant)
     : plant_(plant),
       stages_(plant.stages()),
       cache_(plant.num_coordinates(), plant.num_states(), plant.num_inputs()),
@@ -101,7 +101,7 @@ Evaluation::Evaluation(const Plant &plant)
     stages_.make_data(data_);
 }
 
-int Evaluation::load(double t, const double *x, const double *u) {
+int EvaluationPipeline::load(double t, const double *x, const double *u) {
     const int nx = plant_.num_states(), nu = plant_.num_inputs();
     if (!std::isfinite(t)) throw Error("time is not finite: " + std::to_string(t));
     for (int i = 0; i < nx; ++i)
@@ -130,7 +130,7 @@ int Evaluation::load(double t, const double *x, const double *u) {
     return bounded;
 }
 
-void Evaluation::run(Stage stage) {
+void EvaluationPipeline::run(Stage stage) {
     try {
         if (stage == Stage::Outputs) {
             if (cache_.valid(Stage::Outputs)) return;
@@ -149,7 +149,7 @@ void Evaluation::run(Stage stage) {
     }
 }
 
-void Evaluation::run_stage(Stage stage) {
+void EvaluationPipeline::run_stage(Stage stage) {
     switch (stage) {
         case Stage::Positions:
             stages_.positions(cache_, data_);
@@ -173,7 +173,7 @@ void Evaluation::run_stage(Stage stage) {
     cache_.mark_valid(stage);
 }
 
-SimTK::State &Evaluation::realized_state(SimTK::Stage stage) {
+SimTK::State &EvaluationPipeline::realized_state(SimTK::Stage stage) {
     try {
         stages_.realize_state(cache_, stage, data_);
     } catch (...) {
@@ -185,18 +185,18 @@ SimTK::State &Evaluation::realized_state(SimTK::Stage stage) {
     return data_.state;
 }
 
-const SimTK::State &Evaluation::state() const {
+const SimTK::State &EvaluationPipeline::state() const {
     if (!data_.state_holds_point) stages_.realize_state(cache_, SimTK::Stage::Instance, data_);
     return data_.state;
 }
 
-SimTK::State &Evaluation::upd_state() {
+SimTK::State &EvaluationPipeline::upd_state() {
     state();
     cache_.forget();
     return data_.state;
 }
 
-void Evaluation::reset(double t0) {
+void EvaluationPipeline::reset(double t0) {
     cache_.forget();
     data_.state = plant_.default_state();
     data_.state_holds_point = true;
@@ -204,14 +204,14 @@ void Evaluation::reset(double t0) {
     plant_.system().realize(data_.state, SimTK::Stage::Instance);
 }
 
-double Evaluation::marker_coordinate(int marker, int axis) {
+double EvaluationPipeline::marker_coordinate(int marker, int axis) {
     const MarkerSpec &mk = plant_.spec().markers[marker];
     const auto &mobod = plant_.matter().getMobilizedBody(plant_.body_mobod(mk.body));
     const SimTK::State &s = realized_state(SimTK::Stage::Position);
     return mobod.findStationLocationInGround(s, to_vec3(mk.location))[axis];
 }
 
-void Evaluation::write_outputs() {
+void EvaluationPipeline::write_outputs() {
     const auto &selected = plant_.outputs();
     const double *x = cache_.x(), *u = cache_.u();
     const SimTK::State &workspace = data_.state;

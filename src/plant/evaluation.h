@@ -33,8 +33,8 @@ enum class Stage {
 };
 const char *stage_name(Stage stage);
 
-// The variables of a point, as bits.
-enum Variable : unsigned {
+// The variables of a point (t, x, u), as bits.
+enum PointVariable : unsigned {
     kTime = 1u,
     kCoordinates = 2u,   // x[0 .. nc)
     kSpeeds = 4u,        // x[nc .. 2 nc)
@@ -42,7 +42,7 @@ enum Variable : unsigned {
     kInputs = 16u,       // u (bounded)
     kAllVariables = 31u,
 };
-// What a stage reads (Variable bits); a stage reads everything its predecessors read.
+// What a stage reads (PointVariable bits); a stage reads everything its predecessors read.
 unsigned stage_reads(Stage stage);
 
 // The loaded point and which stages are valid for it.
@@ -77,9 +77,9 @@ class EvaluationCache {
 
 // One instance's evaluation: its Simbody State, the cache and the stages' results. Allocates
 // nothing after construction (the stages' own Simbody calls aside).
-class Evaluation {
+class EvaluationPipeline {
   public:
-    explicit Evaluation(const Plant &plant);
+    explicit EvaluationPipeline(const Plant &plant);
 
     // Validates (t, x, u) (throws sinew::Error naming a non-finite value), bounds the muscle
     // excitations to [0, 1] and loads the point. Returns how many excitations were bounded.

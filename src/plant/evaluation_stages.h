@@ -49,7 +49,7 @@ class EvaluationStages {
 
     // Sizes d for this plant (d.state is already the plant's default State).
     virtual void make_data(StageData &d) const;
-    // Carries the point's variables named in `changed` (Variable bits) into what the stages
+    // Carries the point's variables named in `changed` (PointVariable bits) into what the stages
     // read.
     virtual void load(const EvaluationCache &point, unsigned changed, StageData &d) const = 0;
     virtual void positions(const EvaluationCache &point, StageData &d) const = 0;

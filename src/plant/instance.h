@@ -51,7 +51,7 @@ class Instance {
     Status note_path_warning(Status status);
 
     std::shared_ptr<const Plant> plant_;
-    Evaluation evaluation_;
+    EvaluationPipeline evaluation_;
     // Results are computed here and copied to the caller's buffer only when the call succeeds,
     // so a failed (DISCARD/ERROR) call leaves the host's buffers untouched.
     std::vector<double> x_scratch_;

@@ -1,7 +1,8 @@
-// The plant: a ModelSpec built once into a Simbody MultibodySystem with its muscles, paths and
-// state layout. Immutable after build. Several Instances may share a plant in one thread; a
-// plant must not be realized from two threads at once (Simbody 3.7's System keeps a pointer to
-// the State being realized), so the C ABI builds one plant per instance.
+// The plant: a ModelSpec built once into a Simbody MultibodySystem with its muscles, paths, state
+// layout (state_layout.h), output selection (output_selection.h) and the implementation of its
+// evaluation's stages (evaluation_stages.h). Immutable after build. Several Instances may share a
+// plant in one thread; a plant must not be realized from two threads at once (Simbody 3.7's System
+// keeps a pointer to the State being realized), so the C ABI builds one plant per instance.
 //
 // State vector x, in this order: coordinate values (ModelSpec coordinate order), coordinate
 // speeds (same order), then each muscle's states (Thelen: activation, fiber_length). Inputs u:
@@ -167,8 +168,8 @@ class Plant {
     // The last evaluation's warning about the muscle paths (a geodesic search that
     // failed, with ellipsoid_wrap=geodesic); empty if none.
     const std::string &path_notice(const SimTK::State &s) const;
-    // Per-muscle results of the last evaluation of s: realize(Dynamics), or the direct
-    // derivatives (the muscle force's workspace either way).
+    // Per-muscle results of the last evaluation of s: its muscles stage (the muscle force's
+    // workspace, whichever implementation of the stages computed it).
     const muscle::MuscleOutputs &muscle_outputs(const SimTK::State &s, int m) const;
     double muscle_path_length(const SimTK::State &s, int m) const;
     double muscle_path_speed(const SimTK::State &s, int m) const;
