@@ -1,7 +1,8 @@
-// The plant: a ModelSpec built once into a Simbody MultibodySystem with its muscles, paths and
-// state layout. Immutable after build. Several Instances may share a plant in one thread; a
-// plant must not be realized from two threads at once (Simbody 3.7's System keeps a pointer to
-// the State being realized), so the C ABI builds one plant per instance.
+// The plant: a ModelSpec built once into a Simbody MultibodySystem with its muscles, paths, state
+// layout (state_layout.h), output selection (output_selection.h) and the implementation of its
+// evaluation's stages (evaluation_stages.h). Immutable after build. Several Instances may share a
+// plant in one thread; a plant must not be realized from two threads at once (Simbody 3.7's System
+// keeps a pointer to the State being realized), so the C ABI builds one plant per instance.
 //
 // State vector x, in this order: coordinate values (ModelSpec coordinate order), coordinate
 // speeds (same order), then each muscle's states (Thelen: activation, fiber_length). Inputs u:
@@ -19,7 +20,8 @@
 #include "muscle/muscle_model.h"
 #include "path/geometry_path.h"
 #include "plant/force_elements.h"
-#include "plant/tree_dynamics.h"
+#include "plant/output_selection.h"
+#include "plant/state_layout.h"
 
 namespace sinew {
 
@@ -31,36 +33,8 @@ class ExcitationProvider {
     virtual void excitations(double t, double *u) const = 0;
 };
 
-// What one output of the block is.
-enum class OutputKind {
-    State,            // x[index]
-    Excitation,       // u[index] (after clamping)
-    MuscleQuantity,   // muscle `index`, field `field`
-    CoordinateAccel,  // coordinate `index`'s acceleration
-    MarkerPosition,   // marker `index`, component `field` (ground frame)
-};
-enum class MuscleField {
-    TendonForce,
-    Activation,
-    FiberLength,
-    FiberVelocity,
-    NormalizedFiberLength,
-    PennationAngle,
-    TendonLength,
-    ActiveFiberForce,
-    PassiveFiberForce,
-    Length,
-    LengtheningSpeed
-};
-struct OutputSpec {
-    std::string name;
-    OutputKind kind = OutputKind::State;
-    int index = 0;
-    int field = 0;
-    bool feedthrough = false;  // depends directly on u
-};
-
-class MuscleForceImpl;  // the Force::Custom implementation (plant.cpp)
+class MuscleForceImpl;   // the Force::Custom implementation (muscle_force.h)
+class EvaluationStages;  // evaluation_stages.h
 
 class Plant {
   public:
@@ -75,7 +49,7 @@ class Plant {
     const SimTK::MultibodySystem &system() const { return system_; }
     const SimTK::SimbodyMatterSubsystem &matter() const { return matter_; }
 
-    int num_states() const { return static_cast<int>(state_names_.size()); }
+    int num_states() const { return layout_.size(); }
     int num_inputs() const { return static_cast<int>(input_names_.size()); }
     int num_coordinates() const { return static_cast<int>(spec_.coordinates.size()); }
     int num_muscles() const { return static_cast<int>(muscles_.size()); }
@@ -88,13 +62,17 @@ class Plant {
         return i >= 0 && i < static_cast<int>(input_is_excitation_.size()) &&
                input_is_excitation_[i];
     }
-    const std::vector<std::string> &state_names() const { return state_names_; }
-    // The same states as OpenSim 4 names them (/jointset/J/C/value, /forceset/M/activation).
-    const std::vector<std::string> &state_path_names() const { return state_alias_names_; }
+    // The state vector's names and its mapping onto Simbody's State (state_layout.h); the
+    // accessors below it are its most used parts.
+    const StateLayout &layout() const { return layout_; }
+    const std::vector<std::string> &state_names() const { return layout_.names(); }
+    const std::vector<std::string> &state_path_names() const { return layout_.path_names(); }
     const std::vector<std::string> &input_names() const { return input_names_; }
-    const std::vector<OutputSpec> &outputs() const { return outputs_; }
-    const std::vector<OutputSpec> &available_outputs() const { return available_outputs_; }
-    bool output_feedthrough() const;
+    // The outputs offered and selected (output_selection.h).
+    const OutputSelection &output_selection() const { return outputs_; }
+    const std::vector<OutputSpec> &outputs() const { return outputs_.selected(); }
+    const std::vector<OutputSpec> &available_outputs() const { return outputs_.available(); }
+    bool output_feedthrough() const { return outputs_.feedthrough(); }
     int num_constraints() const { return num_constraints_; }
     // The function of time a locked (constant) or prescribed coordinate follows; null if free.
     const FunctionPtr &coordinate_motion(int c) const { return coordinate_motion_[c]; }
@@ -106,7 +84,7 @@ class Plant {
 
     // Index of a state by name; accepts OpenSim 4.x paths (/jointset/J/C/value, .../speed,
     // /forceset/M/activation) as well as the 3.x names. -1 if absent.
-    int state_index(const std::string &name) const;
+    int state_index(const std::string &name) const { return layout_.index(name); }
     int input_index(const std::string &name) const;
 
     struct MuscleEntry {
@@ -161,43 +139,22 @@ class Plant {
     const SimTK::State &default_state() const { return default_state_; }
 
     // x <-> Simbody State.
-    void x_to_state(const double *x, SimTK::State &s) const;
-    // Writes only x[first..]: first = num_coordinates() sets the speeds and muscle states (the
-    // Position stage stays valid), 2 num_coordinates() the muscle states alone (Velocity stays
-    // valid). x's other entries must already be in s.
-    void x_tail_to_state(const double *x, int first, SimTK::State &s) const;
-    void state_to_x(const SimTK::State &s, double *x) const;
-    void ydot_to_xdot(const SimTK::State &s, double *xdot) const;
+    void x_to_state(const double *x, SimTK::State &s) const { layout_.x_to_state(x, s); }
+    void state_to_x(const SimTK::State &s, double *x) const { layout_.state_to_x(s, x); }
 
-    // Derivatives without Simbody's Dynamics and Acceleration stages (unconstrained trees,
-    // unless the load option dynamics=simbody): the forces summed here and TreeDynamics.
-    bool has_direct_dynamics() const { return tree_ != nullptr; }
-    // Direct dynamics on Sinew's own kinematics too (a tree of pins, sliders and welds whose
-    // forces are gravity, muscles, coordinate actuators and external loads; unless the load
-    // option kinematics=simbody): the derivatives need the State loaded only, not realized.
-    bool has_own_kinematics() const { return own_kinematics_; }
-    // The stage the direct evaluation needs the State realized to (own_derivatives: Instance;
-    // direct_derivatives: Velocity).
-    SimTK::Stage direct_stage() const {
-        return own_kinematics_ ? SimTK::Stage::Instance : SimTK::Stage::Velocity;
-    }
-    struct DirectScratch {
-        SimTK::Vector_<SimTK::SpatialVec> body_forces, body_one;
-        SimTK::Vector_<SimTK::Vec3> particles;
-        SimTK::Vector mobility_forces, mobility_one;
-        std::vector<double> udot;
-        std::vector<double> q, u;  // Simbody's Q and U order (own kinematics from x)
-        TreeDynamics::Scratch tree;
-    };
-    void make_direct_scratch(DirectScratch &w) const;
-    // xdot at s realized to Velocity (has_direct_dynamics()), on Simbody's kinematics; throws
-    // DiscardError where the mass matrix is singular.
-    void direct_derivatives(const SimTK::State &s, DirectScratch &w, double *xdot) const;
-    // The same on own kinematics (has_own_kinematics()) straight from t, x and the clamped
-    // inputs u, which need not be in s: s (realized to Instance) only holds the muscle
-    // workspace. w.tree.current as above, for x's coordinates and speeds.
-    void own_derivatives(const SimTK::State &s, double t, const double *x, const double *u,
-                         DirectScratch &w, double *xdot) const;
+    // How the evaluation's stages are computed (evaluation_stages.h), chosen at build: direct
+    // dynamics are Sinew's articulated-body pass rather than Simbody's Dynamics and Acceleration
+    // stages (unconstrained trees without contact, unless the load option dynamics=simbody);
+    // own kinematics are Sinew's too (trees of pins, sliders and welds whose forces are
+    // gravity, muscles, coordinate actuators and external loads; unless kinematics=simbody).
+    const EvaluationStages &stages() const { return *stages_; }
+    bool has_direct_dynamics() const;
+    bool has_own_kinematics() const;
+    // The parts of the force subsystem the stages sum themselves (internal to src/plant).
+    const SimTK::GeneralForceSubsystem &force_subsystem() const { return forces_; }
+    const MuscleForceImpl *muscle_force() const { return muscle_force_; }  // null if none
+    int muscle_force_index() const { return muscle_force_index_; }         // -1 if none
+    int gravity_force_index() const { return gravity_index_; }             // -1 if none
 
     // Inputs held in the state (a Dynamics-stage discrete variable).
     void set_excitations(SimTK::State &s, const double *u) const;
@@ -211,8 +168,8 @@ class Plant {
     // The last evaluation's warning about the muscle paths (a geodesic search that
     // failed, with ellipsoid_wrap=geodesic); empty if none.
     const std::string &path_notice(const SimTK::State &s) const;
-    // Per-muscle results of the last evaluation of s: realize(Dynamics), or the direct
-    // derivatives (the muscle force's workspace either way).
+    // Per-muscle results of the last evaluation of s: its muscles stage (the muscle force's
+    // workspace, whichever implementation of the stages computed it).
     const muscle::MuscleOutputs &muscle_outputs(const SimTK::State &s, int m) const;
     double muscle_path_length(const SimTK::State &s, int m) const;
     double muscle_path_speed(const SimTK::State &s, int m) const;
@@ -229,13 +186,13 @@ class Plant {
 
   private:
     Plant(const ModelSpec &spec, const LoadOptions &options);
-    // Throws DiscardError naming the body whose joint makes the mass matrix singular.
-    [[noreturn]] void throw_singular(int mobilized_body, double t) const;
+    // Each coordinate's mobilizer and its index among that mobilizer's coordinates.
+    using CoordinateMobility = std::vector<std::pair<SimTK::MobilizedBodyIndex, int>>;
     void build_bodies_and_joints();
-    void build_coordinate_motions(
-        const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
-    void build_constraints(
-        const std::vector<std::pair<SimTK::MobilizedBodyIndex, int>> &coord_mobility);
+    void build_joints_in_tree_order(CoordinateMobility &coord_mobility);
+    void map_coordinates(const CoordinateMobility &coord_mobility);
+    void build_coordinate_motions(const CoordinateMobility &coord_mobility);
+    void build_constraints(const CoordinateMobility &coord_mobility);
     void build_muscles();
     void build_controllers();
     void build_layout();
@@ -248,11 +205,8 @@ class Plant {
     SimTK::GeneralForceSubsystem forces_;
     MuscleForceImpl *muscle_force_ = nullptr;  // owned by the Force::Custom in forces_
     int muscle_force_index_ = -1;              // its index in forces_
-    std::unique_ptr<TreeDynamics> tree_;       // null: Simbody's realize(Acceleration)
-    bool own_kinematics_ = false;              // tree_ on its own kinematics
     int gravity_index_ = -1;                   // the UniformGravity's index in forces_
-    std::vector<SimTK::Vec3> body_weight_;     // m g, by MobilizedBodyIndex (with tree_)
-    std::vector<SimTK::Vec3> body_mass_center_;
+    std::unique_ptr<const EvaluationStages> stages_;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate
@@ -271,10 +225,9 @@ class Plant {
     std::vector<ExternalLoadEntry> external_loads_;
     int num_constraints_ = 0;
 
-    std::vector<std::string> state_names_, input_names_;
-    std::vector<std::string> state_alias_names_;  // 4.x path names, same order as state_names_
-    std::vector<int> x_to_y_;                     // x index -> Simbody Y index
-    std::vector<OutputSpec> outputs_, available_outputs_;
+    std::vector<std::string> input_names_;
+    StateLayout layout_;
+    OutputSelection outputs_;
     SimTK::State default_state_;
 };
 
