@@ -7,13 +7,12 @@
 #include <sstream>
 
 #include "io/io_text.h"
+#include "model/constants.h"
 #include "model/error.h"
 
 namespace sinew {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool ends_with(const std::string &s, const std::string &suffix) {
     return s.size() > suffix.size() &&

@@ -11,6 +11,7 @@
 
 #include "io/compare.h"
 #include "io/io_text.h"
+#include "model/constants.h"
 #include "model/error.h"
 
 namespace sinew {
@@ -19,7 +20,6 @@ namespace {
 
 using iotext::trim;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxPrecision = 40;
 constexpr int kRowsFieldWidth = 10;  // digits reserved for nRows by StorageWriter
 // Longest formatted value: sign, 309 integer digits, point, kMaxPrecision decimals, padding.

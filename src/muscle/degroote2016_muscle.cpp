@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -14,7 +15,6 @@ namespace sinew::muscle {
 namespace {
 
 const double kSignificant = std::pow(DBL_EPSILON, 0.875);
-const double kPi = 3.14159265358979323846;
 
 // Active force-length: three Gaussian-like terms b1 exp(-(x - b2)^2 / (2 (b3 + b4 x)^2)).
 // Coefficients as OpenSim uses them (b11 adjusted so that f_L(1) = 1).

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -15,7 +16,6 @@ namespace {
 
 const double kEps = DBL_EPSILON;
 const double kSignificant = std::pow(DBL_EPSILON, 0.875);
-const double kPi = 3.14159265358979323846;
 // Below this damping coefficient the model counts as undamped (OpenSim's threshold).
 const double kMinDamping = 0.001;
 

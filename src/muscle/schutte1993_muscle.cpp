@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -12,7 +13,6 @@ namespace sinew::muscle {
 
 namespace {
 
-const double kPi = 3.14159265358979323846;
 // The "equal within round-off" threshold of OpenSim's SIMM-era code.
 const double kRoundoff = 2e-13;
 // Constants of the inverse force-velocity relation (Schutte and Raasch): the shortening

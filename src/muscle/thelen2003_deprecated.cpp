@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 #include "muscle/thelen2003_muscle.h"
@@ -12,7 +13,6 @@ namespace sinew::muscle {
 
 namespace {
 
-const double kPi = 3.14159265358979323846;
 // The "equal within round-off" threshold of OpenSim's SIMM-era code.
 const double kRoundoff = 2e-13;
 // Tendon toe region of the 2.x code: rounded constants (toe at 0.609 e0, force 0.333333,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -17,7 +18,6 @@ namespace {
 const double kEps = DBL_EPSILON;
 const double kSignificant = std::pow(DBL_EPSILON, 0.875);
 const double kSqrtEps = std::sqrt(DBL_EPSILON);
-const double kPi = 3.14159265358979323846;
 
 // Thelen's toe region: force 0.33 F_max at the toe strain, exponential shape factor 3. The
 // toe strain and the linear stiffness follow from continuity of the force and its slope:

@@ -18,6 +18,7 @@
 #include "host_error.h"
 #include "io/model_reader.h"
 #include "io/storage.h"
+#include "model/constants.h"
 #include "model/error.h"
 #include "plant/instance.h"
 #include "plant/load_options.h"
@@ -33,7 +34,6 @@ namespace sinew::stub {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinActivation = 0.01;  // the static optimisation's lower bound, the clamp's
 constexpr double kFallAngle = 30.0;      // deg: "the pole fell"
 
