@@ -17,13 +17,7 @@ using setupxml::at;
 using setupxml::child;
 using tinyxml2::XMLElement;
 
-std::vector<std::string> split_words(const std::string &s) {
-    std::istringstream in(s);
-    std::vector<std::string> words;
-    std::string w;
-    while (in >> w) words.push_back(w);
-    return words;
-}
+using iotext::split_words;
 
 // The properties OpenSim's ForwardTool (with AbstractTool's) defines, 2.x to 4.x; Sinew reads
 // the first group and ignores the rest on purpose (analyses are not run; the 2.x external-load

@@ -20,6 +20,32 @@ std::string_view trim(std::string_view s) {
     return s.substr(b, e - b + 1);
 }
 
+std::vector<std::string> split_words(std::string_view s) {
+    const char *ws = " \t\r\n\v\f";
+    std::vector<std::string> words;
+    for (std::size_t b = s.find_first_not_of(ws); b != std::string_view::npos;) {
+        const std::size_t e = s.find_first_of(ws, b);
+        words.emplace_back(s.substr(b, e == std::string_view::npos ? s.npos : e - b));
+        b = e == std::string_view::npos ? e : s.find_first_not_of(ws, e);
+    }
+    return words;
+}
+
+std::string squeeze(std::string_view s) {
+    std::string out;
+    bool space = false;
+    for (char c : s) {
+        if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
+            space = !out.empty();
+        } else {
+            if (space) out += ' ';
+            out += c;
+            space = false;
+        }
+    }
+    return out;
+}
+
 bool parse_double(std::string_view s, double &out) {
     s = trim(s);
     if (s.empty()) return false;

@@ -11,6 +11,12 @@ namespace sinew::iotext {
 // Spaces, tabs, CR and LF removed from both ends.
 std::string_view trim(std::string_view s);
 
+// The words of s: the runs between spaces, tabs, CR, LF, VT and FF (the C locale's white space).
+std::vector<std::string> split_words(std::string_view s);
+
+// s with each run of spaces, tabs, CR and LF replaced by one space and both ends trimmed.
+std::string squeeze(std::string_view s);
+
 // Parses the whole of s (after trimming) as a double, independent of the C locale. Accepts an
 // optional leading '+', "nan", "-nan", "inf", "infinity" (any case). False if s is empty or has
 // anything else.
