@@ -78,8 +78,8 @@ std::string validate(const DeGroote2016Params &p) {
     return {};
 }
 
-DeGroote2016Muscle::DeGroote2016Muscle(std::string name, const DeGroote2016Params &p) : p_(p) {
-    name_ = std::move(name);
+DeGroote2016Muscle::DeGroote2016Muscle(std::string name, const DeGroote2016Params &p)
+    : MuscleModel(std::move(name), basics_of(p)), p_(p) {
     num_states_ = (p_.ignore_activation_dynamics ? 0 : 1) + (p_.ignore_tendon_compliance ? 0 : 1);
     width_ = p_.optimal_fiber_length * std::sin(p_.pennation_angle_at_optimal);
     // f_T(1 + strain) = 1 fixes the exponential shape.

@@ -102,8 +102,7 @@ std::string validate(const Millard2012Params &p) {
 }
 
 Millard2012Muscle::Millard2012Muscle(std::string name, const Millard2012Params &p, CurvePool *pool)
-    : p_(p) {
-    name_ = std::move(name);
+    : MuscleModel(std::move(name), basics_of(p)), p_(p) {
     num_states_ = (p_.ignore_activation_dynamics ? 0 : 1) + (p_.ignore_tendon_compliance ? 0 : 1);
     damped_ = p_.fiber_damping >= kMinDamping;
     const CurvesInUse c = curves_in_use(p_);

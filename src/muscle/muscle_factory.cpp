@@ -70,13 +70,7 @@ class PropertyReader {
     }
 
   private:
-    static std::string trim(const std::string &s) {
-        const char *ws = " \t\r\n";
-        const auto b = s.find_first_not_of(ws);
-        if (b == std::string::npos) return {};
-        const auto e = s.find_last_not_of(ws);
-        return s.substr(b, e - b + 1);
-    }
+    static std::string trim(const std::string &s) { return std::string(iotext::trim(s)); }
 
     const ForceSpec &spec_;
     std::string type_;
@@ -89,38 +83,67 @@ void reject_unsupported_flags(const PropertyReader &r) {
         r.fail("ignore_activation_dynamics = true is not supported for this muscle type");
 }
 
-MusclePtr make_thelen(const ForceSpec &spec) {
-    PropertyReader r(spec, "Thelen2003Muscle");
-    reject_unsupported_flags(r);
-    Thelen2003Params p;
+// The force, lengths and pennation every Hill-type muscle has.
+template <class Params>
+void read_hill_geometry(const PropertyReader &r, Params &p) {
     p.max_isometric_force = r.number("max_isometric_force", p.max_isometric_force);
     p.optimal_fiber_length = r.number("optimal_fiber_length", p.optimal_fiber_length);
     p.tendon_slack_length = r.number("tendon_slack_length", p.tendon_slack_length);
     p.pennation_angle_at_optimal =
         r.number("pennation_angle_at_optimal", p.pennation_angle_at_optimal);
-    p.max_contraction_velocity = r.number("max_contraction_velocity", p.max_contraction_velocity);
+}
+
+template <class Params>
+void read_time_constants(const PropertyReader &r, Params &p) {
+    p.activation_time_constant = r.number("activation_time_constant", p.activation_time_constant);
+    p.deactivation_time_constant =
+        r.number("deactivation_time_constant", p.deactivation_time_constant);
+}
+
+// The excitation bounds and the default states, read last by the Thelen and Schutte models.
+template <class Params>
+void read_controls_and_defaults(const PropertyReader &r, Params &p) {
+    p.min_control = r.number("min_control", p.min_control);
+    p.max_control = r.number("max_control", p.max_control);
+    p.default_activation = r.number("default_activation", p.default_activation);
+    p.default_fiber_length = r.number("default_fiber_length", p.default_fiber_length);
+}
+
+// The curve shapes both Thelen forms have.
+template <class Params>
+void read_thelen_shapes(const PropertyReader &r, Params &p) {
     p.FmaxTendonStrain = r.number("FmaxTendonStrain", p.FmaxTendonStrain);
     p.FmaxMuscleStrain = r.number("FmaxMuscleStrain", p.FmaxMuscleStrain);
     p.KshapeActive = r.number("KshapeActive", p.KshapeActive);
     p.KshapePassive = r.number("KshapePassive", p.KshapePassive);
     p.Af = r.number("Af", p.Af);
     p.Flen = r.number("Flen", p.Flen);
+}
+
+// The model, once its parameters pass its validate().
+template <class Model, class Params>
+MusclePtr validated(const PropertyReader &r, const std::string &name, const Params &p) {
+    const std::string problem = validate(p);
+    if (!problem.empty()) r.fail(problem);
+    return std::make_shared<Model>(name, p);
+}
+
+MusclePtr make_thelen(const ForceSpec &spec) {
+    PropertyReader r(spec, "Thelen2003Muscle");
+    reject_unsupported_flags(r);
+    Thelen2003Params p;
+    read_hill_geometry(r, p);
+    p.max_contraction_velocity = r.number("max_contraction_velocity", p.max_contraction_velocity);
+    read_thelen_shapes(r, p);
     p.fv_linear_extrap_threshold =
         r.number("fv_linear_extrap_threshold", p.fv_linear_extrap_threshold);
     p.maximum_pennation_angle = r.number("maximum_pennation_angle", p.maximum_pennation_angle);
-    p.activation_time_constant = r.number("activation_time_constant", p.activation_time_constant);
-    p.deactivation_time_constant =
-        r.number("deactivation_time_constant", p.deactivation_time_constant);
+    read_time_constants(r, p);
     p.minimum_activation = r.number("minimum_activation", p.minimum_activation);
     // OpenSim sets min_control from the class-default minimum activation (0.01) at
     // construction; a file's min_control overrides it, a file's minimum_activation does not.
-    p.min_control = r.number("min_control", p.min_control);
-    p.max_control = r.number("max_control", p.max_control);
-    p.default_activation = r.number("default_activation", p.default_activation);
-    p.default_fiber_length = r.number("default_fiber_length", p.default_fiber_length);
-    const std::string problem = validate(p);
-    if (!problem.empty()) r.fail(problem);
-    return std::make_shared<Thelen2003Muscle>(spec.name, p);
+    read_controls_and_defaults(r, p);
+    return validated<Thelen2003Muscle>(r, spec.name, p);
 }
 
 MusclePtr make_thelen_deprecated(const ForceSpec &spec) {
@@ -129,49 +152,26 @@ MusclePtr make_thelen_deprecated(const ForceSpec &spec) {
                                : "Thelen2003Muscle_Deprecated");
     reject_unsupported_flags(r);
     Thelen2003DeprecatedParams p;
-    p.max_isometric_force = r.number("max_isometric_force", p.max_isometric_force);
-    p.optimal_fiber_length = r.number("optimal_fiber_length", p.optimal_fiber_length);
-    p.tendon_slack_length = r.number("tendon_slack_length", p.tendon_slack_length);
-    p.pennation_angle_at_optimal =
-        r.number("pennation_angle_at_optimal", p.pennation_angle_at_optimal);
-    p.activation_time_constant = r.number("activation_time_constant", p.activation_time_constant);
-    p.deactivation_time_constant =
-        r.number("deactivation_time_constant", p.deactivation_time_constant);
+    read_hill_geometry(r, p);
+    read_time_constants(r, p);
     // The 2.x model takes its velocity scale from Vmax / Vmax0, not max_contraction_velocity.
     p.Vmax = r.number("Vmax", p.Vmax);
     p.Vmax0 = r.number("Vmax0", p.Vmax0);
-    p.FmaxTendonStrain = r.number("FmaxTendonStrain", p.FmaxTendonStrain);
-    p.FmaxMuscleStrain = r.number("FmaxMuscleStrain", p.FmaxMuscleStrain);
-    p.KshapeActive = r.number("KshapeActive", p.KshapeActive);
-    p.KshapePassive = r.number("KshapePassive", p.KshapePassive);
+    read_thelen_shapes(r, p);
     p.damping = r.number("damping", p.damping);
-    p.Af = r.number("Af", p.Af);
-    p.Flen = r.number("Flen", p.Flen);
-    p.min_control = r.number("min_control", p.min_control);
-    p.max_control = r.number("max_control", p.max_control);
-    p.default_activation = r.number("default_activation", p.default_activation);
-    p.default_fiber_length = r.number("default_fiber_length", p.default_fiber_length);
-    const std::string problem = validate(p);
-    if (!problem.empty()) r.fail(problem);
-    return std::make_shared<Thelen2003MuscleDeprecated>(spec.name, p);
+    read_controls_and_defaults(r, p);
+    return validated<Thelen2003MuscleDeprecated>(r, spec.name, p);
 }
 
 MusclePtr make_schutte(const ForceSpec &spec) {
     PropertyReader r(spec, "Schutte1993Muscle_Deprecated");
     Schutte1993Params p;
-    p.max_isometric_force = r.number("max_isometric_force", p.max_isometric_force);
-    p.optimal_fiber_length = r.number("optimal_fiber_length", p.optimal_fiber_length);
-    p.tendon_slack_length = r.number("tendon_slack_length", p.tendon_slack_length);
-    p.pennation_angle_at_optimal =
-        r.number("pennation_angle_at_optimal", p.pennation_angle_at_optimal);
+    read_hill_geometry(r, p);
     p.time_scale = r.number("time_scale", p.time_scale);
     p.activation1 = r.number("activation1", p.activation1);
     p.activation2 = r.number("activation2", p.activation2);
     p.damping = r.number("damping", p.damping);
-    p.min_control = r.number("min_control", p.min_control);
-    p.max_control = r.number("max_control", p.max_control);
-    p.default_activation = r.number("default_activation", p.default_activation);
-    p.default_fiber_length = r.number("default_fiber_length", p.default_fiber_length);
+    read_controls_and_defaults(r, p);
     auto curve = [&spec](const char *key) -> FunctionPtr {
         const auto it = spec.functions.find(key);
         return it == spec.functions.end() ? nullptr : it->second;
@@ -179,19 +179,13 @@ MusclePtr make_schutte(const ForceSpec &spec) {
     p.tendon_force_length = curve("tendon_force_length_curve");
     p.active_force_length = curve("active_force_length_curve");
     p.passive_force_length = curve("passive_force_length_curve");
-    const std::string problem = validate(p);
-    if (!problem.empty()) r.fail(problem);
-    return std::make_shared<Schutte1993Muscle>(spec.name, p);
+    return validated<Schutte1993Muscle>(r, spec.name, p);
 }
 
 // Muscle base-class properties shared by the Millard and De Groote models.
 template <class Params>
 void read_muscle_basics(const PropertyReader &r, Params &p) {
-    p.max_isometric_force = r.number("max_isometric_force", p.max_isometric_force);
-    p.optimal_fiber_length = r.number("optimal_fiber_length", p.optimal_fiber_length);
-    p.tendon_slack_length = r.number("tendon_slack_length", p.tendon_slack_length);
-    p.pennation_angle_at_optimal =
-        r.number("pennation_angle_at_optimal", p.pennation_angle_at_optimal);
+    read_hill_geometry(r, p);
     p.max_contraction_velocity = r.number("max_contraction_velocity", p.max_contraction_velocity);
     p.ignore_tendon_compliance = r.flag("ignore_tendon_compliance", p.ignore_tendon_compliance);
     p.ignore_activation_dynamics =
@@ -207,9 +201,7 @@ MusclePtr make_millard(const ForceSpec &spec, CurvePool *curves) {
     p.fiber_damping = r.number("fiber_damping", p.fiber_damping);
     p.default_activation = r.number("default_activation", p.default_activation);
     p.default_fiber_length = r.number("default_fiber_length", p.default_fiber_length);
-    p.activation_time_constant = r.number("activation_time_constant", p.activation_time_constant);
-    p.deactivation_time_constant =
-        r.number("deactivation_time_constant", p.deactivation_time_constant);
+    read_time_constants(r, p);
     p.minimum_activation = r.number("minimum_activation", p.minimum_activation);
 
     auto &afl = p.active_force_length;
@@ -298,9 +290,7 @@ MusclePtr make_degroote(const ForceSpec &spec) {
     if (mode != "explicit" && mode != "implicit")
         r.fail("tendon_compliance_dynamics_mode must be 'explicit' or 'implicit', got '" + mode +
                "'");
-    p.activation_time_constant = r.number("activation_time_constant", p.activation_time_constant);
-    p.deactivation_time_constant =
-        r.number("deactivation_time_constant", p.deactivation_time_constant);
+    read_time_constants(r, p);
     p.activation_dynamics_smoothing =
         r.number("activation_dynamics_smoothing", p.activation_dynamics_smoothing);
     p.default_activation = r.number("default_activation", p.default_activation);
@@ -314,9 +304,7 @@ MusclePtr make_degroote(const ForceSpec &spec) {
         r.number("tendon_strain_at_one_norm_force", p.tendon_strain_at_one_norm_force);
     p.ignore_passive_fiber_force =
         r.flag("ignore_passive_fiber_force", p.ignore_passive_fiber_force);
-    const std::string problem = validate(p);
-    if (!problem.empty()) r.fail(problem);
-    return std::make_shared<DeGroote2016Muscle>(spec.name, p);
+    return validated<DeGroote2016Muscle>(r, spec.name, p);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "model/model_spec.h"
 
@@ -44,11 +45,11 @@ class MuscleModel {
     virtual void default_states(double *z) const = 0;
 
     // Bounds OpenSim applies to the excitation (min_control, max_control).
-    virtual double min_control() const { return 0.0; }
-    virtual double max_control() const { return 1.0; }
-    virtual double max_isometric_force() const = 0;
-    virtual double optimal_fiber_length() const = 0;
-    virtual double tendon_slack_length() const = 0;
+    double min_control() const { return basics_.min_control; }
+    double max_control() const { return basics_.max_control; }
+    double max_isometric_force() const { return basics_.max_isometric_force; }
+    double optimal_fiber_length() const { return basics_.optimal_fiber_length; }
+    double tendon_slack_length() const { return basics_.tendon_slack_length; }
 
     // The hot path: no allocation, no throw. z has num_states() entries; zdot receives their
     // time derivatives; mt_length and mt_speed are the path's length and lengthening speed.
@@ -65,7 +66,26 @@ class MuscleModel {
     std::string describe_failure(EvalStatus status, const double *z, double mt_length) const;
 
   protected:
+    // The properties every muscle model has, as its parameters give them.
+    struct Basics {
+        double max_isometric_force = 0;
+        double optimal_fiber_length = 0;
+        double tendon_slack_length = 0;
+        double min_control = 0;
+        double max_control = 1;
+    };
+    // The basics of a parameter set with members of these names (each model's *Params).
+    template <class Params>
+    static Basics basics_of(const Params &p) {
+        return {p.max_isometric_force, p.optimal_fiber_length, p.tendon_slack_length, p.min_control,
+                p.max_control};
+    }
+    MuscleModel(std::string name, const Basics &basics) : name_(std::move(name)), basics_(basics) {}
+
     std::string name_;
+
+  private:
+    Basics basics_;
 };
 
 using MusclePtr = std::shared_ptr<const MuscleModel>;

@@ -64,8 +64,8 @@ std::string validate(const Schutte1993Params &p) {
     return {};
 }
 
-Schutte1993Muscle::Schutte1993Muscle(std::string name, Schutte1993Params p) : p_(std::move(p)) {
-    name_ = std::move(name);
+Schutte1993Muscle::Schutte1993Muscle(std::string name, Schutte1993Params p)
+    : MuscleModel(std::move(name), basics_of(p)), p_(std::move(p)) {
     if (!p_.tendon_force_length) p_.tendon_force_length = schutte_default_tendon_curve();
     if (!p_.active_force_length) p_.active_force_length = schutte_default_active_curve();
 }

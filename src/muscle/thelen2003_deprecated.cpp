@@ -56,9 +56,7 @@ std::string validate(const Thelen2003DeprecatedParams &p) {
 
 Thelen2003MuscleDeprecated::Thelen2003MuscleDeprecated(std::string name,
                                                        const Thelen2003DeprecatedParams &p)
-    : p_(p) {
-    name_ = std::move(name);
-}
+    : MuscleModel(std::move(name), basics_of(p)), p_(p) {}
 
 const char *Thelen2003MuscleDeprecated::state_suffix(int i) const {
     return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");

@@ -77,8 +77,8 @@ std::string validate(const Thelen2003Params &p) {
     return {};
 }
 
-Thelen2003Muscle::Thelen2003Muscle(std::string name, const Thelen2003Params &p) : p_(p) {
-    name_ = std::move(name);
+Thelen2003Muscle::Thelen2003Muscle(std::string name, const Thelen2003Params &p)
+    : MuscleModel(std::move(name), basics_of(p)), p_(p) {
     height_ = p_.optimal_fiber_length * std::sin(p_.pennation_angle_at_optimal);
     max_sin_pennation_ = std::sin(p_.maximum_pennation_angle);
     // The fiber cannot be shorter than the length at which it reaches the maximum pennation

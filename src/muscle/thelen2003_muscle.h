@@ -51,11 +51,6 @@ class Thelen2003Muscle final : public MuscleModel {
     int num_states() const override { return 2; }
     const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
-    double min_control() const override { return p_.min_control; }
-    double max_control() const override { return p_.max_control; }
-    double max_isometric_force() const override { return p_.max_isometric_force; }
-    double optimal_fiber_length() const override { return p_.optimal_fiber_length; }
-    double tendon_slack_length() const override { return p_.tendon_slack_length; }
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,
                         MuscleOutputs &out, double *zdot) const override;
@@ -145,11 +140,6 @@ class Thelen2003MuscleDeprecated final : public MuscleModel {
     int num_states() const override { return 2; }
     const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
-    double min_control() const override { return p_.min_control; }
-    double max_control() const override { return p_.max_control; }
-    double max_isometric_force() const override { return p_.max_isometric_force; }
-    double optimal_fiber_length() const override { return p_.optimal_fiber_length; }
-    double tendon_slack_length() const override { return p_.tendon_slack_length; }
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,
                         MuscleOutputs &out, double *zdot) const override;
