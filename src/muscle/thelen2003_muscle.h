@@ -124,8 +124,8 @@ struct Thelen2003DeprecatedParams {
     double Flen = 1.8;
     double min_control = 0.0;
     double max_control = 1.0;
-    // OpenSim keeps these as plain members initialised to 0 (degenerate); we default to a
-    // usable state when the file gives none (see default_states()).
+    // OpenSim keeps these as plain members initialised to 0 (degenerate); these defaults give
+    // a usable state when the file gives none (see default_states()).
     double default_activation = 0.05;
     double default_fiber_length = -1;  // < 0: the optimal fiber length
 };

@@ -93,11 +93,9 @@ namespace {
 // 298 samples.
 constexpr int kFanNodes = 64;     // the finer set; the coarser one is every other node
 constexpr int kFanTailTerms = 4;  // the coefficients of degree n - 3 .. n
-// Their largest size that counts as resolved. The sum's error runs at about 1e-3 of it (checked
-// against the 298 samples each solved to full precision: within 2e-13 of the sum's size wherever
-// accepted), far below the up to 7e-10 that OpenSim's own stopping rule leaves in the sum
-// (docs/design_notes.md item 12). (1e-9 sent most fans along arm26's flexion to 65 nodes for
-// sums within 5e-14.)
+// Their largest size that counts as resolved. The sum's error stays near 1e-3 of it, far below
+// what OpenSim's own stopping rule leaves in the sum; a tighter bound buys no accuracy that
+// matters and sends more fans to the finer set (docs/design_notes.md item 12).
 constexpr double kFanTail = 1e-8;
 
 // One node set: n + 1 Chebyshev-Lobatto nodes.

@@ -15,7 +15,7 @@ constexpr int kFanSamples = 300;
 // P = t + a^2 etc., so the direction needs no division. Each of four lanes walks a contiguous
 // run of samples and starts Newton's iteration from a cubic extrapolation of the run's last four
 // multipliers (OpenSim starts every one afresh): the multipliers vary smoothly along the chord,
-// and a sample then takes about two evaluations instead of ~7. Both stop at the same
+// so a warm start needs far fewer Newton steps (design note 30). Both stop at the same
 // |f| < 1e-9, so the directions agree to about 1e-10. A warm start that misses the right root
 // is redone from OpenSim's start.
 Vec3 fan_direction_sum(const Vec3 &ax, const Vec3 &r1, const Vec3 &r12);

@@ -432,7 +432,7 @@ WrapStatus wrap_ellipsoid(const WrapSurface &ell, WrapMethod method, const Vec3 
     out.r2 = r2 / factor;
     if (geodesic) {
         // The true shortest path, from OpenSim's; from other starts where that fails. If none
-        // converges (not seen on arm26), OpenSim's path stays, and the result says so.
+        // converges (design note 5), OpenSim's path stays, and the result says so.
         WrapSegmentResult g = out;
         if (ellipsoid_geodesic_path(dims, P1, P2, g.r1, g.r2, g.arc_length) ||
             shortest_geodesic_from_planes(dims, factor, P1, P2, a, p1e, p2e, chord_mid, vs, g))

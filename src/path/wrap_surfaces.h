@@ -48,8 +48,8 @@ struct WrapOptions {
     // Place the cylinder's tangent points on the exact geodesic (the cylinder unrolled), rather
     // than OpenSim's iterative refinement to within 0.1 degree of tangency. The geodesic makes
     // the forces along the segments equal -T dL/dq exactly; OpenSim's tangent points are off
-    // by up to ~1e-4 of the moment arm, which moves arm26's elbow by ~0.01 deg over 1 s, so the
-    // default stays OpenSim's.
+    // by a small fraction of the moment arm, enough to change a simulation's result visibly
+    // (docs/design_notes.md item 5), so the default stays OpenSim's.
     bool cylinder_geodesic = false;
     // Replace the ellipsoid's planar "hybrid" path by the true shortest path (a surface
     // geodesic between tangent segments; ellipsoid_geodesic.h), started from OpenSim's path.
