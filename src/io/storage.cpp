@@ -163,82 +163,94 @@ Storage read_storage(const std::string &path) {
     return parse_storage(buffer.str(), path);
 }
 
-Storage parse_storage(const std::string &text, const std::string &path) {
-    if (trim(text).empty()) throw Error(path + ": the storage file is empty");
+namespace {
 
-    Storage s;
-    s.version = 0;  // until a version= line says otherwise (OpenSim's rule)
-    LineCursor cursor(text);
-    std::string_view line;
+// The header's state while it is read.
+struct HeaderState {
     bool seen_name = false;
-    bool seen_end = false;
     int declared_columns = -1;
+};
 
-    // ---- header
+// A header line other than endheader, version, nRows, nColumns and inDegrees: kept verbatim
+// (some SIMM keys also carry information); the first such line names the storage.
+void read_other_header_line(std::string_view line, std::string_view t, std::string_view key,
+                            std::string_view rest, Storage &s, HeaderState &h) {
+    if (!h.seen_name && key != "name" && key != "datarows" && key != "datacolumns") {
+        s.name = std::string(t);
+        h.seen_name = true;
+        return;
+    }
+    h.seen_name = true;
+    s.comments.emplace_back(line);
+    int count = 0;
+    if (key == "name") {
+        s.name = std::string(rest);
+    } else if (key == "datarows" && iotext::parse_int(rest, count)) {
+        if (s.declared_rows < 0) s.declared_rows = count;
+    } else if (key == "datacolumns" && iotext::parse_int(rest, count)) {
+        if (h.declared_columns < 0) h.declared_columns = count;
+    } else if (key == "Angles" && s.version == 0) {
+        if (t == "Angles are in degrees.") s.in_degrees = true;
+        if (t == "Angles are in radians.") s.in_degrees = false;
+    }
+}
+
+// One header key with its value (`rest`); false for endheader.
+bool read_header_key(std::string_view line, std::string_view t, const std::string &path, int n,
+                     Storage &s, HeaderState &h) {
+    std::size_t delim = t.find_first_of(" \t=");
+    std::string_view key = t.substr(0, delim);
+    std::size_t rest_at = delim == std::string_view::npos ? std::string_view::npos
+                                                          : t.find_first_not_of(" \t=", delim);
+    std::string_view rest =
+        rest_at == std::string_view::npos ? std::string_view() : t.substr(rest_at);
+    if (key == "endheader") return false;
+    if (key == "version") {
+        if (!iotext::parse_int(rest, s.version) || s.version < 0) {
+            throw Error(where(path, n) + "version must be a whole number, got " + in_quotes(rest));
+        }
+    } else if (key == "nRows" || key == "nr") {
+        if (!iotext::parse_int(rest, s.declared_rows) || s.declared_rows < 0) {
+            throw Error(where(path, n) + std::string(key) + " must be a whole number >= 0, got " +
+                        in_quotes(rest));
+        }
+    } else if (key == "nColumns" || key == "nc") {
+        if (!iotext::parse_int(rest, h.declared_columns) || h.declared_columns < 1) {
+            throw Error(where(path, n) + std::string(key) + " must be a whole number >= 1, got " +
+                        in_quotes(rest));
+        }
+    } else if (key == "inDegrees") {
+        std::string v = iotext::lower(rest);
+        if (v == "yes" || v == "y" || v == "true") {
+            s.in_degrees = true;
+        } else if (v == "no" || v == "n" || v == "false") {
+            s.in_degrees = false;
+        } else {
+            throw Error(where(path, n) + "inDegrees must be yes or no, got " + in_quotes(rest));
+        }
+    } else {
+        read_other_header_line(line, t, key, rest, s, h);
+        return true;
+    }
+    h.seen_name = true;
+    return true;
+}
+
+// The header, up to and including its endheader line; returns nColumns (-1: not given).
+int read_storage_header(LineCursor &cursor, const std::string &path, Storage &s) {
+    HeaderState h;
+    std::string_view line;
+    bool seen_end = false;
     while (cursor.next(line)) {
         std::string_view t = trim(line);
         if (t.empty()) {
-            if (seen_name) s.comments.emplace_back(line);
+            if (h.seen_name) s.comments.emplace_back(line);
             continue;
         }
-        std::size_t delim = t.find_first_of(" \t=");
-        std::string_view key = t.substr(0, delim);
-        std::size_t rest_at = delim == std::string_view::npos ? std::string_view::npos
-                                                              : t.find_first_not_of(" \t=", delim);
-        std::string_view rest =
-            rest_at == std::string_view::npos ? std::string_view() : t.substr(rest_at);
-        const int n = cursor.number();
-
-        if (key == "endheader") {
+        if (!read_header_key(line, t, path, cursor.number(), s, h)) {
             seen_end = true;
             break;
         }
-        if (key == "version") {
-            if (!iotext::parse_int(rest, s.version) || s.version < 0) {
-                throw Error(where(path, n) + "version must be a whole number, got " +
-                            in_quotes(rest));
-            }
-        } else if (key == "nRows" || key == "nr") {
-            if (!iotext::parse_int(rest, s.declared_rows) || s.declared_rows < 0) {
-                throw Error(where(path, n) + std::string(key) +
-                            " must be a whole number >= 0, got " + in_quotes(rest));
-            }
-        } else if (key == "nColumns" || key == "nc") {
-            if (!iotext::parse_int(rest, declared_columns) || declared_columns < 1) {
-                throw Error(where(path, n) + std::string(key) +
-                            " must be a whole number >= 1, got " + in_quotes(rest));
-            }
-        } else if (key == "inDegrees") {
-            std::string v = iotext::lower(rest);
-            if (v == "yes" || v == "y" || v == "true") {
-                s.in_degrees = true;
-            } else if (v == "no" || v == "n" || v == "false") {
-                s.in_degrees = false;
-            } else {
-                throw Error(where(path, n) + "inDegrees must be yes or no, got " + in_quotes(rest));
-            }
-        } else {
-            // Everything else is kept verbatim; some SIMM keys also carry information.
-            if (!seen_name && key != "name" && key != "datarows" && key != "datacolumns") {
-                s.name = std::string(t);
-                seen_name = true;
-                continue;
-            }
-            seen_name = true;
-            s.comments.emplace_back(line);
-            int count = 0;
-            if (key == "name") {
-                s.name = std::string(rest);
-            } else if (key == "datarows" && iotext::parse_int(rest, count)) {
-                if (s.declared_rows < 0) s.declared_rows = count;
-            } else if (key == "datacolumns" && iotext::parse_int(rest, count)) {
-                if (declared_columns < 0) declared_columns = count;
-            } else if (key == "Angles" && s.version == 0) {
-                if (t == "Angles are in degrees.") s.in_degrees = true;
-                if (t == "Angles are in radians.") s.in_degrees = false;
-            }
-        }
-        seen_name = true;
     }
     if (!seen_end) {
         throw Error(where(path, cursor.number()) +
@@ -246,8 +258,13 @@ Storage parse_storage(const std::string &text, const std::string &path) {
     }
     // SIMM motion files (version 0, .mot) are in degrees, as OpenSim assumes.
     if (s.version < 1 && ends_with_ci(path, ".mot")) s.in_degrees = true;
+    return h.declared_columns;
+}
 
-    // ---- column labels
+// The column label line after endheader, checked against the header's nColumns.
+void read_storage_labels(LineCursor &cursor, const std::string &path, int declared_columns,
+                         Storage &s) {
+    std::string_view line;
     bool have_labels = false;
     while (cursor.next(line)) {
         if (trim(line).empty()) continue;
@@ -276,35 +293,46 @@ Storage parse_storage(const std::string &text, const std::string &path) {
                     "the header says nColumns=" + std::to_string(declared_columns) +
                     " but the label line has " + std::to_string(s.labels.size()) + " labels");
     }
+}
 
-    // ---- rows
+// The values of one row line into `row`; returns how many the line has (0: a blank line).
+std::size_t read_storage_row(std::string_view line, const LineCursor &cursor,
+                             const std::string &path, const Storage &s, std::vector<double> &row) {
+    const std::size_t ncol = s.labels.size();
+    std::size_t count = 0;
+    std::size_t pos = 0;
+    while (pos < line.size()) {
+        std::size_t b = line.find_first_not_of(" \t", pos);
+        if (b == std::string_view::npos) break;
+        std::size_t e = line.find_first_of(" \t", b);
+        if (e == std::string_view::npos) e = line.size();
+        std::string_view token = line.substr(b, e - b);
+        if (count < ncol) {
+            if (!iotext::parse_double(token, row[count])) {
+                throw Error(where(path, cursor.number()) + "column " + std::to_string(count + 1) +
+                            " (" + s.labels[count] + "): " + in_quotes(token) + " is not a number");
+            }
+        }
+        ++count;
+        pos = e;
+    }
+    return count;
+}
+
+// The rows after the label line.
+void read_storage_rows(LineCursor &cursor, std::size_t text_size, const std::string &path,
+                       Storage &s) {
     const std::size_t ncol = s.labels.size();
     // nRows is a hint only: a row takes at least two characters a column, so never reserve more
     // rows than the text can hold (a corrupt nRows=2000000000 must not allocate gigabytes).
     if (s.declared_rows > 0) {
-        const std::size_t fit = text.size() / (2 * ncol) + 1;
+        const std::size_t fit = text_size / (2 * ncol) + 1;
         s.rows.reserve(std::min(static_cast<std::size_t>(s.declared_rows), fit));
     }
     std::vector<double> row(ncol);
+    std::string_view line;
     while (cursor.next(line)) {
-        std::size_t count = 0;
-        std::size_t pos = 0;
-        while (pos < line.size()) {
-            std::size_t b = line.find_first_not_of(" \t", pos);
-            if (b == std::string_view::npos) break;
-            std::size_t e = line.find_first_of(" \t", b);
-            if (e == std::string_view::npos) e = line.size();
-            std::string_view token = line.substr(b, e - b);
-            if (count < ncol) {
-                if (!iotext::parse_double(token, row[count])) {
-                    throw Error(where(path, cursor.number()) + "column " +
-                                std::to_string(count + 1) + " (" + s.labels[count] +
-                                "): " + in_quotes(token) + " is not a number");
-                }
-            }
-            ++count;
-            pos = e;
-        }
+        const std::size_t count = read_storage_row(line, cursor, path, s, row);
         if (count == 0) continue;  // blank line
         if (count != ncol) {
             throw Error(where(path, cursor.number()) + "row has " + std::to_string(count) +
@@ -312,6 +340,18 @@ Storage parse_storage(const std::string &text, const std::string &path) {
         }
         s.rows.push_back(row);
     }
+}
+
+}  // namespace
+
+Storage parse_storage(const std::string &text, const std::string &path) {
+    if (trim(text).empty()) throw Error(path + ": the storage file is empty");
+    Storage s;
+    s.version = 0;  // until a version= line says otherwise (OpenSim's rule)
+    LineCursor cursor(text);
+    const int declared_columns = read_storage_header(cursor, path, s);
+    read_storage_labels(cursor, path, declared_columns, s);
+    read_storage_rows(cursor, text.size(), path, s);
     return s;
 }
 

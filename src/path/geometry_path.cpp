@@ -52,119 +52,131 @@ GeometryPath::GeometryPath(const ModelSpec &model, const ForceSpec &owner,
     : spec_(owner.path), options_(options), owner_name_(owner.name), where_(owner.where) {
     const std::string who = where_text(owner.where) + (owner.type.empty() ? "Force" : owner.type) +
                             " '" + owner.name + "': ";
-    auto fail = [&](const std::string &what) { throw Error(who + what); };
-    const int nbodies = static_cast<int>(model.bodies.size());
-    const int ncoords = static_cast<int>(model.coordinates.size());
     const auto &pts = owner.path.points;
     if (pts.size() < 2)
-        fail("a path needs at least 2 path points, got " + std::to_string(pts.size()));
-
-    for (size_t i = 0; i < pts.size(); ++i) {
-        const PathPointSpec &ps = pts[i];
-        const std::string pname = "path point " + std::to_string(i + 1) + " '" + ps.name + "'";
-        const std::string pwhere = ps.where.file.empty() ? "" : " (" + where_text(ps.where) + ")";
-        if (ps.body < 0 || ps.body >= nbodies)
-            fail(pname + pwhere + ": body index " + std::to_string(ps.body) + " does not exist");
-        Point p;
-        p.type = ps.type;
-        p.body = ps.body;
-        p.location = Vec3(ps.location[0], ps.location[1], ps.location[2]);
-        for (int k = 0; k < 3; ++k)
-            if (!std::isfinite(p.location[k])) fail(pname + pwhere + ": location is not finite");
-        if (ps.type == PathPointType::Conditional) {
-            if (ps.coordinate < 0 || ps.coordinate >= ncoords)
-                fail(pname + pwhere + ": ConditionalPathPoint coordinate index " +
-                     std::to_string(ps.coordinate) + " does not exist");
-            if (!(ps.range_min <= ps.range_max)) {
-                std::ostringstream s;
-                s << pname << pwhere << ": ConditionalPathPoint range must satisfy min <= max, got "
-                  << ps.range_min << " " << ps.range_max;
-                fail(s.str());
-            }
-            p.coordinate = ps.coordinate;
-            p.range_min = ps.range_min;
-            p.range_max = ps.range_max;
-        } else if (ps.type == PathPointType::Moving) {
-            for (int k = 0; k < 3; ++k) {
-                const int c = ps.moving_coordinates[k];
-                if (c < -1 || c >= ncoords)
-                    fail(pname + pwhere + ": MovingPathPoint coordinate index " +
-                         std::to_string(c) + " does not exist");
-                p.moving_coordinates[k] = c;
-                p.functions[k] = ps.moving_functions[k];
-                if (c >= 0) {
-                    p.clamp_min[k] = model.coordinates[c].range_min;
-                    p.clamp_max[k] = model.coordinates[c].range_max;
-                }
-            }
-        }
-        points_.push_back(p);
-    }
-
+        throw Error(who + "a path needs at least 2 path points, got " + std::to_string(pts.size()));
+    for (size_t i = 0; i < pts.size(); ++i) points_.push_back(make_point(model, pts[i], i, who));
     const int npts = static_cast<int>(pts.size());
-    for (size_t i = 0; i < owner.path.wraps.size(); ++i) {
-        const PathWrapSpec &pw = owner.path.wraps[i];
-        const std::string wname = "PathWrap " + std::to_string(i + 1);
-        if (pw.wrap_object < 0 || pw.wrap_object >= static_cast<int>(model.wrap_objects.size()))
-            fail(wname + ": wrap object index " + std::to_string(pw.wrap_object) +
+    for (size_t i = 0; i < owner.path.wraps.size(); ++i)
+        wraps_.push_back(make_wrap(model, owner.path.wraps[i], i, npts, who));
+}
+
+GeometryPath::Point GeometryPath::make_point(const ModelSpec &model, const PathPointSpec &ps,
+                                             size_t i, const std::string &who) {
+    const std::string pname = "path point " + std::to_string(i + 1) + " '" + ps.name + "'";
+    const std::string pwhere = ps.where.file.empty() ? "" : " (" + where_text(ps.where) + ")";
+    auto fail = [&](const std::string &what) { throw Error(who + pname + pwhere + ": " + what); };
+    const int nbodies = static_cast<int>(model.bodies.size());
+    const int ncoords = static_cast<int>(model.coordinates.size());
+    if (ps.body < 0 || ps.body >= nbodies)
+        fail("body index " + std::to_string(ps.body) + " does not exist");
+    Point p;
+    p.type = ps.type;
+    p.body = ps.body;
+    p.location = Vec3(ps.location[0], ps.location[1], ps.location[2]);
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(p.location[k])) fail("location is not finite");
+    if (ps.type == PathPointType::Conditional) {
+        if (ps.coordinate < 0 || ps.coordinate >= ncoords)
+            fail("ConditionalPathPoint coordinate index " + std::to_string(ps.coordinate) +
                  " does not exist");
-        const WrapObjectSpec &wo = model.wrap_objects[pw.wrap_object];
-        const std::string oname =
-            where_text(wo.where) + wrap_type_name(wo.type) + " '" + wo.name + "'";
-        if (wo.body < 0 || wo.body >= nbodies)
-            fail(wname + ": " + oname + ": body index " + std::to_string(wo.body) +
-                 " does not exist");
-        Wrap w;
-        w.object = pw.wrap_object;
-        w.body = wo.body;
-        w.X_BW = placement_transform(wo.placement);
-        w.active = wo.active;
-        w.method = pw.method;
-        WrapSurface &s = w.surface;
-        s.type = wo.type;
-        if (!parse_quadrant(wo.quadrant, s.wrap_axis, s.wrap_sign))
-            fail(wname + ": " + oname + ": quadrant '" + wo.quadrant +
-                 "' is not one of all, x, -x, y, -y, z, -z");
-        auto bad = [&](const std::string &prop, double v, const char *rule) {
-            std::ostringstream m;
-            m << wname << ": " << oname << ": " << prop << " must be " << rule << ", got " << v;
-            fail(m.str());
-        };
-        switch (wo.type) {
-            case WrapType::Cylinder:
-                if (!(wo.radius > 0)) bad("radius", wo.radius, "> 0");
-                if (!(wo.length >= 0)) bad("length", wo.length, ">= 0");
-                s.radius = wo.radius;
-                s.length = wo.length;
-                break;
-            case WrapType::Sphere:
-                if (!(wo.radius > 0)) bad("radius", wo.radius, "> 0");
-                s.radius = wo.radius;
-                break;
-            case WrapType::Ellipsoid:
-                for (int k = 0; k < 3; ++k)
-                    if (!(wo.dimensions[k] > 0)) bad("dimensions", wo.dimensions[k], "> 0");
-                s.dimensions = Vec3(wo.dimensions[0], wo.dimensions[1], wo.dimensions[2]);
-                break;
-            case WrapType::Torus:
-                if (!(wo.inner_radius > 0)) bad("inner_radius", wo.inner_radius, "> 0");
-                if (!(wo.outer_radius > wo.inner_radius))
-                    bad("outer_radius", wo.outer_radius, "> inner_radius");
-                s.inner_radius = wo.inner_radius;
-                s.outer_radius = wo.outer_radius;
-                break;
+        if (!(ps.range_min <= ps.range_max)) {
+            std::ostringstream s;
+            s << "ConditionalPathPoint range must satisfy min <= max, got " << ps.range_min << " "
+              << ps.range_max;
+            fail(s.str());
         }
-        // 1-based point range; anything below 1 means "from the first" / "to the last".
-        w.first_point = pw.range_begin < 1 ? 0 : pw.range_begin - 1;
-        w.last_point = pw.range_end < 1 ? npts - 1 : pw.range_end - 1;
-        if (w.first_point >= npts || w.last_point >= npts || w.first_point > w.last_point) {
-            std::ostringstream m;
-            m << wname << " over " << oname << ": range " << pw.range_begin << " " << pw.range_end
-              << " is not within the " << npts << " path points";
-            fail(m.str());
+        p.coordinate = ps.coordinate;
+        p.range_min = ps.range_min;
+        p.range_max = ps.range_max;
+    } else if (ps.type == PathPointType::Moving) {
+        for (int k = 0; k < 3; ++k) {
+            const int c = ps.moving_coordinates[k];
+            if (c < -1 || c >= ncoords)
+                fail("MovingPathPoint coordinate index " + std::to_string(c) + " does not exist");
+            p.moving_coordinates[k] = c;
+            p.functions[k] = ps.moving_functions[k];
+            if (c >= 0) {
+                p.clamp_min[k] = model.coordinates[c].range_min;
+                p.clamp_max[k] = model.coordinates[c].range_max;
+            }
         }
-        wraps_.push_back(w);
     }
+    return p;
+}
+
+namespace {
+
+// The surface's dimensions from its wrap object, checked; `fail` names the PathWrap and the
+// object.
+template <class Fail>
+void set_surface_dimensions(const WrapObjectSpec &wo, WrapSurface &s, const Fail &fail) {
+    auto bad = [&](const std::string &prop, double v, const char *rule) {
+        std::ostringstream m;
+        m << prop << " must be " << rule << ", got " << v;
+        fail(m.str());
+    };
+    switch (wo.type) {
+        case WrapType::Cylinder:
+            if (!(wo.radius > 0)) bad("radius", wo.radius, "> 0");
+            if (!(wo.length >= 0)) bad("length", wo.length, ">= 0");
+            s.radius = wo.radius;
+            s.length = wo.length;
+            break;
+        case WrapType::Sphere:
+            if (!(wo.radius > 0)) bad("radius", wo.radius, "> 0");
+            s.radius = wo.radius;
+            break;
+        case WrapType::Ellipsoid:
+            for (int k = 0; k < 3; ++k)
+                if (!(wo.dimensions[k] > 0)) bad("dimensions", wo.dimensions[k], "> 0");
+            s.dimensions = Vec3(wo.dimensions[0], wo.dimensions[1], wo.dimensions[2]);
+            break;
+        case WrapType::Torus:
+            if (!(wo.inner_radius > 0)) bad("inner_radius", wo.inner_radius, "> 0");
+            if (!(wo.outer_radius > wo.inner_radius))
+                bad("outer_radius", wo.outer_radius, "> inner_radius");
+            s.inner_radius = wo.inner_radius;
+            s.outer_radius = wo.outer_radius;
+            break;
+    }
+}
+
+}  // namespace
+
+GeometryPath::Wrap GeometryPath::make_wrap(const ModelSpec &model, const PathWrapSpec &pw, size_t i,
+                                           int npts, const std::string &who) {
+    const std::string wname = "PathWrap " + std::to_string(i + 1);
+    auto fail = [&](const std::string &what) { throw Error(who + wname + what); };
+    if (pw.wrap_object < 0 || pw.wrap_object >= static_cast<int>(model.wrap_objects.size()))
+        fail(": wrap object index " + std::to_string(pw.wrap_object) + " does not exist");
+    const WrapObjectSpec &wo = model.wrap_objects[pw.wrap_object];
+    const std::string oname = where_text(wo.where) + wrap_type_name(wo.type) + " '" + wo.name + "'";
+    if (wo.body < 0 || wo.body >= static_cast<int>(model.bodies.size()))
+        fail(": " + oname + ": body index " + std::to_string(wo.body) + " does not exist");
+    Wrap w;
+    w.object = pw.wrap_object;
+    w.body = wo.body;
+    w.X_BW = placement_transform(wo.placement);
+    w.active = wo.active;
+    w.method = pw.method;
+    WrapSurface &s = w.surface;
+    s.type = wo.type;
+    if (!parse_quadrant(wo.quadrant, s.wrap_axis, s.wrap_sign))
+        fail(": " + oname + ": quadrant '" + wo.quadrant +
+             "' is not one of all, x, -x, y, -y, z, -z");
+    set_surface_dimensions(wo, s,
+                           [&](const std::string &what) { fail(": " + oname + ": " + what); });
+    // 1-based point range; anything below 1 means "from the first" / "to the last".
+    w.first_point = pw.range_begin < 1 ? 0 : pw.range_begin - 1;
+    w.last_point = pw.range_end < 1 ? npts - 1 : pw.range_end - 1;
+    if (w.first_point >= npts || w.last_point >= npts || w.first_point > w.last_point) {
+        std::ostringstream m;
+        m << " over " << oname << ": range " << pw.range_begin << " " << pw.range_end
+          << " is not within the " << npts << " path points";
+        fail(m.str());
+    }
+    return w;
 }
 
 PathResult GeometryPath::make_result() const {
@@ -244,122 +256,144 @@ void remove_wrap_nodes(std::vector<PathNode> &nodes, int w) {
 
 }  // namespace
 
+WrapStatus GeometryPath::wrap_recalled(int w, const Vec3 &pa, const Vec3 &pb, bool recall,
+                                       PathResult &out, WrapSegmentResult &r) const {
+    const Wrap &wr = wraps_[w];
+    const bool single = wraps_.size() == 1;
+    if (!recall) return wrap_segment(wr.surface, wr.method, pa, pb, single, options_.wrap, r);
+    constexpr int K = PathResult::kWrapMemoSize;
+    PathResult::WrapMemo *memo = &out.wrap_memo_[static_cast<size_t>(w) * K];
+    int &count = out.wrap_memo_count_[w];
+    for (int k = 0; k < std::min(count, K); ++k) {
+        if (memo[k].pa == pa && memo[k].pb == pb) {
+            r = memo[k].result;
+            return memo[k].status;
+        }
+    }
+    const WrapStatus st = wrap_segment(wr.surface, wr.method, pa, pb, single, options_.wrap, r);
+    PathResult::WrapMemo &slot = memo[count % K];
+    slot.pa = pa;
+    slot.pb = pb;
+    slot.status = st;
+    slot.result = r;
+    ++count;
+    return st;
+}
+
+bool GeometryPath::best_wrapped_segment(int w, int start, int end, bool recall, PathResult &out,
+                                        int &status, WrapSegmentResult &best, int &best_end) const {
+    const std::vector<PathNode> &nodes = out.nodes;
+    const Transform &X_WG = out.wrap_from_ground_[w];
+    bool found = false;
+    double least_increase = std::numeric_limits<double>::infinity();
+    for (int a = start; a < end; ++a) {
+        const PathNode &na = nodes[a], &nb = nodes[a + 1];
+        if (same_wrap_object(na, nb)) continue;  // an arc of another wrap on this object
+        const Vec3 pa = X_WG * na.position;
+        const Vec3 pb = X_WG * nb.position;
+        WrapSegmentResult r;
+        const WrapStatus st = wrap_recalled(w, pa, pb, recall, out, r);
+        status = static_cast<int>(st);
+        if (st == WrapStatus::Mandatory) {
+            // The segment cuts the object: it must wrap (the first such segment wins).
+            best = r;
+            best_end = a + 1;
+            return true;
+        }
+        if (st == WrapStatus::Wrapped) {
+            const double increase =
+                (pa - r.r1).norm() + r.arc_length + (r.r2 - pb).norm() - (pa - pb).norm();
+            if (increase < least_increase) {
+                best = r;
+                best_end = a + 1;
+                found = true;
+                least_increase = increase;
+            }
+        }
+    }
+    return found;
+}
+
+void GeometryPath::insert_tangent_points(int w, const WrapSegmentResult &best, int at,
+                                         PathResult &out) const {
+    const Wrap &wr = wraps_[w];
+    if (best.geodesic_missed) out.geodesic_missed_wrap = w;
+    PathNode t1, t2;
+    t1.body = t2.body = wr.body;
+    t1.location_in_body = wr.X_BW * best.r1;
+    t2.location_in_body = wr.X_BW * best.r2;
+    const Transform &X_GW = out.wrap_to_ground_[w];
+    t1.position = X_GW * best.r1;
+    t2.position = X_GW * best.r2;
+    t1.wrap = t2.wrap = w;
+    t1.arc_to_next = true;
+    t1.arc_length = best.arc_length;
+    out.nodes.insert(out.nodes.begin() + at, t2);
+    out.nodes.insert(out.nodes.begin() + at, t1);
+}
+
+namespace {
+
+// The first and last nodes of the current node list (which also holds other wraps' tangent
+// points) whose path points lie in [first_point, last_point]; false if there is none. The nodes
+// hold exactly the active points, in order.
+bool nodes_in_range(const std::vector<PathNode> &nodes, int first_point, int last_point, int &start,
+                    int &end) {
+    start = -1;
+    end = -1;
+    for (int j = 0; j < static_cast<int>(nodes.size()); ++j) {
+        const int pp = nodes[j].path_point;
+        if (pp >= first_point && pp <= last_point) {
+            if (start < 0) start = j;
+            end = j;
+        }
+    }
+    return start >= 0;
+}
+
+}  // namespace
+
+bool GeometryPath::wrap_pass(const int *order, bool recall, PathResult &out) const {
+    const int nw = static_cast<int>(wraps_.size());
+    int *status = out.wrap_status_.data();
+    out.geodesic_missed_wrap = -1;  // the last pass's wraps are the result
+    for (int i = 0; i < nw; ++i) {
+        status[i] = static_cast<int>(WrapStatus::NoWrap);
+        const int w = order[i];
+        const Wrap &wr = wraps_[w];
+        remove_wrap_nodes(out.nodes, w);
+        if (!wr.active) continue;
+        int start = -1, end = -1;
+        // No active point in the range: OpenSim stops wrapping altogether.
+        if (!nodes_in_range(out.nodes, wr.first_point, wr.last_point, start, end)) return false;
+        WrapSegmentResult best;
+        int best_end = -1;
+        if (best_wrapped_segment(w, start, end, recall, out, status[i], best, best_end))
+            insert_tangent_points(w, best, best_end, out);
+    }
+    return true;
+}
+
 void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     const int nw = static_cast<int>(wraps_.size());
     if (nw < 1) return;
-    std::vector<PathNode> &nodes = out.nodes;
     int *order = out.wrap_order_.data();
-    int *status = out.wrap_status_.data();
+    const int *status = out.wrap_status_.data();
     for (int i = 0; i < nw; ++i) order[i] = i;
     const int max_passes = nw < 2 ? 1 : options_.max_passes;
     std::fill(out.wrap_memo_count_.begin(), out.wrap_memo_count_.end(), 0);
     // The surfaces' frames, once for all passes.
-    SimTK::Transform *X_GW_of = out.wrap_to_ground_.data();
-    SimTK::Transform *X_WG_of = out.wrap_from_ground_.data();
     for (int w = 0; w < nw; ++w) {
         if (!wraps_[w].active) continue;
-        X_GW_of[w] = X_GB[wraps_[w].body] * wraps_[w].X_BW;
-        X_WG_of[w] = ~X_GW_of[w];
+        out.wrap_to_ground_[w] = X_GB[wraps_[w].body] * wraps_[w].X_BW;
+        out.wrap_from_ground_[w] = ~out.wrap_to_ground_[w];
     }
-    // The wrap of segment (pa, pb) by wrap w: recalled when an earlier pass computed it (with
-    // one pass there is nothing to recall).
-    auto wrap_of = [&](int w, const Vec3 &pa, const Vec3 &pb, WrapSegmentResult &r) {
-        const Wrap &wr = wraps_[w];
-        if (max_passes == 1)
-            return wrap_segment(wr.surface, wr.method, pa, pb, nw == 1, options_.wrap, r);
-        constexpr int K = PathResult::kWrapMemoSize;
-        PathResult::WrapMemo *memo = &out.wrap_memo_[static_cast<size_t>(w) * K];
-        int &count = out.wrap_memo_count_[w];
-        for (int k = 0; k < std::min(count, K); ++k) {
-            if (memo[k].pa == pa && memo[k].pb == pb) {
-                r = memo[k].result;
-                return memo[k].status;
-            }
-        }
-        const WrapStatus st =
-            wrap_segment(wr.surface, wr.method, pa, pb, nw == 1, options_.wrap, r);
-        PathResult::WrapMemo &slot = memo[count % K];
-        slot.pa = pa;
-        slot.pb = pb;
-        slot.status = st;
-        slot.result = r;
-        ++count;
-        return st;
-    };
-
+    // With one pass there is nothing to recall from an earlier one.
+    const bool recall = max_passes > 1;
     double last_length = std::numeric_limits<double>::infinity();
     for (int pass = 0; pass < max_passes; ++pass) {
-        out.geodesic_missed_wrap = -1;  // the last pass's wraps are the result
-        for (int i = 0; i < nw; ++i) {
-            status[i] = static_cast<int>(WrapStatus::NoWrap);
-            const int w = order[i];
-            const Wrap &wr = wraps_[w];
-            remove_wrap_nodes(nodes, w);
-            if (!wr.active) continue;
-
-            // The first and last active points of the wrap's range, located in the current
-            // node list (which also holds other wraps' tangent points). The nodes hold exactly
-            // the active points, in order.
-            int start = -1, end = -1;
-            for (int j = 0; j < static_cast<int>(nodes.size()); ++j) {
-                const int pp = nodes[j].path_point;
-                if (pp >= wr.first_point && pp <= wr.last_point) {
-                    if (start < 0) start = j;
-                    end = j;
-                }
-            }
-            // No active point in the range: OpenSim stops wrapping altogether.
-            if (start < 0) return;
-
-            const Transform &X_WG = X_WG_of[w];
-            bool found = false;
-            WrapSegmentResult best;
-            int best_end = -1;
-            double least_increase = std::numeric_limits<double>::infinity();
-            for (int a = start; a < end; ++a) {
-                const PathNode &na = nodes[a], &nb = nodes[a + 1];
-                if (same_wrap_object(na, nb)) continue;  // an arc of another wrap on this object
-                const Vec3 pa = X_WG * na.position;
-                const Vec3 pb = X_WG * nb.position;
-                WrapSegmentResult r;
-                const WrapStatus st = wrap_of(w, pa, pb, r);
-                status[i] = static_cast<int>(st);
-                if (st == WrapStatus::Mandatory) {
-                    // The segment cuts the object: it must wrap (the first such segment wins).
-                    best = r;
-                    best_end = a + 1;
-                    found = true;
-                    break;
-                }
-                if (st == WrapStatus::Wrapped) {
-                    const double increase =
-                        (pa - r.r1).norm() + r.arc_length + (r.r2 - pb).norm() - (pa - pb).norm();
-                    if (increase < least_increase) {
-                        best = r;
-                        best_end = a + 1;
-                        found = true;
-                        least_increase = increase;
-                    }
-                }
-            }
-            if (found) {
-                if (best.geodesic_missed) out.geodesic_missed_wrap = w;
-                PathNode t1, t2;
-                t1.body = t2.body = wr.body;
-                t1.location_in_body = wr.X_BW * best.r1;
-                t2.location_in_body = wr.X_BW * best.r2;
-                const Transform &X_GW = X_GW_of[w];
-                t1.position = X_GW * best.r1;
-                t2.position = X_GW * best.r2;
-                t1.wrap = t2.wrap = w;
-                t1.arc_to_next = true;
-                t1.arc_length = best.arc_length;
-                nodes.insert(nodes.begin() + best_end, t2);
-                nodes.insert(nodes.begin() + best_end, t1);
-            }
-        }
-
-        const double length = path_length(nodes);
+        if (!wrap_pass(order, recall, out)) return;
+        const double length = path_length(out.nodes);
         if (std::fabs(length - last_length) < options_.pass_tolerance) break;
         last_length = length;
 
@@ -369,7 +403,7 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
             status[1] == static_cast<int>(WrapStatus::InsideRadius)) {
             order[0] = 1;
             order[1] = 0;
-            remove_wrap_nodes(nodes, 0);
+            remove_wrap_nodes(out.nodes, 0);
         }
     }
 }

@@ -116,10 +116,26 @@ class GeometryPath {
         int first_point = 0, last_point = 0;  // 0-based, inclusive, into points_
     };
 
+    // One path point or PathWrap from its spec, checked; errors start with `who`.
+    static Point make_point(const ModelSpec &model, const PathPointSpec &ps, size_t index,
+                            const std::string &who);
+    static Wrap make_wrap(const ModelSpec &model, const PathWrapSpec &pw, size_t index, int npts,
+                          const std::string &who);
     bool is_active(const Point &p, const double *q) const;
     double path_length(const std::vector<PathNode> &nodes) const;
     bool same_wrap_object(const PathNode &a, const PathNode &b) const;
     void apply_wraps(const SimTK::Transform *X_GB, PathResult &out) const;
+    // One pass over the wraps in `order`; false where OpenSim stops wrapping (a wrap's range
+    // has no active point).
+    bool wrap_pass(const int *order, bool recall, PathResult &out) const;
+    // Wrap w over the segment (pa, pb) in its frame; `recall`: reuse an earlier pass's answer.
+    WrapStatus wrap_recalled(int w, const SimTK::Vec3 &pa, const SimTK::Vec3 &pb, bool recall,
+                             PathResult &out, WrapSegmentResult &r) const;
+    // The segment between nodes start..end that wrap w wraps (the first that must, else the
+    // one that lengthens the path least); `status` receives the last segment's WrapStatus.
+    bool best_wrapped_segment(int w, int start, int end, bool recall, PathResult &out, int &status,
+                              WrapSegmentResult &best, int &best_end) const;
+    void insert_tangent_points(int w, const WrapSegmentResult &best, int at, PathResult &out) const;
 
     GeometryPathSpec spec_;
     std::vector<Point> points_;
