@@ -497,36 +497,29 @@ ViewerArrow parse_viewer_arrow(const std::string &text) {
     return a;
 }
 
-ViewerResult write_viewer(const ViewerOptions &o) {
-    ViewerResult result;
-    const std::string three_path = find_three_js(o.three_js);
-    std::string three = read_file(three_path, "three.js");
-    // r111's OrbitControls, when the package ships it beside the library.
-    std::string orbit;
+namespace {
+
+// r111's OrbitControls, when the package ships it beside the library ("" if not).
+std::string read_orbit_controls(const std::string &three_path) {
     for (const char *rel :
          {"examples/js/controls/OrbitControls.js", "../examples/js/controls/OrbitControls.js"}) {
         fs::path p = fs::path(three_path).parent_path() / rel;
-        if (fs::is_regular_file(p)) {
-            orbit = read_file(p.string(), "OrbitControls.js");
-            break;
-        }
+        if (fs::is_regular_file(p)) return read_file(p.string(), "OrbitControls.js");
     }
+    return "";
+}
 
-    auto plant = Plant::build(read_model_file(o.model_file, o.load.strict), o.load);
-    const ModelSpec &spec = plant->spec();
-    Storage results = read_storage(o.results_file);
-    if (results.num_rows() == 0) throw Error(o.results_file + ": no rows");
-    if (!times_nondecreasing(results)) throw Error(o.results_file + ": times decrease");
-    const Columns columns = gather_columns(results, o.extra_files);
-    const RowStates states = row_states(*plant, results);
+// An --arrow with its body and force columns found (-1: no column, a zero component).
+struct ResolvedArrow {
+    int body;
+    std::array<int, 3> column;
+};
 
-    struct Arrow {
-        int body;
-        std::array<int, 3> column;
-    };
-    std::vector<Arrow> arrows;
+std::vector<ResolvedArrow> resolve_arrows(const ViewerOptions &o, const ModelSpec &spec,
+                                          const Columns &columns) {
+    std::vector<ResolvedArrow> arrows;
     for (const auto &a : o.arrows) {
-        Arrow r{spec.find_body(a.body), {-1, -1, -1}};
+        ResolvedArrow r{spec.find_body(a.body), {-1, -1, -1}};
         if (r.body < 0) throw Error("--arrow: no body '" + a.body + "' in " + o.model_file);
         for (int k = 0; k < 3; ++k) {
             if (a.columns[k].empty() || a.columns[k] == "0") continue;
@@ -537,34 +530,24 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         }
         arrows.push_back(r);
     }
+    return arrows;
+}
 
-    Json j;
-    j.open('{');
-    std::string title =
-        o.title.empty() ? spec.name + ": " + fs::path(o.results_file).filename().string() : o.title;
-    j.key("title").value(title).key("model").value(spec.name);
-    j.key("times").open('[');
-    for (const auto &row : results.rows) j.item(row[0]);
-    j.close(']');
-    SimTK::State s = plant->default_state();
-    std::vector<SimTK::Transform> X_GB(spec.bodies.size());
-    auto body_poses = [&]() {
-        plant->system().realize(s, SimTK::Stage::Position);
-        for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
-            const auto mobod = plant->body_mobod(static_cast<int>(b));
-            X_GB[b] = mobod.isValid() ? plant->matter().getMobilizedBody(mobod).getBodyTransform(s)
-                                      : SimTK::Transform();
-        }
-    };
-    body_poses();
-    MeshTable meshes;
-    std::vector<std::vector<SimTK::Vec3>> mesh_corners;
-    write_bodies(o, spec, X_GB, j, meshes, result, mesh_corners);
-    write_meshes(meshes, j);
-    write_static_features(spec, j);
+// Every body's pose in ground at state s.
+void body_poses(const Plant &plant, SimTK::State &s, std::vector<SimTK::Transform> &X_GB) {
+    plant.system().realize(s, SimTK::Stage::Position);
+    for (std::size_t b = 0; b < X_GB.size(); ++b) {
+        const auto mobod = plant.body_mobod(static_cast<int>(b));
+        X_GB[b] = mobod.isValid() ? plant.matter().getMobilizedBody(mobod).getBodyTransform(s)
+                                  : SimTK::Transform();
+    }
+}
+
+void write_muscles_and_arrows(const ViewerOptions &o, const Plant &plant, const RowStates &states,
+                              const std::vector<ResolvedArrow> &arrows, Json &j) {
     j.key("muscles").open('[');
-    for (int m = 0; m < plant->num_muscles(); ++m) {
-        j.open('{').key("name").value(plant->muscles()[m].model->name());
+    for (int m = 0; m < plant.num_muscles(); ++m) {
+        j.open('{').key("name").value(plant.muscles()[m].model->name());
         j.key("has_activation").raw(states.has_activation[m] ? "true" : "false").close('}');
     }
     j.close(']');
@@ -574,47 +557,59 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         j.key("point").vec3(to_vec3(o.arrows[a].point)).close('}');
     }
     j.close(']');
+}
 
-    // Frames: poses (position, quaternion x y z w) of every body, path polylines, activations,
-    // arrow origins and forces.
-    std::vector<path::PathResult> paths;
-    for (const auto &m : plant->muscles()) paths.push_back(m.path.make_result());
+// What one frame draws besides the poses: its muscles' polylines.
+void write_frame_paths(const ViewerOptions &o, const Plant &plant, const Storage &results,
+                       std::size_t r, const std::vector<double> &x,
+                       const std::vector<SimTK::Transform> &X_GB,
+                       std::vector<path::PathResult> &paths, Bounds &bounds, Json &j) {
     std::vector<SimTK::Vec3> line;
-    Bounds bounds;
+    for (int m = 0; m < plant.num_muscles(); ++m) {
+        const auto &entry = plant.muscles()[m];
+        try {
+            entry.path.compute(X_GB.data(), x.data(), paths[m]);
+        } catch (const std::exception &e) {
+            throw Error(o.results_file + ": t = " + std::to_string(results.time(int(r))) +
+                        ": the path of " + entry.model->name() +
+                        " cannot be computed: " + e.what());
+        }
+        path_polyline(plant.spec(), entry.path, paths[m], X_GB, line);
+        j.open('[');
+        for (const auto &p : line) {
+            bounds.add(p);
+            for (int k = 0; k < 3; ++k) j.item(p[k]);
+        }
+        j.close(']');
+    }
+}
+
+// The frames: poses (position, quaternion x y z w) of every body, path polylines, activations,
+// arrow origins and forces. Leaves X_GB at the last frame's poses.
+void write_frames(const ViewerOptions &o, const Plant &plant, const Storage &results,
+                  const RowStates &states, const Columns &columns,
+                  const std::vector<ResolvedArrow> &arrows, SimTK::State &s,
+                  std::vector<SimTK::Transform> &X_GB, Bounds &bounds, Json &j) {
+    std::vector<path::PathResult> paths;
+    for (const auto &m : plant.muscles()) paths.push_back(m.path.make_result());
     j.key("frames").open('[');
     for (std::size_t r = 0; r < states.x.size(); ++r) {
         const std::vector<double> &x = states.x[r];
         s.setTime(results.time(static_cast<int>(r)));
-        plant->x_to_state(x.data(), s);
-        body_poses();
+        plant.x_to_state(x.data(), s);
+        body_poses(plant, s, X_GB);
         j.open('{').key("poses").open('[');
-        for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
+        for (std::size_t b = 0; b < X_GB.size(); ++b) {
             bounds.add(X_GB[b].p());
             const SimTK::Quaternion q = X_GB[b].R().convertRotationToQuaternion();
             for (int k = 0; k < 3; ++k) j.item(X_GB[b].p()[k]);
             j.item(q[1]).item(q[2]).item(q[3]).item(q[0]);
         }
         j.close(']').key("paths").open('[');
-        for (int m = 0; m < plant->num_muscles(); ++m) {
-            const auto &entry = plant->muscles()[m];
-            try {
-                entry.path.compute(X_GB.data(), x.data(), paths[m]);
-            } catch (const std::exception &e) {
-                throw Error(o.results_file + ": t = " + std::to_string(results.time(int(r))) +
-                            ": the path of " + entry.model->name() +
-                            " cannot be computed: " + e.what());
-            }
-            path_polyline(spec, entry.path, paths[m], X_GB, line);
-            j.open('[');
-            for (const auto &p : line) {
-                bounds.add(p);
-                for (int k = 0; k < 3; ++k) j.item(p[k]);
-            }
-            j.close(']');
-        }
+        write_frame_paths(o, plant, results, r, x, X_GB, paths, bounds, j);
         j.close(']').key("activations").open('[');
-        for (int m = 0; m < plant->num_muscles(); ++m)
-            j.item(states.has_activation[m] ? x[plant->muscles()[m].first_state] : -1.0);
+        for (int m = 0; m < plant.num_muscles(); ++m)
+            j.item(states.has_activation[m] ? x[plant.muscles()[m].first_state] : -1.0);
         j.close(']').key("arrows").open('[');
         for (std::size_t a = 0; a < arrows.size(); ++a) {
             const SimTK::Vec3 at = X_GB[arrows[a].body] * to_vec3(o.arrows[a].point);
@@ -627,17 +622,19 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         j.close(']').close('}');
     }
     j.close(']');
-    // Muscles are coloured by activation over [0, the largest activation in the file].
+}
+
+// Muscles are coloured by activation over [0, the largest activation in the file].
+double activation_scale(const Plant &plant, const RowStates &states) {
     double activation_max = 0;
     for (const auto &x : states.x)
-        for (int m = 0; m < plant->num_muscles(); ++m)
+        for (int m = 0; m < plant.num_muscles(); ++m)
             if (states.has_activation[m])
-                activation_max = std::max(activation_max, x[plant->muscles()[m].first_state]);
-    j.key("activation_max").value(activation_max > 1e-6 ? std::min(activation_max, 1.0) : 1.0);
-    for (const auto &m : spec.markers) bounds.add(X_GB[m.body] * to_vec3(m.location));
-    for (std::size_t b = 0; b < spec.bodies.size(); ++b)
-        for (const auto &c : mesh_corners[b]) bounds.add(X_GB[b] * c);
-    write_camera(spec, bounds, j);
+                activation_max = std::max(activation_max, x[plant.muscles()[m].first_state]);
+    return activation_max > 1e-6 ? std::min(activation_max, 1.0) : 1.0;
+}
+
+void write_columns(const Columns &columns, Json &j) {
     j.key("columns").open('{').key("labels").open('[');
     for (const auto &l : columns.labels) j.item(l);
     j.close(']').key("values").open('[');
@@ -647,23 +644,23 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         j.close(']');
     }
     j.close(']').close('}');
-    j.close('}');
+}
 
+void write_page(const std::string &output, const std::string &three, const std::string &orbit,
+                const Json &j) {
     std::string page = viewer_page_template();
     page = substitute(page, "/*SINEW_THREE_JS*/", script_safe(three));
     page = substitute(page, "/*SINEW_ORBIT_CONTROLS*/", script_safe(orbit));
     page = substitute(page, "/*SINEW_DATA*/", j.text());
-    {
-        fs::path out(o.output);
-        if (out.has_parent_path()) fs::create_directories(out.parent_path());
-        std::ofstream f(o.output, std::ios::binary);
-        if (!f) throw Error(o.output + ": cannot write the viewer");
-        f << page;
-        if (!f) throw Error(o.output + ": write failed");
-    }
-    result.path = o.output;
-    result.frames = results.num_rows();
-    result.meshes_loaded = static_cast<int>(meshes.meshes.size());
+    fs::path out(output);
+    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    std::ofstream f(output, std::ios::binary);
+    if (!f) throw Error(output + ": cannot write the viewer");
+    f << page;
+    if (!f) throw Error(output + ": write failed");
+}
+
+std::string viewer_warning(const ViewerOptions &o, const ViewerResult &result) {
     std::string warning;
     if (!result.missing_meshes.empty()) {
         warning = "meshes not found (looked in";
@@ -676,7 +673,58 @@ ViewerResult write_viewer(const ViewerOptions &o) {
         warning += "drawn as simple shapes:";
         for (const auto &b : result.shape_bodies) warning += " " + b;
     }
-    result.warning = warning;
+    return warning;
+}
+
+}  // namespace
+
+ViewerResult write_viewer(const ViewerOptions &o) {
+    ViewerResult result;
+    const std::string three_path = find_three_js(o.three_js);
+    std::string three = read_file(three_path, "three.js");
+    const std::string orbit = read_orbit_controls(three_path);
+
+    auto plant = Plant::build(read_model_file(o.model_file, o.load.strict), o.load);
+    const ModelSpec &spec = plant->spec();
+    Storage results = read_storage(o.results_file);
+    if (results.num_rows() == 0) throw Error(o.results_file + ": no rows");
+    if (!times_nondecreasing(results)) throw Error(o.results_file + ": times decrease");
+    const Columns columns = gather_columns(results, o.extra_files);
+    const RowStates states = row_states(*plant, results);
+    const std::vector<ResolvedArrow> arrows = resolve_arrows(o, spec, columns);
+
+    Json j;
+    j.open('{');
+    std::string title =
+        o.title.empty() ? spec.name + ": " + fs::path(o.results_file).filename().string() : o.title;
+    j.key("title").value(title).key("model").value(spec.name);
+    j.key("times").open('[');
+    for (const auto &row : results.rows) j.item(row[0]);
+    j.close(']');
+    SimTK::State s = plant->default_state();
+    std::vector<SimTK::Transform> X_GB(spec.bodies.size());
+    body_poses(*plant, s, X_GB);
+    MeshTable meshes;
+    std::vector<std::vector<SimTK::Vec3>> mesh_corners;
+    write_bodies(o, spec, X_GB, j, meshes, result, mesh_corners);
+    write_meshes(meshes, j);
+    write_static_features(spec, j);
+    write_muscles_and_arrows(o, *plant, states, arrows, j);
+    Bounds bounds;
+    write_frames(o, *plant, results, states, columns, arrows, s, X_GB, bounds, j);
+    j.key("activation_max").value(activation_scale(*plant, states));
+    for (const auto &m : spec.markers) bounds.add(X_GB[m.body] * to_vec3(m.location));
+    for (std::size_t b = 0; b < spec.bodies.size(); ++b)
+        for (const auto &c : mesh_corners[b]) bounds.add(X_GB[b] * c);
+    write_camera(spec, bounds, j);
+    write_columns(columns, j);
+    j.close('}');
+    write_page(o.output, three, orbit, j);
+
+    result.path = o.output;
+    result.frames = results.num_rows();
+    result.meshes_loaded = static_cast<int>(meshes.meshes.size());
+    result.warning = viewer_warning(o, result);
     return result;
 }
 
