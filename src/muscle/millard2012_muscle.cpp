@@ -311,6 +311,20 @@ EvalStatus Millard2012Muscle::evaluate(const double *z, double excitation, doubl
 
 // ---- Equilibrium --------------------------------------------------------------------------
 
+namespace {
+
+// How much of the path's lengthening speed the tendon takes, fiber and tendon sharing it as
+// two springs in series (a linearisation); all of it where the stiffnesses do not decide.
+double tendon_share_of_speed(double dFmAT_dlceAT, double dFt_dtl, double tlN, double dml) {
+    if (std::fabs(dFmAT_dlceAT + dFt_dtl) > kSignificant && tlN > 1.0) {
+        const double Ke = (dFmAT_dlceAT * dFt_dtl) / (dFmAT_dlceAT + dFt_dtl);
+        return Ke * dml / dFt_dtl;
+    }
+    return dml;
+}
+
+}  // namespace
+
 Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double activation,
                                                                           double mt_length,
                                                                           double mt_speed) const {
@@ -378,14 +392,7 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
             lceN = lce / ofl;
             tlN = tl / tsl;
             if (!static_solution) {
-                // Share the path's lengthening between fiber and tendon as two springs in
-                // series (a linearisation).
-                if (std::fabs(dFmAT_dlceAT + dFt_dtl) > kSignificant && tlN > 1.0) {
-                    const double Ke = (dFmAT_dlceAT * dFt_dtl) / (dFmAT_dlceAT + dFt_dtl);
-                    dtl = Ke * dml / dFt_dtl;
-                } else {
-                    dtl = dml;
-                }
+                dtl = tendon_share_of_speed(dFmAT_dlceAT, dFt_dtl, tlN, dml);
                 dlce = (dml - dtl) * cosphi;
                 dlceN = dlce / (vmax * ofl);
             }
@@ -403,13 +410,7 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
         r.fiber_velocity = dlce;
         r.tendon_force = fse * fiso;
     } else if (iter < max_iter) {
-        lce = min_fiber_length_;
-        phi = pennation_angle(lce);
-        tl = ml - lce * std::cos(phi);
-        r.status = EquilibriumStatus::AtLowerBound;
-        r.fiber_length = lce;
-        r.fiber_velocity = 0;
-        r.tendon_force = fse_->value(tl / tsl) * fiso;
+        at_lower_bound(ml, r);
     } else {
         r.status = EquilibriumStatus::Diverged;
         r.fiber_length = std::nan("");
@@ -417,6 +418,15 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
         r.tendon_force = std::nan("");
     }
     return r;
+}
+
+void Millard2012Muscle::at_lower_bound(double mt_length, EquilibriumResult &r) const {
+    const double lce = min_fiber_length_;
+    const double tl = mt_length - lce * std::cos(pennation_angle(lce));
+    r.status = EquilibriumStatus::AtLowerBound;
+    r.fiber_length = lce;
+    r.fiber_velocity = 0;
+    r.tendon_force = fse_->value(tl / p_.tendon_slack_length) * p_.max_isometric_force;
 }
 
 void Millard2012Muscle::equilibrate(double *z, double excitation, double mt_length,

@@ -106,6 +106,8 @@ class Millard2012Muscle final : public MuscleModel {
     EquilibriumResult solve_equilibrium(double activation, double mt_length, double mt_speed) const;
 
   private:
+    // The result at the fiber-length floor, where OpenSim stops the search.
+    void at_lower_bound(double mt_length, EquilibriumResult &r) const;
     Millard2012Params p_;
     int num_states_ = 2;
     bool damped_ = true;

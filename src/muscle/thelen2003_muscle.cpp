@@ -292,67 +292,75 @@ EvalStatus Thelen2003Muscle::evaluate(const double *z, double excitation, double
 
 // ---- Equilibrium --------------------------------------------------------------------------
 
-Thelen2003Muscle::EquilibriumResult Thelen2003Muscle::solve_equilibrium(double activation,
-                                                                        double mt_length,
-                                                                        double mt_speed) const {
-    const double ma = activation;  // OpenSim uses the state's activation as is here
-    const double ml = mt_length;
-    const double dml = mt_speed;
-    const double tsl = p_.tendon_slack_length;
-    const double ofl = p_.optimal_fiber_length;
-    const double fiso = p_.max_isometric_force;
-    const double vmax = p_.max_contraction_velocity;
-    const double h = height_;
-    const double tol = std::max(1e-8 * fiso, kSignificant * 10.0);
-    const int max_iter = 20;
-
-    // Initial guess: tendon 1% longer than slack.
-    double tl = tsl * 1.01;
-    double lce;
-    {
-        const double along = ml - tl;
-        lce = along >= min_fiber_length_along_tendon_ ? std::sqrt(h * h + along * along)
-                                                      : min_fiber_length_;
-    }
-    double phi = 0, cosphi = 1, lceN = lce / ofl, tlN = tl / tsl;
+// OpenSim's equilibrium search: Newton's method on the fiber length with a backtracking line
+// search. Each update_* recomputes what depends on the quantity that changed.
+struct Thelen2003Muscle::EquilibriumSearch {
+    const Thelen2003Muscle &m;
+    const double ma;   // OpenSim uses the state's activation as is here
+    const double ml;   // path length
+    const double dml;  // path lengthening speed
+    const double tsl, ofl, fiso, vmax, h;
+    const double tol;
+    double tl = 0, lce = 0, phi = 0, cosphi = 1, lceN = 0, tlN = 0;
     double fse = 0, fal = 0, fpe = 0, fv = 0;
     double Fm = 0, ferr = 0;
     double dFm_dlce = 0, dFmAT_dlce = 0, dFmAT_dlceAT = 0, dFt_dtl = 0, dFt_dlce = 0;
     bool fv_failed = false;
 
-    auto update_position = [&] {
-        phi = pennation_angle(lce);
+    EquilibriumSearch(const Thelen2003Muscle &muscle, double activation, double mt_length,
+                      double mt_speed)
+        : m(muscle),
+          ma(activation),
+          ml(mt_length),
+          dml(mt_speed),
+          tsl(muscle.p_.tendon_slack_length),
+          ofl(muscle.p_.optimal_fiber_length),
+          fiso(muscle.p_.max_isometric_force),
+          vmax(muscle.p_.max_contraction_velocity),
+          h(muscle.height_),
+          tol(std::max(1e-8 * fiso, kSignificant * 10.0)) {
+        // Initial guess: tendon 1% longer than slack.
+        tl = tsl * 1.01;
+        const double along = ml - tl;
+        lce = along >= m.min_fiber_length_along_tendon_ ? std::sqrt(h * h + along * along)
+                                                        : m.min_fiber_length_;
+        lceN = lce / ofl;
+        tlN = tl / tsl;
+    }
+
+    void update_position() {
+        phi = m.pennation_angle(lce);
         cosphi = std::cos(phi);
         tl = ml - lce * cosphi;
         lceN = lce / ofl;
         tlN = tl / tsl;
-    };
-    auto update_multipliers = [&] {
-        fse = tendon_force_length(tlN);
-        fal = active_force_length(lceN);
-        fpe = passive_force_length(lceN);
-    };
-    auto update_error = [&] {
+    }
+    void update_multipliers() {
+        fse = m.tendon_force_length(tlN);
+        fal = m.active_force_length(lceN);
+        fpe = m.passive_force_length(lceN);
+    }
+    void update_error() {
         Fm = (ma * fal * fv + fpe) * fiso;
         ferr = Fm * cosphi - fse * fiso;
-    };
-    auto update_partials = [&] {
+    }
+    void update_partials() {
         dFm_dlce =
-            ((ma * fv) * active_force_length_slope(lceN) + passive_force_length_slope(lceN)) *
+            ((ma * fv) * m.active_force_length_slope(lceN) + m.passive_force_length_slope(lceN)) *
             fiso / ofl;
         // d(cos phi)/dlce for the constant-height parallelogram.
         const double h2 = h * h, l2 = lce * lce;
         const double dcos_dlce = h2 / (l2 * lce * std::sqrt(1.0 - h2 / l2));
         dFmAT_dlce = dFm_dlce * cosphi + Fm * dcos_dlce;
         dFmAT_dlceAT = dFmAT_dlce * cosphi;
-        const double dfse = tendon_force_length_slope(tlN);
+        const double dfse = m.tendon_force_length_slope(tlN);
         dFt_dtl = dfse * fiso / tsl;
         const double r = h / lce;
         const double dphi_dlce = -h / (lce * lce * std::sqrt(1.0 - r * r));
         const double dtl_dlce = -std::cos(phi) + lce * std::sin(phi) * dphi_dlce;
         dFt_dlce = dfse * dtl_dlce * fiso / tsl;
-    };
-    auto update_velocity = [&] {
+    }
+    void update_velocity() {
         // Share the path's lengthening between tendon and fiber by their stiffnesses.
         double dtl;
         if (std::fabs(dFmAT_dlceAT + dFt_dtl) > kSignificant && tl > tsl)
@@ -361,25 +369,22 @@ Thelen2003Muscle::EquilibriumResult Thelen2003Muscle::solve_equilibrium(double a
             dtl = dml;
         const double dlce = (dml - dtl) * cosphi;
         const double dlceN = dlce / (vmax * ofl);
-        fv = force_velocity_multiplier(ma, fal, dlceN, tol, 100);
+        fv = m.force_velocity_multiplier(ma, fal, dlceN, tol, 100);
         if (std::isnan(fv)) fv_failed = true;
-    };
-
-    update_position();
-    update_multipliers();
-    fv = 1.0;
-    update_partials();
-    update_velocity();
-    update_error();
-    update_partials();
-
-    double ferr_prev = ferr;
-    double lce_prev = lce;
-    int iter = 0;
-    while (std::fabs(ferr) > tol && iter < max_iter && !fv_failed) {
+    }
+    void start() {
+        update_position();
+        update_multipliers();
+        fv = 1.0;
+        update_partials();
+        update_velocity();
+        update_error();
+        update_partials();
+    }
+    // One Newton step from (lce_prev, ferr_prev), halved until the error magnitude decreases.
+    void backtracking_step(double lce_prev, double ferr_prev) {
         const double slope = dFmAT_dlce - dFt_dlce;
         double step = 1.0;
-        // Backtracking: halve the Newton step until the error magnitude decreases.
         while (std::fabs(ferr) >= std::fabs(ferr_prev)) {
             const double delta = -step * ferr_prev / slope;
             if (std::fabs(delta) > kSignificant) {
@@ -389,37 +394,52 @@ Thelen2003Muscle::EquilibriumResult Thelen2003Muscle::solve_equilibrium(double a
                 lce = lce_prev - sign_of(delta) * kSqrtEps;
                 step = 0;
             }
-            if (lce < min_fiber_length_) lce = min_fiber_length_;
+            if (lce < m.min_fiber_length_) lce = m.min_fiber_length_;
             update_position();
             update_multipliers();
             update_error();
             if (step <= kSqrtEps) break;
             step *= 0.5;
         }
-        ferr_prev = ferr;
-        lce_prev = lce;
-        update_partials();
-        update_velocity();
-        ++iter;
     }
+    // Iterates to the tolerance; returns the number of iterations.
+    int iterate(int max_iter) {
+        double ferr_prev = ferr;
+        double lce_prev = lce;
+        int iter = 0;
+        while (std::fabs(ferr) > tol && iter < max_iter && !fv_failed) {
+            backtracking_step(lce_prev, ferr_prev);
+            ferr_prev = ferr;
+            lce_prev = lce;
+            update_partials();
+            update_velocity();
+            ++iter;
+        }
+        return iter;
+    }
+};
 
+Thelen2003Muscle::EquilibriumResult Thelen2003Muscle::solve_equilibrium(double activation,
+                                                                        double mt_length,
+                                                                        double mt_speed) const {
+    EquilibriumSearch search(*this, activation, mt_length, mt_speed);
+    search.start();
     EquilibriumResult r;
-    r.iterations = iter;
-    r.residual = ferr;
-    r.tolerance = tol;
-    if (!fv_failed && std::fabs(ferr) < tol) {
+    r.iterations = search.iterate(20);
+    r.residual = search.ferr;
+    r.tolerance = search.tol;
+    if (!search.fv_failed && std::fabs(search.ferr) < search.tol) {
         r.status = EquilibriumStatus::Converged;
-        r.fiber_length = lce;
-        r.tendon_force = fse * fiso;
+        r.fiber_length = search.lce;
+        r.tendon_force = search.fse * search.fiso;
         return r;
     }
-    if (lce <= min_fiber_length_) {
-        lce = min_fiber_length_;
-        phi = pennation_angle(lce);
-        tl = ml - lce * std::cos(phi);
+    if (search.lce <= min_fiber_length_) {
+        const double lce = min_fiber_length_;
+        const double tl = mt_length - lce * std::cos(pennation_angle(lce));
         r.status = EquilibriumStatus::AtLowerBound;
         r.fiber_length = lce;
-        r.tendon_force = tendon_force_length(tl / tsl) * fiso;
+        r.tendon_force = tendon_force_length(tl / search.tsl) * search.fiso;
         return r;
     }
     r.status = EquilibriumStatus::MaxIterations;

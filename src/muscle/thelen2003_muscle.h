@@ -96,6 +96,7 @@ class Thelen2003Muscle final : public MuscleModel {
     EquilibriumResult solve_equilibrium(double activation, double mt_length, double mt_speed) const;
 
   private:
+    struct EquilibriumSearch;  // solve_equilibrium's state
     Thelen2003Params p_;
     double height_;  // l_opt sin(phi_opt), the constant parallelogram height
     double max_sin_pennation_;
