@@ -374,11 +374,9 @@ class UrdfReader {
         return j.coordinates.back();
     }
 
-    ModelSpec build(const urdf::ModelInterface &model) {
-        ModelSpec spec;
-        spec.name = model.getName();
-        spec.source_file = file_;
-        spec.gravity = {0, 0, -kStandardGravity};
+    // Ground, then a body per link (the root link is ground when it is named world or ground,
+    // else welded to it). Returns each link's body index.
+    std::map<std::string, int> add_bodies(const urdf::ModelInterface &model, ModelSpec &spec) {
         BodySpec ground;
         ground.name = "ground";
         spec.bodies.push_back(ground);
@@ -408,6 +406,79 @@ class UrdfReader {
             weld.where = where("link", root);
             spec.joints.push_back(weld);
         }
+        return body_of;
+    }
+
+    // A CustomJoint with one rotation q about the axis (the plant builds a pin); the two unused
+    // rotation axes complete an orthogonal triad. Returns the coordinate.
+    int make_revolute(ModelSpec &spec, JointSpec &j, const urdf::Joint &uj, const Frame &origin,
+                      const Vec3d &axis) {
+        j.type = JointType::Custom;
+        j.parent_frame = to_placement(origin);
+        const int c = add_coordinate(spec, j, j.name, MotionType::Rotational, uj);
+        const Mat3 triad = axis_frame(axis, 0);
+        j.spatial_transform[0].axis = axis;
+        j.spatial_transform[0].coordinates = {c};
+        j.spatial_transform[0].function = make_linear(1.0, 0.0);
+        j.spatial_transform[1].axis = {triad[0][1], triad[1][1], triad[2][1]};
+        j.spatial_transform[2].axis = {triad[0][2], triad[1][2], triad[2][2]};
+        j.spatial_transform[3].axis = {1, 0, 0};
+        j.spatial_transform[4].axis = {0, 1, 0};
+        j.spatial_transform[5].axis = {0, 0, 1};
+        return c;
+    }
+
+    // The joint's type, frames and coordinates from the URDF joint; returns its one coordinate
+    // (revolute, continuous, prismatic), else -1.
+    int set_joint_motion(ModelSpec &spec, JointSpec &j, const urdf::Joint &uj) {
+        const std::string &name = j.name;
+        const Frame origin = from_pose(uj.parent_to_joint_origin_transform);
+        const Vec3d axis{uj.axis.x, uj.axis.y, uj.axis.z};
+        switch (uj.type) {
+            case urdf::Joint::FIXED:
+                j.type = JointType::Weld;
+                j.parent_frame = to_placement(origin);
+                return -1;
+            case urdf::Joint::REVOLUTE:
+            case urdf::Joint::CONTINUOUS:
+                return make_revolute(spec, j, uj, origin, axis);
+            case urdf::Joint::PRISMATIC: {
+                // A slider moves along its frames' x axis: turn both frames so x = axis.
+                j.type = JointType::Slider;
+                Frame turn;
+                turn.R = axis_frame(axis, 0);
+                j.parent_frame = to_placement(compose(origin, turn));
+                j.child_frame = to_placement(turn);
+                return add_coordinate(spec, j, name, MotionType::Translational, uj);
+            }
+            case urdf::Joint::FLOATING:
+                j.type = JointType::Free;
+                j.parent_frame = to_placement(origin);
+                for (const char *s : {"_rx", "_ry", "_rz"})
+                    add_coordinate(spec, j, name + s, MotionType::Rotational, uj);
+                for (const char *s : {"_tx", "_ty", "_tz"})
+                    add_coordinate(spec, j, name + s, MotionType::Translational, uj);
+                return -1;
+            case urdf::Joint::PLANAR: {
+                // A planar joint turns about its frames' z axis: turn both frames so z = axis.
+                j.type = JointType::Planar;
+                Frame turn;
+                turn.R = axis_frame(axis, 2);
+                j.parent_frame = to_placement(compose(origin, turn));
+                j.child_frame = to_placement(turn);
+                add_coordinate(spec, j, name + "_rz", MotionType::Rotational, uj);
+                add_coordinate(spec, j, name + "_tx", MotionType::Translational, uj);
+                add_coordinate(spec, j, name + "_ty", MotionType::Translational, uj);
+                return -1;
+            }
+            default:
+                throw Error(at("joint", name) + ": unsupported joint type");
+        }
+    }
+
+    // The joints, in order; returns the coordinate of each one-coordinate joint.
+    std::map<std::string, int> add_joints(const urdf::ModelInterface &model, ModelSpec &spec,
+                                          const std::map<std::string, int> &body_of) {
         std::map<std::string, int> coordinate_of_joint;
         for (const auto &name : joint_order_) {
             const auto uj_ptr = model.getJoint(name);
@@ -418,66 +489,8 @@ class UrdfReader {
             j.where = where("joint", name);
             j.parent_body = body_of.at(uj.parent_link_name);
             j.child_body = body_of.at(uj.child_link_name);
-            const Frame origin = from_pose(uj.parent_to_joint_origin_transform);
-            const Vec3d axis{uj.axis.x, uj.axis.y, uj.axis.z};
-            switch (uj.type) {
-                case urdf::Joint::FIXED:
-                    j.type = JointType::Weld;
-                    j.parent_frame = to_placement(origin);
-                    break;
-                case urdf::Joint::REVOLUTE:
-                case urdf::Joint::CONTINUOUS: {
-                    // A CustomJoint with one rotation q about the axis (the plant builds a pin);
-                    // the two unused rotation axes complete an orthogonal triad.
-                    j.type = JointType::Custom;
-                    j.parent_frame = to_placement(origin);
-                    const int c = add_coordinate(spec, j, name, MotionType::Rotational, uj);
-                    const Mat3 triad = axis_frame(axis, 0);
-                    j.spatial_transform[0].axis = axis;
-                    j.spatial_transform[0].coordinates = {c};
-                    j.spatial_transform[0].function = make_linear(1.0, 0.0);
-                    j.spatial_transform[1].axis = {triad[0][1], triad[1][1], triad[2][1]};
-                    j.spatial_transform[2].axis = {triad[0][2], triad[1][2], triad[2][2]};
-                    j.spatial_transform[3].axis = {1, 0, 0};
-                    j.spatial_transform[4].axis = {0, 1, 0};
-                    j.spatial_transform[5].axis = {0, 0, 1};
-                    coordinate_of_joint[name] = c;
-                    break;
-                }
-                case urdf::Joint::PRISMATIC: {
-                    // A slider moves along its frames' x axis: turn both frames so x = axis.
-                    j.type = JointType::Slider;
-                    Frame turn;
-                    turn.R = axis_frame(axis, 0);
-                    j.parent_frame = to_placement(compose(origin, turn));
-                    j.child_frame = to_placement(turn);
-                    coordinate_of_joint[name] =
-                        add_coordinate(spec, j, name, MotionType::Translational, uj);
-                    break;
-                }
-                case urdf::Joint::FLOATING:
-                    j.type = JointType::Free;
-                    j.parent_frame = to_placement(origin);
-                    for (const char *s : {"_rx", "_ry", "_rz"})
-                        add_coordinate(spec, j, name + s, MotionType::Rotational, uj);
-                    for (const char *s : {"_tx", "_ty", "_tz"})
-                        add_coordinate(spec, j, name + s, MotionType::Translational, uj);
-                    break;
-                case urdf::Joint::PLANAR: {
-                    // A planar joint turns about its frames' z axis: turn both frames so z = axis.
-                    j.type = JointType::Planar;
-                    Frame turn;
-                    turn.R = axis_frame(axis, 2);
-                    j.parent_frame = to_placement(compose(origin, turn));
-                    j.child_frame = to_placement(turn);
-                    add_coordinate(spec, j, name + "_rz", MotionType::Rotational, uj);
-                    add_coordinate(spec, j, name + "_tx", MotionType::Translational, uj);
-                    add_coordinate(spec, j, name + "_ty", MotionType::Translational, uj);
-                    break;
-                }
-                default:
-                    throw Error(at("joint", name) + ": unsupported joint type");
-            }
+            const int c = set_joint_motion(spec, j, uj);
+            if (c >= 0) coordinate_of_joint[name] = c;
             if (uj.dynamics && (uj.dynamics->damping != 0 || uj.dynamics->friction != 0))
                 spec.warnings.push_back(at("joint", name) + ": dynamics damping " +
                                         fmt(uj.dynamics->damping) + ", friction " +
@@ -485,6 +498,12 @@ class UrdfReader {
                                         " are recorded but not applied yet");
             spec.joints.push_back(std::move(j));
         }
+        return coordinate_of_joint;
+    }
+
+    // A coordinate coupler for each mimic joint.
+    void add_mimic_constraints(const urdf::ModelInterface &model, ModelSpec &spec,
+                               std::map<std::string, int> &coordinate_of_joint) {
         for (const auto &name : joint_order_) {
             const auto uj = model.getJoint(name);
             if (!uj->mimic) continue;
@@ -503,6 +522,16 @@ class UrdfReader {
             cs.where = where("joint", name);
             spec.constraints.push_back(std::move(cs));
         }
+    }
+
+    ModelSpec build(const urdf::ModelInterface &model) {
+        ModelSpec spec;
+        spec.name = model.getName();
+        spec.source_file = file_;
+        spec.gravity = {0, 0, -kStandardGravity};
+        const std::map<std::string, int> body_of = add_bodies(model, spec);
+        std::map<std::string, int> coordinate_of_joint = add_joints(model, spec, body_of);
+        add_mimic_constraints(model, spec, coordinate_of_joint);
         return spec;
     }
 
