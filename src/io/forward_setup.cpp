@@ -171,9 +171,8 @@ ForwardSetup forward_setup_from(const tinyxml2::XMLDocument &doc, const std::str
     return s;
 }
 
-void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s) {
-    const std::string owner = "ForwardTool '" + s.name + "'";
-
+// The files the setup names, relative to the setup's folder.
+void read_file_properties(const XMLElement *tool, const std::string &path, ForwardSetup &s) {
     auto file_property = [&](const char *element, std::string &value) {
         if (const XMLElement *e = child(tool, element)) {
             value = iotext::resolve_path(path, setupxml::text(e));
@@ -189,7 +188,10 @@ void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s)
             s.force_set_files.push_back(iotext::resolve_path(path, f));
         }
     }
+}
 
+void read_integration_properties(const XMLElement *tool, const std::string &path,
+                                 const std::string &owner, ForwardSetup &s) {
     setupxml::read_bool(path, tool, "replace_force_set", owner, s.replace_force_set);
     setupxml::read_int(path, tool, "output_precision", owner, s.output_precision);
     setupxml::read_double(path, tool, "initial_time", owner, s.initial_time);
@@ -205,8 +207,11 @@ void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s)
     setupxml::read_double(path, tool, "integrator_error_tolerance", owner,
                           s.integrator_error_tolerance);
     setupxml::read_bool(path, tool, "use_specified_dt", owner, s.use_specified_dt);
+}
 
-    // Controllers.
+// The ControllerSet, the pre-2.0 controls_file and the names of the analyses.
+void read_controllers_and_analyses(const XMLElement *tool, const std::string &path,
+                                   ForwardSetup &s) {
     if (const XMLElement *set = child(tool, "ControllerSet")) {
         if (const XMLElement *objects = child(set, "objects")) {
             for (const XMLElement *e = objects->FirstChildElement(); e;
@@ -244,8 +249,11 @@ void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s)
             }
         }
     }
+}
 
-    // Checks, each naming the element and its value.
+// Checks, each naming the element and its value.
+void check_tool(const XMLElement *tool, const std::string &path, const std::string &owner,
+                const ForwardSetup &s) {
     auto fail = [&](const char *element, const std::string &problem) {
         const XMLElement *e = child(tool, element);
         throw Error(at(path, e ? e : tool) + "<" + element + "> of " + owner + " " + problem);
@@ -279,6 +287,14 @@ void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s)
         fail("output_precision",
              "must be between 0 and 40, got " + std::to_string(s.output_precision));
     }
+}
+
+void read_tool(const XMLElement *tool, const std::string &path, ForwardSetup &s) {
+    const std::string owner = "ForwardTool '" + s.name + "'";
+    read_file_properties(tool, path, s);
+    read_integration_properties(tool, path, owner, s);
+    read_controllers_and_analyses(tool, path, s);
+    check_tool(tool, path, owner, s);
 }
 
 }  // namespace
