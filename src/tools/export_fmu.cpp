@@ -180,11 +180,11 @@ std::string find_fmu_binary(const std::string &given) {
                 "); build the sinew_fmu target or give --fmu-binary");
 }
 
-std::string model_description(const Plant &plant, const FmuLayout &layout,
-                              const std::string &identifier, const std::string &guid,
-                              const std::vector<double> &x0) {
+// The root element's opening, the ModelExchange capabilities, log categories and the default
+// experiment.
+void write_description_header(std::ostringstream &o, const Plant &plant,
+                              const std::string &identifier, const std::string &guid) {
     const ModelSpec &spec = plant.spec();
-    std::ostringstream o;
     o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << xml_escape(spec.name)
       << "\" guid=\"" << guid << "\"\n  description=\"OpenSim model " << xml_escape(spec.name)
@@ -201,58 +201,60 @@ std::string model_description(const Plant &plant, const FmuLayout &layout,
         o << "    <Category name=\"" << c << "\"/>\n";
     o << "  </LogCategories>\n";
     o << "  <DefaultExperiment startTime=\"0\" stopTime=\"1\" tolerance=\"1e-6\"/>\n";
-    o << "  <ModelVariables>\n";
+}
+
+// One ScalarVariable: its description, causality, variability and Real element.
+void write_variable(std::ostringstream &o, const Plant &plant, const FmuVariable &v, size_t vr,
+                    const std::vector<double> &x0) {
     const auto &names = plant.state_names();
-    for (size_t vr = 0; vr < layout.variables.size(); ++vr) {
-        const FmuVariable &v = layout.variables[vr];
-        o << "    <!-- index " << vr + 1 << " -->\n";
-        o << "    <ScalarVariable name=\"" << xml_escape(v.name) << "\" valueReference=\"" << vr
-          << "\"";
-        switch (v.kind) {
-            case FmuVariableKind::State:
-                o << " description=\"state " << v.index << "\" causality=\""
-                  << (v.is_output ? "output" : "local")
-                  << "\" variability=\"continuous\" initial=\"exact\">\n      <Real start=\""
-                  << number(x0[v.index]) << "\"/>\n";
-                break;
-            case FmuVariableKind::Derivative:
-                o << " description=\"time derivative of " << xml_escape(names[v.index])
-                  << "\" causality=\"local\" variability=\"continuous\" "
-                     "initial=\"calculated\">\n      <Real derivative=\""
-                  << v.index + 1 << "\"/>\n";
-                break;
-            case FmuVariableKind::Input:
-                // Muscle excitations are bounded; other actuators' controls and external
-                // loads are not.
-                if (plant.input_is_excitation(v.index)) {
-                    o << " description=\"excitation of " << xml_escape(v.name)
-                      << " (clamped to [0, 1])\" causality=\"input\" variability=\"continuous\">\n"
-                      << "      <Real start=\"0\" min=\"0\" max=\"1\"/>\n";
-                } else {
-                    o << " description=\""
-                      << (v.index < plant.num_excitations() ? "control of " : "external load ")
-                      << xml_escape(v.name)
-                      << "\" causality=\"input\" variability=\"continuous\">\n"
-                      << "      <Real start=\"0\"/>\n";
-                }
-                break;
-            case FmuVariableKind::Output:
-                o << " description=\"output " << v.index
-                  << "\" causality=\"output\" variability=\"continuous\" "
-                     "initial=\"calculated\">\n      <Real/>\n";
-                break;
-        }
-        o << "    </ScalarVariable>\n";
+    o << "    <!-- index " << vr + 1 << " -->\n";
+    o << "    <ScalarVariable name=\"" << xml_escape(v.name) << "\" valueReference=\"" << vr
+      << "\"";
+    switch (v.kind) {
+        case FmuVariableKind::State:
+            o << " description=\"state " << v.index << "\" causality=\""
+              << (v.is_output ? "output" : "local")
+              << "\" variability=\"continuous\" initial=\"exact\">\n      <Real start=\""
+              << number(x0[v.index]) << "\"/>\n";
+            break;
+        case FmuVariableKind::Derivative:
+            o << " description=\"time derivative of " << xml_escape(names[v.index])
+              << "\" causality=\"local\" variability=\"continuous\" "
+                 "initial=\"calculated\">\n      <Real derivative=\""
+              << v.index + 1 << "\"/>\n";
+            break;
+        case FmuVariableKind::Input:
+            // Muscle excitations are bounded; other actuators' controls and external
+            // loads are not.
+            if (plant.input_is_excitation(v.index)) {
+                o << " description=\"excitation of " << xml_escape(v.name)
+                  << " (clamped to [0, 1])\" causality=\"input\" variability=\"continuous\">\n"
+                  << "      <Real start=\"0\" min=\"0\" max=\"1\"/>\n";
+            } else {
+                o << " description=\""
+                  << (v.index < plant.num_excitations() ? "control of " : "external load ")
+                  << xml_escape(v.name) << "\" causality=\"input\" variability=\"continuous\">\n"
+                  << "      <Real start=\"0\"/>\n";
+            }
+            break;
+        case FmuVariableKind::Output:
+            o << " description=\"output " << v.index
+              << "\" causality=\"output\" variability=\"continuous\" "
+                 "initial=\"calculated\">\n      <Real/>\n";
+            break;
     }
-    o << "  </ModelVariables>\n  <ModelStructure>\n";
-    // Outputs, with what they depend on: a state output on itself; other outputs on every
-    // state, and on every input when some output has direct feedthrough.
+    o << "    </ScalarVariable>\n";
+}
+
+// The Outputs element: a state output depends on itself; other outputs on every state, and on
+// every input when some output has direct feedthrough. "" when there are no outputs.
+std::string output_unknowns(const Plant &plant, const FmuLayout &layout) {
     std::string all_states, all_inputs;
     for (int i = 0; i < layout.num_states; ++i) all_states += " " + std::to_string(i + 1);
     for (int i = 0; i < layout.num_inputs; ++i)
         all_inputs += " " + std::to_string(2 * layout.num_states + i + 1);
     std::vector<bool> listed(layout.variables.size(), false);
-    std::ostringstream outputs, initial;
+    std::ostringstream outputs;
     for (unsigned vr : layout.output_refs) {
         if (listed[vr]) continue;
         listed[vr] = true;
@@ -266,7 +268,13 @@ std::string model_description(const Plant &plant, const FmuLayout &layout,
         }
         outputs << "      <Unknown index=\"" << vr + 1 << "\" dependencies=\"" << deps << "\"/>\n";
     }
-    if (!layout.output_refs.empty()) o << "    <Outputs>\n" << outputs.str() << "    </Outputs>\n";
+    if (layout.output_refs.empty()) return "";
+    return "    <Outputs>\n" + outputs.str() + "    </Outputs>\n";
+}
+
+void write_model_structure(std::ostringstream &o, const Plant &plant, const FmuLayout &layout) {
+    o << "  <ModelStructure>\n";
+    o << output_unknowns(plant, layout);
     if (layout.num_states > 0) {
         o << "    <Derivatives>\n";
         for (int i = 0; i < layout.num_states; ++i)
@@ -274,6 +282,7 @@ std::string model_description(const Plant &plant, const FmuLayout &layout,
         o << "    </Derivatives>\n";
     }
     // Initial unknowns: the derivatives and the calculated outputs, in index order.
+    std::ostringstream initial;
     for (size_t vr = 0; vr < layout.variables.size(); ++vr) {
         const FmuVariable &v = layout.variables[vr];
         if (v.kind == FmuVariableKind::Derivative || v.kind == FmuVariableKind::Output)
@@ -281,7 +290,20 @@ std::string model_description(const Plant &plant, const FmuLayout &layout,
     }
     if (!initial.str().empty())
         o << "    <InitialUnknowns>\n" << initial.str() << "    </InitialUnknowns>\n";
-    o << "  </ModelStructure>\n</fmiModelDescription>\n";
+    o << "  </ModelStructure>\n";
+}
+
+std::string model_description(const Plant &plant, const FmuLayout &layout,
+                              const std::string &identifier, const std::string &guid,
+                              const std::vector<double> &x0) {
+    std::ostringstream o;
+    write_description_header(o, plant, identifier, guid);
+    o << "  <ModelVariables>\n";
+    for (size_t vr = 0; vr < layout.variables.size(); ++vr)
+        write_variable(o, plant, layout.variables[vr], vr, x0);
+    o << "  </ModelVariables>\n";
+    write_model_structure(o, plant, layout);
+    o << "</fmiModelDescription>\n";
     return o.str();
 }
 
