@@ -363,6 +363,50 @@ constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -218
 constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
                  e6 = 22.0 / 525, e7 = -1.0 / 40;
 
+// A Dormand-Prince step's stage derivatives k1..k7, stage point y and solution xn.
+struct DopriStages {
+    std::vector<double> k1, k2, k3, k4, k5, k6, k7, y, xn;
+    explicit DopriStages(size_t n) : k1(n), k2(n), k3(n), k4(n), k5(n), k6(n), k7(n), y(n), xn(n) {}
+};
+
+// The stages of a step of size h from (t, x), k1 given, and the solution xn with its
+// derivative k7 (first same as last); false if the FMU discards an evaluation.
+bool dopri_step(Simulation &sim, double t, double h, const std::vector<double> &x, DopriStages &w) {
+    const size_t n = x.size();
+    auto stage = [&](std::vector<double> &out, double ts, auto &&combine) {
+        for (size_t i = 0; i < n; ++i) w.y[i] = x[i] + h * combine(i);
+        return sim.derivatives(ts, w.y.data(), out.data());
+    };
+    const auto &k1 = w.k1, &k2 = w.k2, &k3 = w.k3, &k4 = w.k4, &k5 = w.k5, &k6 = w.k6;
+    const bool ok =
+        stage(w.k2, t + c2 * h, [&](size_t i) { return a21 * k1[i]; }) &&
+        stage(w.k3, t + c3 * h, [&](size_t i) { return a31 * k1[i] + a32 * k2[i]; }) &&
+        stage(w.k4, t + c4 * h,
+              [&](size_t i) { return a41 * k1[i] + a42 * k2[i] + a43 * k3[i]; }) &&
+        stage(w.k5, t + c5 * h,
+              [&](size_t i) { return a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]; }) &&
+        stage(w.k6, t + h, [&](size_t i) {
+            return a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i];
+        });
+    if (!ok) return false;
+    for (size_t i = 0; i < n; ++i)
+        w.xn[i] = x[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
+    return sim.derivatives(t + h, w.xn.data(), w.k7.data());
+}
+
+// The step's error estimate, RMS over the states of its size relative to the tolerance.
+double dopri_error(double h, const std::vector<double> &x, const DopriStages &w, double tolerance) {
+    const size_t n = x.size();
+    double err = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const double e = h * (e1 * w.k1[i] + e3 * w.k3[i] + e4 * w.k4[i] + e5 * w.k5[i] +
+                              e6 * w.k6[i] + e7 * w.k7[i]);
+        const double scale = tolerance + tolerance * std::max(std::fabs(x[i]), std::fabs(w.xn[i]));
+        err += (e / scale) * (e / scale);
+    }
+    return std::sqrt(err / static_cast<double>(n ? n : 1));
+}
+
 }  // namespace
 
 RunResult run(const std::string &dir, const Description &d, const RunOptions &o) {
@@ -374,7 +418,7 @@ RunResult run(const std::string &dir, const Description &d, const RunOptions &o)
     for (int i : d.states) r.state_names.push_back(d.variables[i].name);
     const size_t n = sim.n();
     std::vector<double> x = sim.initialize(o.start, o.stop);
-    std::vector<double> k1(n), k2(n), k3(n), k4(n), k5(n), k6(n), k7(n), y(n), xn(n);
+    DopriStages w(n);
     double t = o.start;
     auto record = [&](double time) {
         std::vector<double> row{time};
@@ -382,7 +426,7 @@ RunResult run(const std::string &dir, const Description &d, const RunOptions &o)
         r.rows.push_back(std::move(row));
     };
     record(t);
-    if (!sim.derivatives(t, x.data(), k1.data()))
+    if (!sim.derivatives(t, x.data(), w.k1.data()))
         throw ImportError("the FMU cannot evaluate its initial state");
     double h = o.initial_step;
     double next_report = o.report_interval > 0 ? o.start + o.report_interval : o.stop;
@@ -401,26 +445,7 @@ RunResult run(const std::string &dir, const Description &d, const RunOptions &o)
             h = target - t;
             to_target = true;
         }
-        auto stage = [&](std::vector<double> &out, double ts, auto &&combine) {
-            for (size_t i = 0; i < n; ++i) y[i] = x[i] + h * combine(i);
-            return sim.derivatives(ts, y.data(), out.data());
-        };
-        bool ok = stage(k2, t + c2 * h, [&](size_t i) { return a21 * k1[i]; }) &&
-                  stage(k3, t + c3 * h, [&](size_t i) { return a31 * k1[i] + a32 * k2[i]; }) &&
-                  stage(k4, t + c4 * h,
-                        [&](size_t i) { return a41 * k1[i] + a42 * k2[i] + a43 * k3[i]; }) &&
-                  stage(k5, t + c5 * h,
-                        [&](size_t i) {
-                            return a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i];
-                        }) &&
-                  stage(k6, t + h, [&](size_t i) {
-                      return a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i];
-                  });
-        if (ok) {
-            for (size_t i = 0; i < n; ++i)
-                xn[i] = x[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
-            ok = sim.derivatives(t + h, xn.data(), k7.data());
-        }
+        const bool ok = dopri_step(sim, t, h, x, w);
         if (!ok) {  // discarded: retry smaller
             ++r.discarded;
             clipped_retry = to_target;
@@ -428,15 +453,7 @@ RunResult run(const std::string &dir, const Description &d, const RunOptions &o)
             if (h < 1e-14) throw ImportError("step size underflow at t = " + std::to_string(t));
             continue;
         }
-        double err = 0;
-        for (size_t i = 0; i < n; ++i) {
-            const double e =
-                h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
-            const double scale =
-                o.tolerance + o.tolerance * std::max(std::fabs(x[i]), std::fabs(xn[i]));
-            err += (e / scale) * (e / scale);
-        }
-        err = std::sqrt(err / static_cast<double>(n ? n : 1));
+        const double err = dopri_error(h, x, w, o.tolerance);
         const double factor =
             err == 0 ? 5.0 : std::min(5.0, std::max(0.2, 0.9 * std::pow(err, -0.2)));
         if (err > 1.0) {
@@ -447,11 +464,11 @@ RunResult run(const std::string &dir, const Description &d, const RunOptions &o)
         }
         const double h_used = h;
         t = to_target ? target : t + h;
-        x = xn;
-        k1 = k7;  // first same as last
+        x = w.xn;
+        w.k1 = w.k7;  // first same as last
         ++r.steps;
         if (sim.completed_step(t, x.data())) {
-            if (!sim.derivatives(t, x.data(), k1.data()))
+            if (!sim.derivatives(t, x.data(), w.k1.data()))
                 throw ImportError("the FMU cannot evaluate its state after an event");
         }
         if (to_target) {

@@ -38,105 +38,134 @@ double number(const std::string &option, const char *text) {
     return v;
 }
 
+// The command line.
+struct Arguments {
+    std::string fmu, controls, out, workdir;
+    bool info = false, help = false;
+    fmihost::RunOptions run;
+};
+
+Arguments parse_arguments(int argc, char **argv) {
+    Arguments args;
+    fmihost::RunOptions &o = args.run;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto value = [&]() -> const char * {
+            if (i + 1 >= argc) throw fmihost::ImportError(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--controls")
+            args.controls = value();
+        else if (a == "--out")
+            args.out = value();
+        else if (a == "--start")
+            o.start = number("start", value());
+        else if (a == "--stop")
+            o.stop = number("stop", value());
+        else if (a == "--tolerance")
+            o.tolerance = number("tolerance", value());
+        else if (a == "--report-interval")
+            o.report_interval = number("report-interval", value());
+        else if (a == "--max-step")
+            o.max_step = number("max-step", value());
+        else if (a == "--workdir")
+            args.workdir = value();
+        else if (a == "--resources")
+            o.resource_uri = value();
+        else if (a == "--logging")
+            o.logging = true;
+        else if (a == "--info")
+            args.info = true;
+        else if (a == "-h" || a == "--help") {
+            args.help = true;
+            return args;
+        } else if (!a.empty() && a[0] == '-') {
+            throw fmihost::ImportError("unknown option " + a);
+        } else if (args.fmu.empty()) {
+            args.fmu = a;
+        } else {
+            throw fmihost::ImportError("more than one FMU given");
+        }
+    }
+    return args;
+}
+
+// The FMU's folder, absolute (the resource URI must be): the one given, or the .fmu unpacked
+// into --workdir (default: a new folder under $TMPDIR).
+std::string unpacked_folder(const Arguments &args) {
+    std::string dir = args.fmu;
+    if (!is_directory(args.fmu)) {
+        std::string workdir = args.workdir;
+        if (workdir.empty()) {
+            const char *tmp = std::getenv("TMPDIR");
+            std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/sinew-fmu-XXXXXX";
+            if (!mkdtemp(&pattern[0])) throw fmihost::ImportError("mkdtemp failed");
+            workdir = pattern;
+        }
+        fmihost::unzip_stored(args.fmu, workdir);
+        dir = workdir;
+    }
+    if (dir[0] != '/') {
+        char cwd[4096];
+        if (getcwd(cwd, sizeof cwd)) dir = std::string(cwd) + "/" + dir;
+    }
+    return dir;
+}
+
+void print_info(const fmihost::Description &d) {
+    std::printf(
+        "%s: FMI %s, model identifier %s, %zu states, %zu inputs, %zu outputs, "
+        "%zu variables, guid %s\n",
+        d.model_name.c_str(), d.fmi_version.c_str(), d.model_identifier.c_str(), d.states.size(),
+        d.inputs.size(), d.outputs.size(), d.variables.size(), d.guid.c_str());
+}
+
+// Integrates the FMU with its inputs from the ControlSet and writes its states to args.out.
+void run_and_write(const Arguments &args, const std::string &dir, const fmihost::Description &d,
+                   const sinew::ControlSet &cs) {
+    fmihost::RunOptions o = args.run;
+    int matched = 0;
+    o.input_source = [&](const std::string &name, std::function<double(double)> &u) {
+        if (args.controls.empty()) return false;
+        const int k = cs.find(name);
+        if (k < 0) return false;
+        ++matched;
+        u = [&cs, k](double t) { return cs.value(k, t); };
+        return true;
+    };
+    fmihost::RunResult r = fmihost::run(dir, d, o);
+    sinew::Storage s;
+    s.name = d.model_name + "_fmu";
+    s.labels.push_back("time");
+    s.labels.insert(s.labels.end(), r.state_names.begin(), r.state_names.end());
+    s.rows = r.rows;
+    sinew::write_storage(args.out, s, 14);
+    std::printf(
+        "%s: %zu rows, %ld steps (%ld rejected, %ld discarded), %ld evaluations, "
+        "%ld warnings, %d of %zu inputs from controls\n",
+        args.out.c_str(), r.rows.size(), r.steps, r.rejected, r.discarded, r.evaluations,
+        r.warnings, matched, d.inputs.size());
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
-    std::string fmu, controls, out, workdir;
-    bool info = false;
-    fmihost::RunOptions o;
     try {
-        for (int i = 1; i < argc; ++i) {
-            std::string a = argv[i];
-            auto value = [&]() -> const char * {
-                if (i + 1 >= argc) throw fmihost::ImportError(a + " needs a value");
-                return argv[++i];
-            };
-            if (a == "--controls")
-                controls = value();
-            else if (a == "--out")
-                out = value();
-            else if (a == "--start")
-                o.start = number("start", value());
-            else if (a == "--stop")
-                o.stop = number("stop", value());
-            else if (a == "--tolerance")
-                o.tolerance = number("tolerance", value());
-            else if (a == "--report-interval")
-                o.report_interval = number("report-interval", value());
-            else if (a == "--max-step")
-                o.max_step = number("max-step", value());
-            else if (a == "--workdir")
-                workdir = value();
-            else if (a == "--resources")
-                o.resource_uri = value();
-            else if (a == "--logging")
-                o.logging = true;
-            else if (a == "--info")
-                info = true;
-            else if (a == "-h" || a == "--help") {
-                std::fputs(kUsage, stdout);
-                return 0;
-            } else if (!a.empty() && a[0] == '-') {
-                throw fmihost::ImportError("unknown option " + a);
-            } else if (fmu.empty()) {
-                fmu = a;
-            } else {
-                throw fmihost::ImportError("more than one FMU given");
-            }
+        const Arguments args = parse_arguments(argc, argv);
+        if (args.help) {
+            std::fputs(kUsage, stdout);
+            return 0;
         }
-        if (fmu.empty()) {
+        if (args.fmu.empty()) {
             std::fputs(kUsage, stderr);
             return 2;
         }
-        std::string dir = fmu;
-        if (!is_directory(fmu)) {
-            if (workdir.empty()) {
-                const char *tmp = std::getenv("TMPDIR");
-                std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/sinew-fmu-XXXXXX";
-                if (!mkdtemp(&pattern[0])) throw fmihost::ImportError("mkdtemp failed");
-                workdir = pattern;
-            }
-            fmihost::unzip_stored(fmu, workdir);
-            dir = workdir;
-        }
-        if (dir[0] != '/') {  // the resource URI must be absolute
-            char cwd[4096];
-            if (getcwd(cwd, sizeof cwd)) dir = std::string(cwd) + "/" + dir;
-        }
+        const std::string dir = unpacked_folder(args);
         const fmihost::Description d = fmihost::read_description(dir + "/modelDescription.xml");
-        if (info) {
-            std::printf(
-                "%s: FMI %s, model identifier %s, %zu states, %zu inputs, %zu outputs, "
-                "%zu variables, guid %s\n",
-                d.model_name.c_str(), d.fmi_version.c_str(), d.model_identifier.c_str(),
-                d.states.size(), d.inputs.size(), d.outputs.size(), d.variables.size(),
-                d.guid.c_str());
-        }
+        if (args.info) print_info(d);
         sinew::ControlSet cs;
-        if (!controls.empty()) cs = sinew::read_control_set(controls);
-        int matched = 0;
-        o.input_source = [&](const std::string &name, std::function<double(double)> &u) {
-            if (controls.empty()) return false;
-            const int k = cs.find(name);
-            if (k < 0) return false;
-            ++matched;
-            u = [&cs, k](double t) { return cs.value(k, t); };
-            return true;
-        };
-        if (out.empty() && !info) return 0;
-        if (out.empty()) return 0;
-        fmihost::RunResult r = fmihost::run(dir, d, o);
-        sinew::Storage s;
-        s.name = d.model_name + "_fmu";
-        s.labels.push_back("time");
-        s.labels.insert(s.labels.end(), r.state_names.begin(), r.state_names.end());
-        s.rows = r.rows;
-        sinew::write_storage(out, s, 14);
-        std::printf(
-            "%s: %zu rows, %ld steps (%ld rejected, %ld discarded), %ld evaluations, "
-            "%ld warnings, %d of %zu inputs from controls\n",
-            out.c_str(), r.rows.size(), r.steps, r.rejected, r.discarded, r.evaluations, r.warnings,
-            matched, d.inputs.size());
+        if (!args.controls.empty()) cs = sinew::read_control_set(args.controls);
+        if (!args.out.empty()) run_and_write(args, dir, d, cs);
         return 0;
     } catch (const std::exception &e) {
         std::fprintf(stderr, "sinew-fmi-run: %s\n", e.what());
