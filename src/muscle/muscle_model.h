@@ -88,6 +88,19 @@ class MuscleModel {
     Basics basics_;
 };
 
+// A muscle whose two states are its activation and its fiber length (Thelen 2003 in both forms,
+// Schutte 1993).
+class ActivationFiberMuscle : public MuscleModel {
+  public:
+    int num_states() const final { return 2; }
+    const char *state_suffix(int i) const final {
+        return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");
+    }
+
+  protected:
+    using MuscleModel::MuscleModel;
+};
+
 using MusclePtr = std::shared_ptr<const MuscleModel>;
 
 class CurvePool;

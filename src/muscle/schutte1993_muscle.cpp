@@ -65,13 +65,9 @@ std::string validate(const Schutte1993Params &p) {
 }
 
 Schutte1993Muscle::Schutte1993Muscle(std::string name, Schutte1993Params p)
-    : MuscleModel(std::move(name), basics_of(p)), p_(std::move(p)) {
+    : ActivationFiberMuscle(std::move(name), basics_of(p)), p_(std::move(p)) {
     if (!p_.tendon_force_length) p_.tendon_force_length = schutte_default_tendon_curve();
     if (!p_.active_force_length) p_.active_force_length = schutte_default_active_curve();
-}
-
-const char *Schutte1993Muscle::state_suffix(int i) const {
-    return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");
 }
 
 void Schutte1993Muscle::default_states(double *z) const {

@@ -40,14 +40,12 @@ std::string validate(const Schutte1993Params &p);
 FunctionPtr schutte_default_tendon_curve();
 FunctionPtr schutte_default_active_curve();
 
-class Schutte1993Muscle final : public MuscleModel {
+class Schutte1993Muscle final : public ActivationFiberMuscle {
   public:
     // Null tendon or active curves take the class defaults.
     Schutte1993Muscle(std::string name, Schutte1993Params p);
 
     const char *type_name() const override { return "Schutte1993Muscle_Deprecated"; }
-    int num_states() const override { return 2; }
-    const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,

@@ -56,11 +56,7 @@ std::string validate(const Thelen2003DeprecatedParams &p) {
 
 Thelen2003MuscleDeprecated::Thelen2003MuscleDeprecated(std::string name,
                                                        const Thelen2003DeprecatedParams &p)
-    : MuscleModel(std::move(name), basics_of(p)), p_(p) {}
-
-const char *Thelen2003MuscleDeprecated::state_suffix(int i) const {
-    return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");
-}
+    : ActivationFiberMuscle(std::move(name), basics_of(p)), p_(p) {}
 
 void Thelen2003MuscleDeprecated::default_states(double *z) const {
     z[0] = p_.default_activation;

@@ -78,7 +78,7 @@ std::string validate(const Thelen2003Params &p) {
 }
 
 Thelen2003Muscle::Thelen2003Muscle(std::string name, const Thelen2003Params &p)
-    : MuscleModel(std::move(name), basics_of(p)), p_(p) {
+    : ActivationFiberMuscle(std::move(name), basics_of(p)), p_(p) {
     height_ = p_.optimal_fiber_length * std::sin(p_.pennation_angle_at_optimal);
     max_sin_pennation_ = std::sin(p_.maximum_pennation_angle);
     // The fiber cannot be shorter than the length at which it reaches the maximum pennation
@@ -92,10 +92,6 @@ Thelen2003Muscle::Thelen2003Muscle(std::string name, const Thelen2003Params &p)
     const double e3 = std::exp(3.0);
     toe_strain_ = 99.0 * e0 * e3 / (166.0 * e3 - 67.0);
     linear_stiffness_ = 0.67 / (e0 - toe_strain_);
-}
-
-const char *Thelen2003Muscle::state_suffix(int i) const {
-    return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");
 }
 
 void Thelen2003Muscle::default_states(double *z) const {

@@ -42,14 +42,12 @@ struct Thelen2003Params {
 // property and its value (e.g. "optimal_fiber_length must be > 0, got -0.1").
 std::string validate(const Thelen2003Params &p);
 
-class Thelen2003Muscle final : public MuscleModel {
+class Thelen2003Muscle final : public ActivationFiberMuscle {
   public:
     // p must be valid (see validate()).
     Thelen2003Muscle(std::string name, const Thelen2003Params &p);
 
     const char *type_name() const override { return "Thelen2003Muscle"; }
-    int num_states() const override { return 2; }
-    const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,
@@ -133,13 +131,11 @@ struct Thelen2003DeprecatedParams {
 
 std::string validate(const Thelen2003DeprecatedParams &p);
 
-class Thelen2003MuscleDeprecated final : public MuscleModel {
+class Thelen2003MuscleDeprecated final : public ActivationFiberMuscle {
   public:
     Thelen2003MuscleDeprecated(std::string name, const Thelen2003DeprecatedParams &p);
 
     const char *type_name() const override { return "Thelen2003Muscle_Deprecated"; }
-    int num_states() const override { return 2; }
-    const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,
