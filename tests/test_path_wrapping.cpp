@@ -745,7 +745,7 @@ Vec3 surface_point(const Vec3 &a, const Vec3 &u) {
     return u / std::sqrt(s);
 }
 
-// The hybrid fan's sum from its interpolant (src/path/wrap_surfaces.cpp) against the 298
+// The hybrid fan's sum from its interpolant (src/path/ellipsoid_fan.cpp) against the 298
 // samples themselves, each closest point found by bisection instead (an independent route):
 // within 1e-12 of the sum's size wherever the interpolant is accepted, and accepted for most
 // chords a wrap makes (ends on the surface up to 40 degrees apart seen from the centre).
