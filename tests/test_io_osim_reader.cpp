@@ -492,6 +492,16 @@ TEST(OsimReader, BadInputs) {
                     {"bad.osim:", "Body 'b'", "mass", "abc"});
     expect_contains(error_of(model40(body_with("<mass>1", "<mass>-2"), kPin)),
                     {"Body 'b'", "mass must be >= 0", "-2"});
+    // Numbers are read by io_text's parse_double: a sign after '+' is no number, an overflow
+    // is infinite (refused), an underflow is zero.
+    expect_contains(error_of(model40(body_with("<mass>1", "<mass>+-2"), kPin)),
+                    {"Body 'b'", "mass must be numeric", "+-2"});
+    expect_contains(error_of(model40(body_with("<mass>1", "<mass>1e999"), kPin)),
+                    {"Body 'b'", "mass must be finite", "1e999"});
+    EXPECT_EQ(read_osim_string(model40(body_with("<mass>1", "<mass>1e-400"), kPin), "tiny.osim")
+                  .bodies.at(1)
+                  .mass,
+              0.0);
     // A triangle-inequality violation is repaired as OpenSim does (released models have one),
     // with a warning naming the body and the values.
     const ModelSpec tri =
