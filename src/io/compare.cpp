@@ -8,15 +8,10 @@
 
 #include "io/io_text.h"
 #include "io/state_names.h"
+#include "model/constants.h"
 #include "model/error.h"
 
 namespace sinew {
-
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-}  // namespace
 
 const ColumnDifference *StorageComparison::find(const std::string &label) const {
     for (const ColumnDifference &c : columns) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -14,7 +15,6 @@ namespace sinew::muscle {
 namespace {
 
 const double kSignificant = std::pow(DBL_EPSILON, 0.875);
-const double kPi = 3.14159265358979323846;
 
 // Active force-length: three Gaussian-like terms b1 exp(-(x - b2)^2 / (2 (b3 + b4 x)^2)).
 // Coefficients as OpenSim uses them (b11 adjusted so that f_L(1) = 1).
@@ -78,8 +78,8 @@ std::string validate(const DeGroote2016Params &p) {
     return {};
 }
 
-DeGroote2016Muscle::DeGroote2016Muscle(std::string name, const DeGroote2016Params &p) : p_(p) {
-    name_ = std::move(name);
+DeGroote2016Muscle::DeGroote2016Muscle(std::string name, const DeGroote2016Params &p)
+    : MuscleModel(std::move(name), basics_of(p)), p_(p) {
     num_states_ = (p_.ignore_activation_dynamics ? 0 : 1) + (p_.ignore_tendon_compliance ? 0 : 1);
     width_ = p_.optimal_fiber_length * std::sin(p_.pennation_angle_at_optimal);
     // f_T(1 + strain) = 1 fixes the exponential shape.

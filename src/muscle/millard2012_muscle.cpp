@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -15,7 +16,6 @@ namespace {
 
 const double kEps = DBL_EPSILON;
 const double kSignificant = std::pow(DBL_EPSILON, 0.875);
-const double kPi = 3.14159265358979323846;
 // Below this damping coefficient the model counts as undamped (OpenSim's threshold).
 const double kMinDamping = 0.001;
 
@@ -102,8 +102,7 @@ std::string validate(const Millard2012Params &p) {
 }
 
 Millard2012Muscle::Millard2012Muscle(std::string name, const Millard2012Params &p, CurvePool *pool)
-    : p_(p) {
-    name_ = std::move(name);
+    : MuscleModel(std::move(name), basics_of(p)), p_(p) {
     num_states_ = (p_.ignore_activation_dynamics ? 0 : 1) + (p_.ignore_tendon_compliance ? 0 : 1);
     damped_ = p_.fiber_damping >= kMinDamping;
     const CurvesInUse c = curves_in_use(p_);
@@ -312,6 +311,20 @@ EvalStatus Millard2012Muscle::evaluate(const double *z, double excitation, doubl
 
 // ---- Equilibrium --------------------------------------------------------------------------
 
+namespace {
+
+// How much of the path's lengthening speed the tendon takes, fiber and tendon sharing it as
+// two springs in series (a linearisation); all of it where the stiffnesses do not decide.
+double tendon_share_of_speed(double dFmAT_dlceAT, double dFt_dtl, double tlN, double dml) {
+    if (std::fabs(dFmAT_dlceAT + dFt_dtl) > kSignificant && tlN > 1.0) {
+        const double Ke = (dFmAT_dlceAT * dFt_dtl) / (dFmAT_dlceAT + dFt_dtl);
+        return Ke * dml / dFt_dtl;
+    }
+    return dml;
+}
+
+}  // namespace
+
 Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double activation,
                                                                           double mt_length,
                                                                           double mt_speed) const {
@@ -379,14 +392,7 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
             lceN = lce / ofl;
             tlN = tl / tsl;
             if (!static_solution) {
-                // Share the path's lengthening between fiber and tendon as two springs in
-                // series (a linearisation).
-                if (std::fabs(dFmAT_dlceAT + dFt_dtl) > kSignificant && tlN > 1.0) {
-                    const double Ke = (dFmAT_dlceAT * dFt_dtl) / (dFmAT_dlceAT + dFt_dtl);
-                    dtl = Ke * dml / dFt_dtl;
-                } else {
-                    dtl = dml;
-                }
+                dtl = tendon_share_of_speed(dFmAT_dlceAT, dFt_dtl, tlN, dml);
                 dlce = (dml - dtl) * cosphi;
                 dlceN = dlce / (vmax * ofl);
             }
@@ -404,13 +410,7 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
         r.fiber_velocity = dlce;
         r.tendon_force = fse * fiso;
     } else if (iter < max_iter) {
-        lce = min_fiber_length_;
-        phi = pennation_angle(lce);
-        tl = ml - lce * std::cos(phi);
-        r.status = EquilibriumStatus::AtLowerBound;
-        r.fiber_length = lce;
-        r.fiber_velocity = 0;
-        r.tendon_force = fse_->value(tl / tsl) * fiso;
+        at_lower_bound(ml, r);
     } else {
         r.status = EquilibriumStatus::Diverged;
         r.fiber_length = std::nan("");
@@ -418,6 +418,15 @@ Millard2012Muscle::EquilibriumResult Millard2012Muscle::solve_equilibrium(double
         r.tendon_force = std::nan("");
     }
     return r;
+}
+
+void Millard2012Muscle::at_lower_bound(double mt_length, EquilibriumResult &r) const {
+    const double lce = min_fiber_length_;
+    const double tl = mt_length - lce * std::cos(pennation_angle(lce));
+    r.status = EquilibriumStatus::AtLowerBound;
+    r.fiber_length = lce;
+    r.fiber_velocity = 0;
+    r.tendon_force = fse_->value(tl / p_.tendon_slack_length) * p_.max_isometric_force;
 }
 
 void Millard2012Muscle::equilibrate(double *z, double excitation, double mt_length,

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 
@@ -12,7 +13,6 @@ namespace sinew::muscle {
 
 namespace {
 
-const double kPi = 3.14159265358979323846;
 // The "equal within round-off" threshold of OpenSim's SIMM-era code.
 const double kRoundoff = 2e-13;
 // Constants of the inverse force-velocity relation (Schutte and Raasch): the shortening
@@ -64,14 +64,10 @@ std::string validate(const Schutte1993Params &p) {
     return {};
 }
 
-Schutte1993Muscle::Schutte1993Muscle(std::string name, Schutte1993Params p) : p_(std::move(p)) {
-    name_ = std::move(name);
+Schutte1993Muscle::Schutte1993Muscle(std::string name, Schutte1993Params p)
+    : ActivationFiberMuscle(std::move(name), basics_of(p)), p_(std::move(p)) {
     if (!p_.tendon_force_length) p_.tendon_force_length = schutte_default_tendon_curve();
     if (!p_.active_force_length) p_.active_force_length = schutte_default_active_curve();
-}
-
-const char *Schutte1993Muscle::state_suffix(int i) const {
-    return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");
 }
 
 void Schutte1993Muscle::default_states(double *z) const {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/constants.h"
 #include "model/error.h"
 #include "muscle/format.h"
 #include "muscle/thelen2003_muscle.h"
@@ -12,7 +13,6 @@ namespace sinew::muscle {
 
 namespace {
 
-const double kPi = 3.14159265358979323846;
 // The "equal within round-off" threshold of OpenSim's SIMM-era code.
 const double kRoundoff = 2e-13;
 // Tendon toe region of the 2.x code: rounded constants (toe at 0.609 e0, force 0.333333,
@@ -56,13 +56,7 @@ std::string validate(const Thelen2003DeprecatedParams &p) {
 
 Thelen2003MuscleDeprecated::Thelen2003MuscleDeprecated(std::string name,
                                                        const Thelen2003DeprecatedParams &p)
-    : p_(p) {
-    name_ = std::move(name);
-}
-
-const char *Thelen2003MuscleDeprecated::state_suffix(int i) const {
-    return i == 0 ? "activation" : (i == 1 ? "fiber_length" : "");
-}
+    : ActivationFiberMuscle(std::move(name), basics_of(p)), p_(p) {}
 
 void Thelen2003MuscleDeprecated::default_states(double *z) const {
     z[0] = p_.default_activation;

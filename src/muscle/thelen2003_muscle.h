@@ -42,20 +42,13 @@ struct Thelen2003Params {
 // property and its value (e.g. "optimal_fiber_length must be > 0, got -0.1").
 std::string validate(const Thelen2003Params &p);
 
-class Thelen2003Muscle final : public MuscleModel {
+class Thelen2003Muscle final : public ActivationFiberMuscle {
   public:
     // p must be valid (see validate()).
     Thelen2003Muscle(std::string name, const Thelen2003Params &p);
 
     const char *type_name() const override { return "Thelen2003Muscle"; }
-    int num_states() const override { return 2; }
-    const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
-    double min_control() const override { return p_.min_control; }
-    double max_control() const override { return p_.max_control; }
-    double max_isometric_force() const override { return p_.max_isometric_force; }
-    double optimal_fiber_length() const override { return p_.optimal_fiber_length; }
-    double tendon_slack_length() const override { return p_.tendon_slack_length; }
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,
                         MuscleOutputs &out, double *zdot) const override;
@@ -101,6 +94,7 @@ class Thelen2003Muscle final : public MuscleModel {
     EquilibriumResult solve_equilibrium(double activation, double mt_length, double mt_speed) const;
 
   private:
+    struct EquilibriumSearch;  // solve_equilibrium's state
     Thelen2003Params p_;
     double height_;  // l_opt sin(phi_opt), the constant parallelogram height
     double max_sin_pennation_;
@@ -129,27 +123,20 @@ struct Thelen2003DeprecatedParams {
     double Flen = 1.8;
     double min_control = 0.0;
     double max_control = 1.0;
-    // OpenSim keeps these as plain members initialised to 0 (degenerate); we default to a
-    // usable state when the file gives none (see default_states()).
+    // OpenSim keeps these as plain members initialised to 0 (degenerate); these defaults give
+    // a usable state when the file gives none (see default_states()).
     double default_activation = 0.05;
     double default_fiber_length = -1;  // < 0: the optimal fiber length
 };
 
 std::string validate(const Thelen2003DeprecatedParams &p);
 
-class Thelen2003MuscleDeprecated final : public MuscleModel {
+class Thelen2003MuscleDeprecated final : public ActivationFiberMuscle {
   public:
     Thelen2003MuscleDeprecated(std::string name, const Thelen2003DeprecatedParams &p);
 
     const char *type_name() const override { return "Thelen2003Muscle_Deprecated"; }
-    int num_states() const override { return 2; }
-    const char *state_suffix(int i) const override;
     void default_states(double *z) const override;
-    double min_control() const override { return p_.min_control; }
-    double max_control() const override { return p_.max_control; }
-    double max_isometric_force() const override { return p_.max_isometric_force; }
-    double optimal_fiber_length() const override { return p_.optimal_fiber_length; }
-    double tendon_slack_length() const override { return p_.tendon_slack_length; }
 
     EvalStatus evaluate(const double *z, double excitation, double mt_length, double mt_speed,
                         MuscleOutputs &out, double *zdot) const override;
