@@ -37,6 +37,12 @@ foreach(name test_bad_inputs test_threads test_hot_path test_abi_edges)
   endif()
 endforeach()
 
+# sinew_jacobian's test drives the C ABI the same way, with the ABI file that holds it.
+if(TARGET test_abi_jacobian)
+  target_sources(test_abi_jacobian PRIVATE ${CMAKE_SOURCE_DIR}/src/abi/sinew_abi.cpp
+    ${CMAKE_SOURCE_DIR}/src/abi/jacobian_abi.cpp)
+endif()
+
 # The C ABI from a C program: the header must compile as C, and a model must integrate.
 add_executable(c_abi_test c_abi_test.c)
 target_link_libraries(c_abi_test PRIVATE sinew m)

@@ -196,6 +196,18 @@ SINEW_API sinew_status sinew_project_ex(sinew_instance *s, double t, double *x,
 /* Number of sinew_derivatives calls made on this instance so far; -1 if s is null. */
 SINEW_API long sinew_num_derivative_calls(const sinew_instance *s);
 
+/* ---- Jacobian -------------------------------------------------------------------------- */
+
+/* Writes the state Jacobian df/dx at (t, x, u) into dfdx, num_states x num_states, row-major
+ * (dfdx[i * nx + j] = d xdot_i / d x_j), by forward differences with steps
+ * sqrt(eps) max(|x_j|, typical_j) (typical: 1 for coordinates and speeds, a muscle state's
+ * default value). Columns are grouped by the model's structure: state k of every muscle shares
+ * one evaluation, so arm26 (16 states) takes 12 evaluations (13 on the first call), not 17.
+ * u may be null for a model without inputs. Statuses as sinew_derivatives (DISCARD or ERROR
+ * leave dfdx partly written). Allocates nothing after the instance's first call. */
+SINEW_API sinew_status sinew_jacobian(sinew_instance *s, double t, const double *x,
+                                      const double *u, double *dfdx);
+
 #ifdef __cplusplus
 }
 #endif

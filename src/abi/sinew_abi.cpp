@@ -12,6 +12,7 @@
 #include "io/model_reader.h"
 #include "model/error.h"
 #include "plant/instance.h"
+#include "plant/jacobian.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
 #include "sinew/sinew.h"
@@ -49,6 +50,7 @@ struct sinew_instance {
     std::string message;  // used for lifecycle errors before/without an Instance
     bool initialized = false;
     bool fatal = false;  // latched: every later call returns SINEW_FATAL, message kept
+    sinew::StateJacobian jacobian;  // sinew_jacobian's workspace
 };
 
 namespace {
@@ -116,6 +118,15 @@ sinew_status latch_fatal(sinew_instance *s, const std::string &message) {
     s->fatal = true;
     s->message = message;
     return SINEW_FATAL;
+}
+
+sinew_status evaluation_call(sinew_instance *s, const double *x, const double *u, const void *out,
+                             const char *name, EvaluationCall call, void *context) {
+    sinew_status ready = check_ready(s, x, out, name);
+    if (ready != SINEW_OK) return ready;
+    if (!u && s->instance->plant().num_inputs() > 0)
+        return instance_error(s, SINEW_ERROR, std::string(name) + ": null u for a model with inputs");
+    return run(s, [&] { return call(*s->instance, s->jacobian, context); });
 }
 }  // namespace sinew::abi
 
