@@ -50,7 +50,8 @@ struct sinew_instance {
     std::string message;  // used for lifecycle errors before/without an Instance
     bool initialized = false;
     bool fatal = false;  // latched: every later call returns SINEW_FATAL, message kept
-    sinew::StateJacobian jacobian;  // sinew_jacobian's workspace
+    // sinew_jacobian's workspace.
+    sinew::StateJacobian jacobian;
 };
 
 namespace {
@@ -125,7 +126,8 @@ sinew_status evaluation_call(sinew_instance *s, const double *x, const double *u
     sinew_status ready = check_ready(s, x, out, name);
     if (ready != SINEW_OK) return ready;
     if (!u && s->instance->plant().num_inputs() > 0)
-        return instance_error(s, SINEW_ERROR, std::string(name) + ": null u for a model with inputs");
+        return instance_error(s, SINEW_ERROR,
+                              std::string(name) + ": null u for a model with inputs");
     return run(s, [&] { return call(*s->instance, s->jacobian, context); });
 }
 }  // namespace sinew::abi
