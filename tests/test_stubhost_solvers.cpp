@@ -54,6 +54,8 @@ SolverOptions opts(SolverKind kind, double reltol, double abstol) {
 
 const SolverKind kVariable[] = {SolverKind::DormandPrince45, SolverKind::CvodeBdf,
                                 SolverKind::CvodeAdams};
+// The one-step stiff solvers (ode23s, ode23tb).
+const SolverKind kStiffOneStep[] = {SolverKind::Rosenbrock23, SolverKind::TrBdf2};
 
 }  // namespace
 
@@ -69,6 +71,10 @@ TEST(StubhostSolvers, SimulinkToleranceDefaults) {
     EXPECT_EQ(parse_solver_kind("ode15s"), SolverKind::CvodeBdf);
     EXPECT_EQ(parse_solver_kind("ode113"), SolverKind::CvodeAdams);
     EXPECT_EQ(parse_solver_kind("ode4"), SolverKind::Rk4);
+    EXPECT_EQ(parse_solver_kind("ode23s"), SolverKind::Rosenbrock23);
+    EXPECT_EQ(parse_solver_kind("ode23tb"), SolverKind::TrBdf2);
+    EXPECT_STREQ(solver_kind_name(SolverKind::Rosenbrock23), "ode23s");
+    EXPECT_STREQ(solver_kind_name(SolverKind::TrBdf2), "ode23tb");
     EXPECT_THROW(parse_solver_kind("ode23t"), HostError);
 }
 
@@ -192,7 +198,7 @@ TEST(StubhostSolvers, StiffLinearSystemBdf) {
 // Breakpoints: every solver lands a major step exactly on them.
 TEST(StubhostSolvers, MajorStepsLandOnBreakpoints) {
     for (SolverKind kind : {SolverKind::DormandPrince45, SolverKind::Rk4, SolverKind::CvodeBdf,
-                            SolverKind::CvodeAdams}) {
+                            SolverKind::CvodeAdams, SolverKind::Rosenbrock23, SolverKind::TrBdf2}) {
         // The slope switches at a major step, as the host's step block does: minor steps keep
         // the value of the last major step.
         bool on = false;
@@ -221,7 +227,8 @@ TEST(StubhostSolvers, MajorStepsLandOnBreakpoints) {
 // A system that cannot be evaluated far from the last accepted state (returns > 0, as the
 // S-function does for SINEW_DISCARD): every variable-step solver retries with smaller steps.
 TEST(StubhostSolvers, DiscardedEvaluationsAreRetried) {
-    for (SolverKind kind : kVariable) {
+    for (SolverKind kind : {SolverKind::DormandPrince45, SolverKind::CvodeBdf,
+                            SolverKind::CvodeAdams, SolverKind::Rosenbrock23, SolverKind::TrBdf2}) {
         double last = 0;
         Ode ode(1, [&last](double, const double *x, double *dx) {
             if (std::fabs(x[0] - last) > 0.05) return 1;
@@ -252,7 +259,8 @@ TEST(StubhostSolvers, DiscardedEvaluationsAreRetried) {
 // from the new state: x' = 1, x(0) = 0, set to 0 at the first major step after t = 0.5; then
 // x(1) = 1 - t_reset.
 TEST(StubhostSolvers, StateResetAtMajorStepRestarts) {
-    for (SolverKind kind : kVariable) {
+    for (SolverKind kind : {SolverKind::DormandPrince45, SolverKind::CvodeBdf,
+                            SolverKind::CvodeAdams, SolverKind::Rosenbrock23, SolverKind::TrBdf2}) {
         Ode ode(1, [](double, const double *, double *dx) {
             dx[0] = 1.0;
             return 0;
@@ -285,4 +293,174 @@ TEST(StubhostSolvers, BadTolerancesAreReported) {
     o.abstol = {};
     o.reltol = -1;
     EXPECT_THROW(solve(ode, 0, 1, x, o), HostError);
+}
+
+// ---- The one-step stiff solvers --------------------------------------------------------------
+
+namespace {
+
+// An Ode with an analytic Jacobian, counting its calls.
+class OdeWithJacobian : public Ode {
+  public:
+    using Jac = std::function<void(double, const double *, double *)>;
+    OdeWithJacobian(int n, Rhs f, Jac j) : Ode(n, std::move(f)), j_(std::move(j)) {}
+    bool provides_jacobian() const override { return true; }
+    int jacobian(double t, const double *x, double *dfdx) override {
+        ++jacobians;
+        j_(t, x, dfdx);
+        return 0;
+    }
+    long jacobians = 0;
+
+  private:
+    Jac j_;
+};
+
+// The complete elliptic integral of the first kind, K(k), by the arithmetic-geometric mean.
+double elliptic_k(double k) {
+    double a = 1.0, b = std::sqrt(1.0 - k * k);
+    for (int i = 0; i < 40 && std::fabs(a - b) > 1e-16 * a; ++i) {
+        const double m = 0.5 * (a + b);
+        b = std::sqrt(a * b);
+        a = m;
+    }
+    return M_PI / (2.0 * a);
+}
+
+}  // namespace
+
+// A stiff linear system (eigenvalues -1 and -1000), as for BDF above: both stay stable with
+// steps far beyond ode45's limit and meet the tolerance.
+TEST(StubhostSolvers, StiffLinearSystemOneStep) {
+    auto f = [](double, const double *x, double *dx) {
+        dx[0] = -500.5 * x[0] + 499.5 * x[1];
+        dx[1] = 499.5 * x[0] - 500.5 * x[1];
+        return 0;
+    };
+    const double rtol = 1e-5, atol = 1e-8;
+    const double exact = std::exp(-10.0);
+    for (SolverKind kind : kStiffOneStep) {
+        Ode ode(2, f);
+        std::vector<double> x = {2.0, 0.0};
+        SolverOptions o = opts(kind, rtol, atol);
+        o.max_step = 10;
+        SolveStats s = solve(ode, 0, 10, x, o);
+        std::printf("stiff linear %s: %ld steps, %ld rejected, %ld evaluations\n",
+                    solver_kind_name(kind), s.steps, s.rejected, s.derivative_evals);
+        EXPECT_NEAR(x[0], exact, 50 * (rtol * exact + atol)) << solver_kind_name(kind);
+        EXPECT_NEAR(x[1], exact, 50 * (rtol * exact + atol)) << solver_kind_name(kind);
+        EXPECT_LT(s.steps, 1000) << solver_kind_name(kind) << " (ode45 needs > 1000)";
+    }
+}
+
+// The pendulum theta'' = -(g / L) sin theta from 0.2 rad at rest, integrated for exactly a
+// quarter of its exact period 4 sqrt(L / g) K(sin(theta0 / 2)): it is then at the bottom, so
+// theta / omega there is the timing error. With finite-difference and analytic Jacobians.
+TEST(StubhostSolvers, PendulumQuarterPeriodOneStep) {
+    const double g = 9.80665, L = 0.8, theta0 = 0.2;
+    const double period = 4.0 * std::sqrt(L / g) * elliptic_k(std::sin(theta0 / 2));
+    auto f = [&](double, const double *x, double *dx) {
+        dx[0] = x[1];
+        dx[1] = -(g / L) * std::sin(x[0]);
+        return 0;
+    };
+    auto jac = [&](double, const double *x, double *J) {
+        J[0] = 0;
+        J[1] = 1;
+        J[2] = -(g / L) * std::cos(x[0]);
+        J[3] = 0;
+    };
+    for (SolverKind kind : kStiffOneStep) {
+        for (double rtol : {1e-4, 1e-7}) {
+            for (bool analytic : {false, true}) {
+                OdeWithJacobian ode(2, f, jac);
+                Ode plain(2, f);
+                OdeSystem &sys = analytic ? static_cast<OdeSystem &>(ode) : plain;
+                std::vector<double> x = {theta0, 0.0};
+                SolveStats s = solve(sys, 0, period / 4, x, opts(kind, rtol, rtol * 1e-3));
+                const double relative = 4.0 * std::fabs(x[0] / x[1]) / period;
+                std::printf(
+                    "pendulum %s rtol %g (%s Jacobian): %ld steps, relative period "
+                    "error %.2e\n",
+                    solver_kind_name(kind), rtol, analytic ? "analytic" : "differenced", s.steps,
+                    relative);
+                // A second-order method's global error: a few hundred times the tolerance
+                // over a quarter period of about 20 steps at 1e-4.
+                EXPECT_LT(relative, 300 * rtol) << solver_kind_name(kind) << " rtol " << rtol;
+                EXPECT_GT(s.steps, 3);
+                if (analytic) {
+                    EXPECT_GT(ode.jacobians, 0);
+                }
+            }
+        }
+    }
+}
+
+// A passive double pendulum (two unit point masses on unit rods) conserves its energy: the
+// drift over 3 s (chaotic from this start) stays within a bound scaled by the tolerance.
+TEST(StubhostSolvers, DoublePendulumEnergyOneStep) {
+    const double g = 9.80665;
+    auto f = [g](double, const double *x, double *dx) {
+        const double t1 = x[0], t2 = x[1], w1 = x[2], w2 = x[3];
+        const double delta = t2 - t1, c = std::cos(delta), s = std::sin(delta);
+        const double den = 2.0 - c * c;  // (m1 + m2) L1 - m2 L1 cos^2, unit masses and rods
+        dx[0] = w1;
+        dx[1] = w2;
+        dx[2] =
+            (w1 * w1 * s * c + g * std::sin(t2) * c + w2 * w2 * s - 2.0 * g * std::sin(t1)) / den;
+        dx[3] = (-w2 * w2 * s * c + 2.0 * (g * std::sin(t1) * c - w1 * w1 * s - g * std::sin(t2))) /
+                den;
+        return 0;
+    };
+    auto energy = [g](const std::vector<double> &x) {
+        const double t1 = x[0], t2 = x[1], w1 = x[2], w2 = x[3];
+        const double kinetic =
+            0.5 * w1 * w1 + 0.5 * (w1 * w1 + w2 * w2 + 2 * w1 * w2 * std::cos(t1 - t2));
+        const double potential = -2.0 * g * std::cos(t1) - g * std::cos(t2);
+        return kinetic + potential;
+    };
+    for (SolverKind kind : kStiffOneStep) {
+        const double rtol = 1e-7;
+        Ode ode(4, f);
+        std::vector<double> x = {1.2, -0.5, 0.0, 0.0};
+        const double e0 = energy(x);
+        double worst = 0;
+        ode.on_major = [&](double, double *xs) {
+            worst = std::max(worst, std::fabs(energy({xs[0], xs[1], xs[2], xs[3]}) - e0));
+            return false;
+        };
+        SolveStats s = solve(ode, 0, 3, x, opts(kind, rtol, rtol * 1e-3));
+        const double relative = worst / std::fabs(e0);
+        std::printf("double pendulum %s rtol %g: %ld steps, max |dE|/|E| = %.2e\n",
+                    solver_kind_name(kind), rtol, s.steps, relative);
+        EXPECT_LT(relative, 1e4 * rtol) << solver_kind_name(kind);
+        EXPECT_GT(s.steps, 50);
+        EXPECT_GT(ode.majors.size(), 50u);
+    }
+}
+
+// CVODE BDF takes the system's Jacobian when it has one, and meets the tolerance with it.
+TEST(StubhostSolvers, CvodeBdfUsesTheSystemJacobian) {
+    auto f = [](double, const double *x, double *dx) {
+        dx[0] = -500.5 * x[0] + 499.5 * x[1];
+        dx[1] = 499.5 * x[0] - 500.5 * x[1];
+        return 0;
+    };
+    auto jac = [](double, const double *, double *J) {
+        J[0] = -500.5;
+        J[1] = 499.5;
+        J[2] = 499.5;
+        J[3] = -500.5;
+    };
+    OdeWithJacobian ode(2, f, jac);
+    std::vector<double> x = {2.0, 0.0};
+    SolveStats s = solve(ode, 0, 5, x, opts(SolverKind::CvodeBdf, 1e-6, 1e-9));
+    std::printf("CVODE BDF with the system's Jacobian: %ld steps, %ld Jacobians\n", s.steps,
+                ode.jacobians);
+    EXPECT_GT(ode.jacobians, 0);
+    EXPECT_LT(ode.jacobians, s.steps) << "CVODE keeps its Jacobian over several steps";
+    const double exact = std::exp(-5.0);
+    // BDF's global error over 5 s: within 200 x the local tolerance.
+    EXPECT_NEAR(x[0], exact, 200 * (1e-6 * exact + 1e-9));
+    EXPECT_NEAR(x[1], exact, 200 * (1e-6 * exact + 1e-9));
 }

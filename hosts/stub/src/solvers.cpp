@@ -18,72 +18,15 @@
 #include <sstream>
 
 #include "host_error.h"
+#include "solver_support.h"
 
 namespace sinew::stub {
 
+using namespace detail;
+
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string time_text(double t) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", t);
-    return buf;
-}
-
-// Per-state absolute tolerances, Simulink-like: fixed values, or "auto" growing with the
-// largest magnitude each state has reached.
-class Tolerances {
-  public:
-    Tolerances(const SolverOptions &options, const std::vector<double> &x0)
-        : reltol_(options.reltol),
-          auto_(options.abstol.empty()),
-          scale_(options.abstol.empty() && options.auto_scale_abstol),
-          atol_(x0.size()) {
-        if (!(reltol_ > 0))
-            throw HostError("solver: reltol must be > 0, got " + time_text(reltol_));
-        if (options.abstol.size() > 1 && options.abstol.size() != x0.size())
-            throw HostError("solver: abstol has " + std::to_string(options.abstol.size()) +
-                            " values but the diagram has " + std::to_string(x0.size()) +
-                            " continuous states");
-        for (size_t i = 0; i < x0.size(); ++i) {
-            double a = auto_ ? absolute_tolerance_auto(reltol_)
-                             : options.abstol[options.abstol.size() == 1 ? 0 : i];
-            if (!(a > 0)) throw HostError("solver: abstol must be > 0, got " + time_text(a));
-            atol_[i] = a;
-        }
-        observe(x0.data());
-    }
-    // Grows the auto tolerances with |x|; true if any changed.
-    bool observe(const double *x) {
-        if (!scale_) return false;
-        bool changed = false;
-        for (size_t i = 0; i < atol_.size(); ++i) {
-            double a = reltol_ * std::fabs(x[i]);
-            if (a > atol_[i]) {
-                atol_[i] = a;
-                changed = true;
-            }
-        }
-        return changed;
-    }
-    double reltol() const { return reltol_; }
-    const std::vector<double> &atol() const { return atol_; }
-
-  private:
-    double reltol_;
-    bool auto_, scale_;
-    std::vector<double> atol_;
-};
-
-double auto_max_step(const SolverOptions &o, double t0, double tf) {
-    return o.max_step > 0 ? o.max_step : (tf - t0) / 50.0;
-}
-
-double min_step_at(const SolverOptions &o, double t) {
-    return std::max(o.min_step > 0 ? o.min_step : 0.0, 16.0 * kEps * std::fabs(t));
-}
 
 // Zero continuous states: only major steps, at the max step and the breakpoints.
 SolveStats solve_no_states(OdeSystem &sys, double t0, double tf, std::vector<double> &x,
@@ -288,7 +231,27 @@ struct CvodeData {
     long evals = 0;
     std::exception_ptr error;
     std::string message;
+    std::vector<double> jacobian;  // row-major, for cvode_jacobian
 };
+
+// The system's own Jacobian into CVODE's dense (column-major) matrix.
+int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void *user, N_Vector, N_Vector,
+                   N_Vector) {
+    auto *d = static_cast<CvodeData *>(user);
+    try {
+        const sunindextype n = SUNDenseMatrix_Rows(J);
+        d->jacobian.resize(static_cast<size_t>(n * n));
+        const int status = d->sys->jacobian(t, NV_DATA_S(y), d->jacobian.data());
+        if (status > 0) return 1;  // recoverable: CVODE retries with a smaller step
+        double *columns = SUNDenseMatrix_Data(J);
+        for (sunindextype i = 0; i < n; ++i)
+            for (sunindextype j = 0; j < n; ++j) columns[j * n + i] = d->jacobian[i * n + j];
+        return 0;
+    } catch (...) {
+        d->error = std::current_exception();
+        return -1;
+    }
+}
 
 int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     auto *d = static_cast<CvodeData *>(user);
@@ -605,6 +568,7 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
         r.LS = make_dense_lu_solver(r.lu, n, r.ctx);
         if (!r.A || !r.LS) throw HostError("CVODE: dense linear solver unavailable");
         check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver");
+        if (sys.provides_jacobian()) check(CVodeSetJacFn(r.mem, cvode_jacobian), "CVodeSetJacFn");
         // Newton's corrector stops, by CVODE's default, once its estimated error is below 0.1
         // of the local error tolerance. At loose tolerances that leaves the stiff muscle states
         // unresolved: arm26 at reltol 1e-3 then lands anywhere from 0.03 to 5 deg from the
@@ -665,8 +629,10 @@ SolverKind parse_solver_kind(const std::string &name) {
     if (name == "ode15s" || name == "bdf" || name == "cvode_bdf" || name == "cvode")
         return SolverKind::CvodeBdf;
     if (name == "ode113" || name == "adams" || name == "cvode_adams") return SolverKind::CvodeAdams;
+    if (name == "ode23s" || name == "rosenbrock") return SolverKind::Rosenbrock23;
+    if (name == "ode23tb" || name == "trbdf2") return SolverKind::TrBdf2;
     throw HostError("unknown solver '" + name +
-                    "' (ode45, ode4, ode15s/cvode_bdf, ode113/cvode_adams)");
+                    "' (ode45, ode4, ode15s/cvode_bdf, ode113/cvode_adams, ode23s, ode23tb)");
 }
 
 const char *solver_kind_name(SolverKind kind) {
@@ -679,6 +645,10 @@ const char *solver_kind_name(SolverKind kind) {
             return "cvode_bdf";
         case SolverKind::CvodeAdams:
             return "cvode_adams";
+        case SolverKind::Rosenbrock23:
+            return "ode23s";
+        case SolverKind::TrBdf2:
+            return "ode23tb";
     }
     return "?";
 }
@@ -710,6 +680,10 @@ SolveStats solve(OdeSystem &system, double t0, double tf, std::vector<double> &x
         case SolverKind::CvodeBdf:
         case SolverKind::CvodeAdams:
             return solve_cvode(system, t0, tf, x, options);
+        case SolverKind::Rosenbrock23:
+            return solve_rosenbrock23(system, t0, tf, x, options);
+        case SolverKind::TrBdf2:
+            return solve_trbdf2(system, t0, tf, x, options);
     }
     throw HostError("solver: unknown kind");
 }

@@ -1,5 +1,7 @@
 // The stub host's solvers, after Simulink's: Dormand-Prince 5(4) (ode45), classical RK4 with a
-// fixed step (ode4), and SUNDIALS CVODE with BDF (ode15s-like) or Adams (ode113-like). Each one
+// fixed step (ode4), SUNDIALS CVODE with BDF (ode15s-like) or Adams (ode113-like), and two
+// one-step stiff solvers, the Rosenbrock 2(3) pair of MATLAB's ode23s and the TR-BDF2 of its
+// ode23tb (stiff_solvers.cpp), which restart at an input's jump for free. Each one
 // drives an OdeSystem the way Simulink drives a diagram: a major step at every accepted time,
 // minor steps (derivative evaluations) at every stage in between.
 #pragma once
@@ -9,10 +11,11 @@
 
 namespace sinew::stub {
 
-enum class SolverKind { DormandPrince45, Rk4, CvodeBdf, CvodeAdams };
+enum class SolverKind { DormandPrince45, Rk4, CvodeBdf, CvodeAdams, Rosenbrock23, TrBdf2 };
 
 // Parses "ode45"/"dopri5", "ode4"/"rk4", "ode15s"/"bdf"/"cvode_bdf", "ode113"/"adams"/
-// "cvode_adams"; throws sinew::stub::HostError for any other name.
+// "cvode_adams", "ode23s"/"rosenbrock", "ode23tb"/"trbdf2"; throws sinew::stub::HostError for
+// any other name.
 SolverKind parse_solver_kind(const std::string &name);
 const char *solver_kind_name(SolverKind kind);
 
@@ -41,6 +44,17 @@ class OdeSystem {
     // (t, x), so no minor-step outputs are needed. Returns 0, or > 0 when x cannot be evaluated
     // (the solver retries with a smaller step). Throws on error.
     virtual int derivatives(double t, const double *x, double *dx, bool outputs_current) = 0;
+    // Whether jacobian() gives df/dx; if not, the stiff solvers difference derivatives() and
+    // CVODE BDF its own way.
+    virtual bool provides_jacobian() const { return false; }
+    // df/dx at (t, x) into dfdx (size() x size(), row-major), for the stiff solvers and CVODE
+    // BDF. Returns 0, or > 0 when x cannot be evaluated. Throws on error.
+    virtual int jacobian(double t, const double *x, double *dfdx) {
+        (void)t;
+        (void)x;
+        (void)dfdx;
+        return 1;
+    }
     // The first time > t at which an input jumps; steps end there exactly. +inf if none.
     virtual double next_breakpoint(double t) const {
         (void)t;
