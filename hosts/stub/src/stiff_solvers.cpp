@@ -260,8 +260,8 @@ SolveStats solve_rosenbrock23(OdeSystem &sys, double t0, double tf, std::vector<
 // W = I - d h J:
 //   TR:   r1 = x + d h f(t, x)                              -> x_g
 //   BDF2: r2 = (x_g - (1 - gamma)^2 x) / (gamma (2 - gamma)) -> x_new
-// (for this gamma, (1 - gamma) / (2 - gamma) = d). The stage rates follow from the solved
-// equations, f = (z - r) / (d h), so an accepted step needs no further evaluation. The local
+// (for this gamma, (1 - gamma) / (2 - gamma) = d). The stage rates for the error estimate
+// follow from the solved equations, f = (z - r) / (d h). The local
 // error is C h^3 x''' with C = (-3 gamma^2 + 4 gamma - 2) / (12 (2 - gamma)); x''' from the
 // three rates' second divided difference, filtered through W^-1 so that stiff components do
 // not inflate it (Hosea & Shampine). The Jacobian is kept across steps and evaluated again
@@ -373,14 +373,16 @@ SolveStats solve_trbdf2(OdeSystem &sys, double t0, double tf, std::vector<double
             const double err = s.error_norm(e.data(), x.data(), xnew.data());
             if (err <= 1.0) {
                 x = xnew;
-                std::swap(f0, f1);
                 ++s.stats.steps;
                 if (!failed_this_step) h = grown_step(h, err);
                 t = tnew;
                 jacobian_current = false;
-                const bool reset = sys.major_step(t, x.data());
+                sys.major_step(t, x.data());
                 s.tol.observe(x.data());
-                if (reset || (hit && t >= bp)) need_f0 = true;
+                // f at the new point is evaluated afresh, with the major step's outputs: the
+                // pole demo lands 0.04 deg off its reference at 1e-3 (and 0.06 deg at 1e-4)
+                // when the step's implicit rate f = (z - r) / (d h) is carried over instead.
+                need_f0 = true;
                 break;
             }
             ++s.stats.rejected;
