@@ -134,7 +134,7 @@ function(sinew_stub_attach_tests)
     endif()
   endforeach()
   # The closed-loop test and the closed-loop bench programs run the pole demo.
-  foreach(target test_closed_loop bench_closed_loop tune_pole)
+  foreach(target test_closed_loop test_closed_loop_solvers bench_closed_loop tune_pole)
     if(TARGET ${target} AND TARGET sinew_stub_demo)
       get_target_property(sinew_stub_libs ${target} LINK_LIBRARIES)
       if(NOT sinew_stub_libs)
