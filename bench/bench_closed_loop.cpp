@@ -1,6 +1,9 @@
 // Wall time of the pole demo's closed loop in the stub host (docs/closed_loop.md): median of 5
-// runs each of 1 s and 5 s (seed 1, ode45 reltol 1e-3, and CVODE BDF for 1 s), the real-time
-// factor (simulated / wall time), and the cost per derivative evaluation. The paper's run took
+// runs of 1 s under every variable-step solver at the demo's reltol 1e-3 (ode45, CVODE BDF and
+// Adams, ode23s, ode23tb) and of 5 s under ode45 (seed 1), the real-time factor (simulated /
+// wall time), the cost per derivative evaluation, the largest pole angle's distance from a
+// reference run (ode45 at 1e-8), the process's peak memory so far, and the fastest solver
+// within 0.01 deg of the reference (the demo's default is chosen by it). The paper's run took
 // 5.9 s. Also, measured in the same run as a reference for this shared machine's speed: one
 // derivative of arm26_pole through the C ABI and a bare Simbody realize(Acceleration) of its
 // skeleton (bench_derivatives' timing). Then the floor that this skeleton's cost puts under any
@@ -8,7 +11,10 @@
 // can no longer integrate the run, and the fewest evaluations any solver needed, times the bare
 // skeleton's realize (muscles, wrapping and host counted as free). Nothing is asserted.
 // usage: bench_closed_loop [runs]   (default 5)
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -18,6 +24,17 @@
 #include "pole_demo.h"
 
 using namespace sinew::stub;
+
+namespace {
+
+// The process's peak resident memory so far (MiB).
+double peak_memory_mib() {
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
 
 int main(int argc, char **argv) {
     const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
@@ -38,8 +55,17 @@ int main(int argc, char **argv) {
             fewest_by = by;
         }
     };
-    for (Case c : {Case{1, SolverKind::DormandPrince45}, Case{5, SolverKind::DormandPrince45},
-                   Case{1, SolverKind::CvodeBdf}}) {
+    PoleDemoOptions reference_options;
+    reference_options.solver.reltol = 1e-8;
+    reference_options.sfunction = SINEW_STUB_SFUNCTION;
+    const double reference_deg = run_pole_demo(reference_options, setup).max_pole_angle_deg;
+    std::printf("reference: ode45 reltol 1e-8, largest pole angle %.4f deg\n", reference_deg);
+    constexpr double kAgreementDeg = 0.01;
+    double fastest = -1;
+    std::string fastest_by;
+    for (Case c : {Case{1, SolverKind::DormandPrince45}, Case{1, SolverKind::CvodeBdf},
+                   Case{1, SolverKind::CvodeAdams}, Case{1, SolverKind::Rosenbrock23},
+                   Case{1, SolverKind::TrBdf2}, Case{5, SolverKind::DormandPrince45}}) {
         std::vector<double> wall;
         PoleDemoResult last;
         for (int i = 0; i < runs; ++i) {
@@ -53,16 +79,27 @@ int main(int argc, char **argv) {
         }
         std::sort(wall.begin(), wall.end());
         const double med = wall[wall.size() / 2];
+        const double off = std::fabs(last.max_pole_angle_deg - reference_deg);
         std::printf(
-            "%g s %-10s wall %.3f s (min %.3f, max %.3f) | %.1fx real time | "
+            "%g s %-11s wall %.3f s (min %.3f, max %.3f) | %.1fx real time | "
             "%ld steps, %ld derivative evaluations, %.1f us each | largest pole angle "
-            "%.3f deg%s\n",
+            "%.4f deg, %.4f from the reference%s | peak memory %.1f MiB\n",
             c.duration, solver_kind_name(c.kind), med, wall.front(), wall.back(), c.duration / med,
             last.run.stats.steps, last.run.stats.derivative_evals,
-            1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg,
-            last.stopped ? " (fell, stopped)" : "");
+            1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg, off,
+            last.stopped ? " (fell, stopped)" : "", peak_memory_mib());
         note_evals(last, c.duration, solver_kind_name(c.kind));
+        if (c.duration == 1 && !last.stopped && off <= kAgreementDeg &&
+            (fastest < 0 || med < fastest)) {
+            fastest = med;
+            fastest_by = solver_kind_name(c.kind);
+        }
     }
+    if (fastest > 0)
+        std::printf(
+            "fastest within %.2f deg of the reference at reltol 1e-3: %s, %.3f s (%.1fx "
+            "real time)\n",
+            kAgreementDeg, fastest_by.c_str(), fastest, 1.0 / fastest);
     // ode4: four evaluations a step and no error control, so its stability alone bounds the step
     // (the muscles' fast states, the controller's derivative filter). Steps that divide the
     // pushes' 10 ms period, so that no push adds a step.
@@ -80,9 +117,11 @@ int main(int argc, char **argv) {
         }
         std::printf(
             "1 s ode4 h = %.3g ms (one run): wall %.3f s | %.1fx real time | %ld derivative "
-            "evaluations | largest pole angle %.3f deg\n",
+            "evaluations | largest pole angle %.4f deg, %.4f from the reference | peak memory "
+            "%.1f MiB\n",
             1e3 * h, r.wall_seconds, 1.0 / r.wall_seconds, r.run.stats.derivative_evals,
-            r.max_pole_angle_deg);
+            r.max_pole_angle_deg, std::fabs(r.max_pole_angle_deg - reference_deg),
+            peak_memory_mib());
         char by[32];
         std::snprintf(by, sizeof by, "ode4 h = %.3g ms", 1e3 * h);
         note_evals(r, 1.0, by);

@@ -10,10 +10,18 @@
 // _states.sto (one model load, the integration, a row written at every step).
 //
 // usage: bench_open_loop [--runs N] [--form 2x|3x|both] [--tol T[,T...]] [--solvers a,b,...]
+//        bench_open_loop --work-precision [--runs N] [--solvers a,b,...]
 //   defaults: 7 runs, both forms, tolerances 1e-3,1e-5, solvers ode45,ode15s,ode113
 // "Best host" is the solver with the least CPU time (wall time on a shared machine is noisy).
+// --work-precision: the 3.x form (OpenSim 4.1's setup) at the seven tolerances 1e-3 ... 1e-9,
+// each host solver (default ode45,ode15s,ode113,ode23s,ode23tb) and the forward tool: the
+// median integration time against the elbow's RMS error from a forward-tool run at 1e-10,
+// with the process's peak memory (docs/open_loop.md's table).
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -26,6 +34,7 @@
 #include "description.h"
 #include "diagram.h"
 #include "host_error.h"
+#include "io/compare.h"
 #include "io/storage.h"
 #include "plant/load_options.h"
 #include "stubhost.h"
@@ -75,6 +84,13 @@ double cpu_seconds() {
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// The process's peak resident memory so far (MiB).
+double peak_memory_mib() {
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
 struct Timing {
@@ -199,10 +215,60 @@ void print_row(const char *who, const Timing &t, double startup_cpu) {
         std::printf("  %-22s FAILED: %s\n", who, t.error.c_str());
         return;
     }
-    std::printf("  %-22s %9.1f ms %9.1f ms %9.1f ms %8ld %8ld %8ld %10.1f us %10.1f us\n", who,
-                1e3 * t.seconds, 1e3 * t.cpu, 1e3 * t.integration, t.steps, t.rejected, t.evals,
-                t.evals > 0 ? 1e6 * t.seconds / t.evals : 0.0,
-                t.evals > 0 ? 1e6 * (t.cpu - startup_cpu) / t.evals : 0.0);
+    std::printf("  %-22s %9.1f ms %9.1f ms %9.1f ms %8ld %8ld %8ld %10.1f us %10.1f us %8.1f MiB\n",
+                who, 1e3 * t.seconds, 1e3 * t.cpu, 1e3 * t.integration, t.steps, t.rejected,
+                t.evals, t.evals > 0 ? 1e6 * t.seconds / t.evals : 0.0,
+                t.evals > 0 ? 1e6 * (t.cpu - startup_cpu) / t.evals : 0.0, peak_memory_mib());
+}
+
+// The elbow's RMS difference (deg) of a states file from the truth; -1 if nothing compared.
+double elbow_rms_deg(const sinew::Storage &run, const sinew::Storage &truth) {
+    const sinew::StorageComparison c = sinew::compare_storages(run, truth);
+    const sinew::ColumnDifference *elbow = c.find("r_elbow_flex");
+    if (c.rows == 0 || elbow == nullptr) return -1;
+    return elbow->rms * 180.0 / M_PI;
+}
+
+// docs/open_loop.md's work-precision table: integration time against the elbow's error.
+int work_precision(int runs, const std::vector<std::string> &solvers, const std::string &dir) {
+    const Form &form = kForms[1];
+    const std::vector<double> tols = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
+    sinew::ForwardResult truth = sinew::run_forward(forward_options(form, 1e-10, dir));
+    if (!truth.ok) {
+        std::fprintf(stderr, "bench_open_loop: the 1e-10 truth failed: %s\n",
+                     truth.message.c_str());
+        return 1;
+    }
+    const std::string start = write_start_state(form, dir);
+    std::printf(
+        "arm26 open loop (%s), 0..1 s: median integration time of %d runs (ms) / elbow "
+        "RMS from the forward tool at 1e-10 (deg)\n",
+        form.label, runs);
+    std::printf("%-8s %-22s", "tol", "forward tool");
+    for (const auto &s : solvers) std::printf(" %-22s", ("host " + s).c_str());
+    std::printf("\n");
+    for (double tol : tols) {
+        std::printf("%-8g", tol);
+        const Timing fwd = time_forward(form, tol, runs, dir);
+        const sinew::ForwardResult last = sinew::run_forward(forward_options(form, tol, dir));
+        if (fwd.ok && last.ok)
+            std::printf(" %7.2f ms / %9.2e", 1e3 * fwd.integration,
+                        elbow_rms_deg(last.states, truth.states));
+        else
+            std::printf(" %-22s", "failed");
+        for (const auto &s : solvers) {
+            const std::string out = dir + "/host_" + form.key + "_" + s + ".sto";
+            const Timing h = time_host(form, s, tol, runs, start, dir);
+            if (h.ok)
+                std::printf(" %7.2f ms / %9.2e", 1e3 * h.integration,
+                            elbow_rms_deg(sinew::read_storage(out), truth.states));
+            else
+                std::printf(" %-22s", "failed");
+        }
+        std::printf("  (peak memory %.1f MiB)\n", peak_memory_mib());
+        std::fflush(stdout);
+    }
+    return 0;
 }
 
 }  // namespace
@@ -212,8 +278,14 @@ int main(int argc, char **argv) {
     std::string form_key = "both";
     std::vector<double> tols = {1e-3, 1e-5};
     std::vector<std::string> solvers = {"ode45", "ode15s", "ode113"};
+    bool table = false;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
+        if (a == "--work-precision") {
+            table = true;
+            solvers = {"ode45", "ode15s", "ode113", "ode23s", "ode23tb"};
+            continue;
+        }
         if (i + 1 >= argc) {
             std::fprintf(stderr, "%s needs a value\n", a.c_str());
             return 2;
@@ -238,6 +310,12 @@ int main(int argc, char **argv) {
     const std::string dir =
         (std::filesystem::temp_directory_path() / "sinew_bench_open_loop").string();
     std::filesystem::create_directories(dir);
+    if (table) try {
+            return work_precision(runs, solvers, dir);
+        } catch (const std::exception &e) {
+            std::fprintf(stderr, "bench_open_loop: %s\n", e.what());
+            return 1;
+        }
     std::printf(
         "arm26 open loop, 0..1 s, static-optimisation excitations; median of %d runs, "
         "wall and CPU time end to end\n(integration: the wall time of the integration loop "
@@ -264,8 +342,9 @@ int main(int argc, char **argv) {
                     "tolerance %g (host: reltol %g, abstol auto; forward tool: accuracy "
                     "%g)\n",
                     tol, tol, tol);
-                std::printf("  %-22s %12s %12s %12s %8s %8s %8s %13s %13s\n", "", "wall", "cpu",
-                            "integration", "steps", "rejected", "evals", "wall/eval", "cpu/eval*");
+                std::printf("  %-22s %12s %12s %12s %8s %8s %8s %13s %13s %12s\n", "", "wall",
+                            "cpu", "integration", "steps", "rejected", "evals", "wall/eval",
+                            "cpu/eval*", "peak memory");
                 Timing fwd = time_forward(form, tol, runs, dir);
                 print_row("forward tool rk-merson", fwd, fwd0.cpu);
                 double best = 0, best_cpu = 0, best_integration = 0;
