@@ -233,7 +233,14 @@ double elbow_rms_deg(const sinew::Storage &run, const sinew::Storage &truth) {
 int work_precision(int runs, const std::vector<std::string> &solvers, const std::string &dir) {
     const Form &form = kForms[1];
     const std::vector<double> tols = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
-    sinew::ForwardResult truth = sinew::run_forward(forward_options(form, 1e-10, dir));
+    // The truth's rows at most 0.1 ms apart and in full precision: the runs' rows are compared
+    // with it linearly interpolated, which at its own steps (a few ms) would put a floor of
+    // about 1e-5 deg under every error.
+    sinew::ForwardOptions truth_options = forward_options(form, 1e-10, dir);
+    truth_options.max_step = 1e-4;
+    truth_options.precision = 17;
+    truth_options.name = "truth";
+    sinew::ForwardResult truth = sinew::run_forward(truth_options);
     if (!truth.ok) {
         std::fprintf(stderr, "bench_open_loop: the 1e-10 truth failed: %s\n",
                      truth.message.c_str());
@@ -250,7 +257,9 @@ int work_precision(int runs, const std::vector<std::string> &solvers, const std:
     for (double tol : tols) {
         std::printf("%-8g", tol);
         const Timing fwd = time_forward(form, tol, runs, dir);
-        const sinew::ForwardResult last = sinew::run_forward(forward_options(form, tol, dir));
+        sinew::ForwardOptions full_precision = forward_options(form, tol, dir);
+        full_precision.precision = 17;
+        const sinew::ForwardResult last = sinew::run_forward(full_precision);
         if (fwd.ok && last.ok)
             std::printf(" %7.2f ms / %9.2e", 1e3 * fwd.integration,
                         elbow_rms_deg(last.states, truth.states));

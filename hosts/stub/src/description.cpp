@@ -188,7 +188,8 @@ Description parse_description(const std::string &text, const std::string &source
                 if (!(d.tf >= d.t0)) throw HostError("stop time is before start time");
             } else if (kw == "solver") {
                 if (words.size() < 2)
-                    throw HostError("solver needs a name (ode45, ode4, ode15s, ode113)");
+                    throw HostError(
+                        "solver needs a name (ode45, ode4, ode15s, ode113, ode23s, ode23tb)");
                 d.solver.kind = parse_solver_kind(words[1]);
                 for (size_t i = 2; i < words.size(); ++i) {
                     size_t eq = words[i].find('=');
