@@ -155,18 +155,31 @@ target_compile_definitions(sinew PRIVATE SINEW_BUILDING_LIBRARY)
 add_library(Sinew::sinew ALIAS sinew)
 
 # The command-line tool: forward, info, analyze, compare, ...
+# The commands are a module (sinew_commands.so) that the `sinew` executable, a thin launcher,
+# loads only when a command needs it: `sinew --version` loads none of the libraries.
 file(GLOB SINEW_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-add_executable(sinew_cli ${SINEW_CLI_SOURCES})
+add_library(sinew_commands MODULE ${SINEW_CLI_SOURCES})
+set_target_properties(sinew_commands PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} INSTALL_RPATH "$ORIGIN/..")
+target_link_libraries(sinew_commands PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial sinew_core)
+target_compile_options(sinew_commands PRIVATE ${SINEW_WARNINGS})
+add_executable(sinew_cli src/launcher/launcher.cpp)
 set_target_properties(sinew_cli PROPERTIES OUTPUT_NAME sinew)
-target_link_libraries(sinew_cli PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial sinew_core)
+target_link_libraries(sinew_cli PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(sinew_cli PRIVATE ${SINEW_WARNINGS})
+include(GNUInstallDirs)
+file(RELATIVE_PATH sinew_bin_to_commands ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+  ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/sinew)
+target_compile_definitions(sinew_cli PRIVATE SINEW_VERSION_STRING="${PROJECT_VERSION}"
+  SINEW_COMMANDS_INSTALLED="${sinew_bin_to_commands}/")
+add_dependencies(sinew_cli sinew_commands)
 
 add_subdirectory(hosts/stub)
 # `sinew simulate` runs the stub host; SUNDIALS first (see sinew_model above).
-target_link_libraries(sinew_cli PRIVATE sinew_stubhost SUNDIALS::cvode SUNDIALS::nvecserial)
-add_dependencies(sinew_cli sinew_sfun)
-target_link_libraries(sinew_cli PRIVATE sinew_stub_demo)
-sinew_stub_sundials_first(sinew_cli)
+target_link_libraries(sinew_commands PRIVATE sinew_stubhost SUNDIALS::cvode SUNDIALS::nvecserial)
+add_dependencies(sinew_commands sinew_sfun)
+target_link_libraries(sinew_commands PRIVATE sinew_stub_demo)
+sinew_stub_sundials_first(sinew_commands)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/fmu/CMakeLists.txt)
   add_subdirectory(src/fmu)
 endif()
@@ -192,6 +205,7 @@ install(TARGETS sinew EXPORT SinewTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sinew_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sinew_commands LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sinew)
 install(DIRECTORY include/sinew DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The bundled models and controls: the CLI's defaults (presets, demos) look for them in
 # <prefix>/share/sinew/models beside the installed bin/.

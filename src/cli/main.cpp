@@ -560,7 +560,8 @@ int run_own(const Command &command, int argc, char **argv) {
 
 }  // namespace
 
-int main(int argc, char **argv) {
+// The commands' entry point, called by the `sinew` launcher (src/launcher/launcher.cpp).
+extern "C" __attribute__((visibility("default"))) int sinew_cli_main(int argc, char **argv) {
     if (argc < 2) {
         std::fputs(overview().c_str(), stderr);
         return 2;
