@@ -21,12 +21,15 @@ if(NOT TARGET SUNDIALS::cvode)
 endif()
 
 file(GLOB SINEW_STUB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(sinew_stubhost STATIC ${SINEW_STUB_SOURCES} ${SINEW_STUB_SFUN_DIR}/sinew_sfun_io.c)
+# `sinew simulate` declares its options for the CLI's one parser (src/cli/options.*).
+add_library(sinew_stubhost STATIC ${SINEW_STUB_SOURCES} ${SINEW_STUB_SFUN_DIR}/sinew_sfun_io.c
+  ${SINEW_STUB_ROOT}/src/cli/options.cpp)
 target_include_directories(sinew_stubhost PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${SINEW_STUB_SFUN_DIR}
   ${SINEW_STUB_ROOT}/include)
+target_include_directories(sinew_stubhost PRIVATE ${SINEW_STUB_ROOT}/src)
 target_link_libraries(sinew_stubhost PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial ${CMAKE_DL_LIBS})
 target_compile_options(sinew_stubhost PRIVATE ${SINEW_WARNINGS})
 # The source tree's models/, where a build tree's programs find their bundled files

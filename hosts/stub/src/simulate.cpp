@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "blocks.h"
+#include "cli/options.h"
 #include "host_error.h"
 #include "sfunction_block.h"
 #include "stubhost.h"
@@ -17,22 +18,59 @@ namespace sinew::stub {
 
 namespace {
 
-const char kUsage[] =
-    "usage: sinew simulate DESCRIPTION [options]\n"
-    "       sinew simulate --preset arm26-open-loop [--model FILE] [--controls FILE]\n"
-    "                      [--initial-states FILE] [--model-options OPTS] [--out FILE] [options]\n"
-    "       sinew simulate --print-preset arm26-open-loop [preset paths]\n"
-    "options:\n"
-    "  --solver NAME         ode45 (default), ode4, ode15s (CVODE BDF), ode113 (CVODE Adams),\n"
-    "                        ode23s (Rosenbrock), ode23tb (TR-BDF2)\n"
-    "  --reltol R            relative tolerance (default 1e-3)\n"
-    "  --abstol A|auto       absolute tolerance, one value or comma-separated per state\n"
-    "  --max-step H|auto     largest step (default (tf - t0) / 50)\n"
-    "  --initial-step H|auto first step\n"
-    "  --fixed-step H|auto   ode4's step (default (tf - t0) / 50)\n"
-    "  --t0 T, --tf T        override the description's start and stop times\n"
-    "  --sfunction FILE      the S-function module for blocks without module=\n"
-    "  --trace FILE          write every S-function call (method, t, major) to FILE\n";
+// The command, declared for the one option parser of `sinew` (src/cli/options.h), which
+// checks the arguments and writes the usage.
+sinew::cli::Option option(const char *name, const char *placeholder, const char *help,
+                          const char *default_text = "") {
+    sinew::cli::Option o;
+    o.name = name;
+    o.kind = sinew::cli::Kind::Text;
+    o.placeholder = placeholder;
+    o.help = help;
+    o.default_text = default_text;
+    return o;
+}
+
+const sinew::cli::Command &simulate_command() {
+    using sinew::cli::Kind;
+    static const sinew::cli::Command c = [] {
+        sinew::cli::Command command{
+            "simulate",
+            "DESCRIPTION | --preset arm26-open-loop | --print-preset arm26-open-loop",
+            "run a block diagram description (or a preset) in the stub host (docs/stubhost.md)",
+            0,
+            1,
+            {option("preset", "NAME", "run a preset diagram instead of a description file"),
+             option("print-preset", "NAME",
+                    "print the preset's description (with the paths "
+                    "below) and exit"),
+             option("model", "FILE", "preset: the model", "models/arm26.osim"),
+             option("controls", "FILE", "preset: the ControlSet",
+                    "models/arm26_flexion_controls.xml"),
+             option("initial-states", "FILE", "preset: the initial states (.sto)",
+                    "the model's defaults"),
+             option("model-options", "OPTS", "preset: the model's load options"),
+             option("out", "FILE", "preset: the states file", "arm26_open_loop_states.sto"),
+             option("solver", "NAME", "the solver", "ode45"),
+             option("reltol", "R", "relative tolerance", "1e-3"),
+             option("abstol", "A|auto",
+                    "absolute tolerance, one value or comma-separated per "
+                    "state",
+                    "auto"),
+             option("max-step", "H|auto", "largest step", "(tf - t0) / 50"),
+             option("initial-step", "H|auto", "first step", "auto"),
+             option("fixed-step", "H|auto", "ode4's step", "(tf - t0) / 50"),
+             option("min-step", "H|auto", "smallest step", "16 eps |t|"),
+             option("t0", "T", "override the description's start time"),
+             option("tf", "T", "override the description's stop time"),
+             option("sfunction", "FILE", "the S-function module for blocks without module="),
+             option("trace", "FILE", "write every S-function call (method, t, major) to FILE")},
+            "solvers: ode45, ode4, ode15s (CVODE BDF), ode113 (CVODE Adams), ode23s "
+            "(Rosenbrock), ode23tb (TR-BDF2)\n"};
+        return command;
+    }();
+    return c;
+}
 
 // Preset argument names map to PresetPaths fields.
 bool take_preset_arg(PresetPaths &p, const std::string &arg, const std::string &value) {
@@ -91,6 +129,7 @@ std::string preset_description(const std::string &preset, const PresetPaths &p) 
 
 extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
     using namespace sinew::stub;
+    const sinew::cli::Command &command = simulate_command();
     std::string description_path, preset, print_preset, trace_path;
     std::string module = default_sfunction_module();
     PresetPaths paths;
@@ -99,46 +138,36 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
     double t0 = 0, tf = 0;
     bool have_t0 = false, have_tf = false;
     try {
-        for (int i = 1; i < argc; ++i) {
-            std::string arg = argv[i];
-            auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw HostError(arg + " needs a value");
-                return argv[++i];
-            };
-            if (arg == "-h" || arg == "--help") {
-                std::cout << kUsage;
-                return 0;
-            } else if (arg == "--preset") {
-                preset = value();
-            } else if (arg == "--print-preset") {
-                print_preset = value();
-            } else if (arg == "--solver") {
-                solver_name = value();
-            } else if (arg == "--reltol" || arg == "--abstol" || arg == "--max-step" ||
-                       arg == "--initial-step" || arg == "--fixed-step" || arg == "--min-step") {
-                std::string key = arg.substr(2);
-                for (auto &c : key)
-                    if (c == '-') c = '_';
-                solver_settings.emplace_back(key, value());
-            } else if (arg == "--t0") {
-                t0 = finite_number(arg, value());
+        const sinew::cli::Args args = sinew::cli::parse(command, argc, argv, 1);
+        if (args.help) {
+            std::cout << sinew::cli::usage(command);
+            return 0;
+        }
+        if (!args.positional.empty()) description_path = args.positional[0];
+        for (const auto &[name, value] : args.values) {
+            const std::string arg = "--" + name;
+            if (name == "preset") {
+                preset = value;
+            } else if (name == "print-preset") {
+                print_preset = value;
+            } else if (name == "solver") {
+                solver_name = value;
+            } else if (name == "t0") {
+                t0 = finite_number(arg, value);
                 have_t0 = true;
-            } else if (arg == "--tf") {
-                tf = finite_number(arg, value());
+            } else if (name == "tf") {
+                tf = finite_number(arg, value);
                 have_tf = true;
                 paths.tf = tf;
-            } else if (arg == "--sfunction") {
-                module = value();
-            } else if (arg == "--trace") {
-                trace_path = value();
-            } else if (arg.rfind("--", 0) == 0) {
-                PresetPaths probe;
-                if (!take_preset_arg(probe, arg, "")) throw HostError("unknown option " + arg);
-                take_preset_arg(paths, arg, value());
-            } else if (description_path.empty()) {
-                description_path = arg;
-            } else {
-                throw HostError("more than one description file: " + arg);
+            } else if (name == "sfunction") {
+                module = value;
+            } else if (name == "trace") {
+                trace_path = value;
+            } else if (!take_preset_arg(paths, arg, value)) {
+                std::string key = name;  // a solver setting: reltol, max_step, ...
+                for (auto &c : key)
+                    if (c == '-') c = '_';
+                solver_settings.emplace_back(key, value);
             }
         }
         if (!print_preset.empty()) {
@@ -148,7 +177,7 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
         if (description_path.empty() == preset.empty())
             throw HostError("give one DESCRIPTION file or --preset NAME");
     } catch (const std::exception &e) {
-        std::cerr << "sinew simulate: " << e.what() << "\n" << kUsage;
+        std::cerr << "sinew simulate: " << e.what() << "\n" << sinew::cli::usage(command);
         return 2;
     }
 
