@@ -15,7 +15,8 @@
 // "Best host" is the solver with the least CPU time (wall time on a shared machine is noisy).
 // --work-precision: the 3.x form (OpenSim 4.1's setup) at the seven tolerances 1e-3 ... 1e-9,
 // each host solver (default ode45,ode15s,ode113,ode23s,ode23tb) and the forward tool: the
-// median integration time against the elbow's RMS error from a forward-tool run at 1e-10,
+// median CPU time of a whole run (model load, integration, file; CPU time, as wall time on a
+// shared machine is noisy) against the elbow's RMS error from a forward-tool run at 1e-10,
 // with the process's peak memory (docs/open_loop.md's table).
 #include <sys/resource.h>
 
@@ -248,7 +249,7 @@ int work_precision(int runs, const std::vector<std::string> &solvers, const std:
     }
     const std::string start = write_start_state(form, dir);
     std::printf(
-        "arm26 open loop (%s), 0..1 s: median integration time of %d runs (ms) / elbow "
+        "arm26 open loop (%s), 0..1 s: median CPU time of %d runs, end to end (ms) / elbow "
         "RMS from the forward tool at 1e-10 (deg)\n",
         form.label, runs);
     std::printf("%-8s %-22s", "tol", "forward tool");
@@ -261,7 +262,7 @@ int work_precision(int runs, const std::vector<std::string> &solvers, const std:
         full_precision.precision = 17;
         const sinew::ForwardResult last = sinew::run_forward(full_precision);
         if (fwd.ok && last.ok)
-            std::printf(" %7.2f ms / %9.2e", 1e3 * fwd.integration,
+            std::printf(" %7.2f ms / %9.2e", 1e3 * fwd.cpu,
                         elbow_rms_deg(last.states, truth.states));
         else
             std::printf(" %-22s", "failed");
@@ -269,7 +270,7 @@ int work_precision(int runs, const std::vector<std::string> &solvers, const std:
             const std::string out = dir + "/host_" + form.key + "_" + s + ".sto";
             const Timing h = time_host(form, s, tol, runs, start, dir);
             if (h.ok)
-                std::printf(" %7.2f ms / %9.2e", 1e3 * h.integration,
+                std::printf(" %7.2f ms / %9.2e", 1e3 * h.cpu,
                             elbow_rms_deg(sinew::read_storage(out), truth.states));
             else
                 std::printf(" %-22s", "failed");
