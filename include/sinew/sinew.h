@@ -205,8 +205,8 @@ SINEW_API long sinew_num_derivative_calls(const sinew_instance *s);
  * one evaluation, so arm26 (16 states) takes 12 evaluations (13 on the first call), not 17.
  * u may be null for a model without inputs. Statuses as sinew_derivatives (DISCARD or ERROR
  * leave dfdx partly written). Allocates nothing after the instance's first call. */
-SINEW_API sinew_status sinew_jacobian(sinew_instance *s, double t, const double *x,
-                                      const double *u, double *dfdx);
+SINEW_API sinew_status sinew_jacobian(sinew_instance *s, double t, const double *x, const double *u,
+                                      double *dfdx);
 
 #ifdef __cplusplus
 }
