@@ -21,12 +21,15 @@ if(NOT TARGET SUNDIALS::cvode)
 endif()
 
 file(GLOB SINEW_STUB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(sinew_stubhost STATIC ${SINEW_STUB_SOURCES})
+# `sinew simulate` declares its options for the CLI's one parser (src/cli/options.*).
+add_library(sinew_stubhost STATIC ${SINEW_STUB_SOURCES}
+  ${SINEW_STUB_ROOT}/src/cli/options.cpp)
 target_include_directories(sinew_stubhost PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${SINEW_STUB_SFUN_DIR}
   ${SINEW_STUB_ROOT}/include)
+target_include_directories(sinew_stubhost PRIVATE ${SINEW_STUB_ROOT}/src)
 target_link_libraries(sinew_stubhost PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial ${CMAKE_DL_LIBS})
 # The controlset and table blocks read files with the readers the C ABI serves (src/io, linked
 # statically with hidden symbols: linking libsinew itself would put its C symbols in the
@@ -144,7 +147,7 @@ function(sinew_stub_attach_tests)
     endif()
   endforeach()
   # The closed-loop test and the closed-loop bench programs run the pole demo.
-  foreach(target test_closed_loop bench_closed_loop tune_pole)
+  foreach(target test_closed_loop test_closed_loop_solvers bench_closed_loop tune_pole)
     if(TARGET ${target} AND TARGET sinew_stub_demo)
       get_target_property(sinew_stub_libs ${target} LINK_LIBRARIES)
       if(NOT sinew_stub_libs)
