@@ -156,7 +156,13 @@ add_library(Sinew::sinew ALIAS sinew)
 
 # The command-line tool: forward, info, analyze, compare, ...
 file(GLOB SINEW_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+# The option parser, also for the stub host's demo commands.
+list(REMOVE_ITEM SINEW_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/options.cpp)
+add_library(sinew_cli_options STATIC src/cli/options.cpp)
+target_include_directories(sinew_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(sinew_cli_options PRIVATE ${SINEW_WARNINGS})
 add_executable(sinew_cli ${SINEW_CLI_SOURCES})
+target_link_libraries(sinew_cli PRIVATE sinew_cli_options)
 set_target_properties(sinew_cli PROPERTIES OUTPUT_NAME sinew)
 target_link_libraries(sinew_cli PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial sinew_core)
 target_compile_options(sinew_cli PRIVATE ${SINEW_WARNINGS})

@@ -148,7 +148,8 @@ def linearise(lib, floor, sinew):
     lins = {}
     for regime, (A, B) in mats.items():
         lins[regime] = dict(A=A, Be=B[:, :nm], Bd=B[:, nm], Bp=B[:, :nm] @ Gp,
-                            Bn=B[:, :nm] @ Gn, drive=drive, x0=x0, xd0=xd0, u0=u0[:nm], J=J)
+                            Bn=B[:, :nm] @ Gn, drive=drive, x0=x0, xd0=xd0, u0=u0[:nm], J=J,
+                            P=P, state_names=list(model.state_names))
     return lins
 
 

@@ -59,7 +59,7 @@ TEST_F(ClosedLoop, StaticOptimisationHoldsTheInitialPose) {
     // unstable equilibrium, so the integration error is what moves it; a tight tolerance keeps
     // that below what is asserted.
     PoleDemoOptions o = options();
-    o.controller = false;
+    o.controller = PoleController::Off;
     o.amplitude = 0;
     o.duration = 0.5;
     o.solver.reltol = 1e-6;
@@ -159,7 +159,7 @@ TEST_F(ClosedLoop, FiveSecondsSeedsSixToTenStayBalancedNearTheStart) {
 
 TEST_F(ClosedLoop, WithoutTheControllerThePoleFalls) {
     PoleDemoOptions o = options();
-    o.controller = false;
+    o.controller = PoleController::Off;
     o.duration = 2;
     o.stop_angle_deg = 45;  // what happens after the fall is not the point
     PoleDemoResult r = run_pole_demo(o, *setup_);

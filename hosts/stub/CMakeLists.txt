@@ -8,8 +8,9 @@
 #   sinew_fake        a stand-in libsinew (one test ODE) for the host's own tests
 #   sinew_sfun_fake   the same S-function source as a module over sinew_fake
 #   sinew_stubhost_cli  the executable sinew-stubhost
-#   sinew_stub_demo   static library: `sinew demo pole` (sinew_stub_demo_main), the closed-loop
-#                     pole balance; links the core for static optimisation and muscle gains
+#   sinew_stub_demo   static library: `sinew demo pole` (sinew_stub_demo_main) and `sinew tune
+#                     pole` (sinew_stub_tune_main), the closed-loop pole balance; links the core
+#                     for static optimisation and muscle gains
 #   sinew_pole_demo   the executable sinew-pole-demo (the same as `sinew demo pole`)
 set(SINEW_STUB_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 set(SINEW_STUB_SFUN_DIR ${SINEW_STUB_ROOT}/sfunction)
@@ -93,8 +94,11 @@ endfunction()
 # so unlike the engine it links the core.
 if(TARGET sinew_core)
   get_filename_component(SINEW_STUB_ABS_ROOT ${SINEW_STUB_ROOT} ABSOLUTE)
-  add_library(sinew_stub_demo STATIC ${CMAKE_CURRENT_SOURCE_DIR}/demo/pole_demo.cpp)
+  file(GLOB SINEW_STUB_DEMO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/demo/*.cpp)
+  add_library(sinew_stub_demo STATIC ${SINEW_STUB_DEMO_SOURCES})
   target_include_directories(sinew_stub_demo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/demo)
+  # The demo's options are declared on the command line's one parser (src/cli/options.h).
+  target_link_libraries(sinew_stub_demo PUBLIC sinew_cli_options)
   # SUNDIALS before Simbody (see sinew_stub_attach_tests below).
   target_link_libraries(sinew_stub_demo PUBLIC sinew_stubhost SUNDIALS::cvode SUNDIALS::nvecserial
     sinew_core)

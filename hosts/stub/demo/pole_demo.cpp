@@ -8,12 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <iostream>
-#include <sstream>
 
 #include "blocks.h"
-#include "bundled_files.h"
 #include "description.h"
 #include "host_error.h"
 #include "io/model_reader.h"
@@ -23,11 +19,6 @@
 #include "plant/load_options.h"
 #include "plant/plant.h"
 #include "tools/static_optimization.h"
-#include "tools/viewer.h"
-
-#ifndef SINEW_STUB_SOURCE_DIR
-#define SINEW_STUB_SOURCE_DIR "."
-#endif
 
 namespace sinew::stub {
 
@@ -51,11 +42,6 @@ std::string nums(const std::vector<double> &v) {
 
 std::string quoted(const std::string &s) {
     return "\"" + s + "\"";
-}
-
-bool file_exists(const std::string &p) {
-    std::ifstream f(p);
-    return static_cast<bool>(f);
 }
 
 // Wrist position in ground at the state s (realized to Position by the caller).
@@ -92,6 +78,38 @@ class StopBeyondBlock : public Block {
     double limit_;
 };
 
+size_t state_index(const PoleSetup &setup, const std::string &name) {
+    for (size_t i = 0; i < setup.state_names.size(); ++i)
+        if (setup.state_names[i] == name) return i;
+    throw Error(setup.model + ": the pole demo needs a state named '" + name + "'");
+}
+
+// The LQR's coordinates from the arm's outputs y (states, then wrist x, y, z): z = R (y - y0).
+// The hand offset is the wrist's x itself; its speed the wrist's x Jacobian row over shoulder
+// and elbow (hand_row) times their speeds; the pole angle from vertical the sum of the three
+// joint angles, as the pole_tilt block computes it.
+void set_reduced_map(PoleSetup &setup, const ModelSpec &spec, const double hand_row[2]) {
+    const size_t ns = setup.state_names.size(), ny = ns + 3;
+    setup.reduced_map.assign(kPoleLqrStates * ny, 0.0);
+    auto at = [&](size_t row, size_t col) -> double & { return setup.reduced_map[row * ny + col]; };
+    at(0, ns) = 1;
+    for (size_t c = 0; c < 3; ++c) {
+        const std::string &name = spec.coordinates[c].name;
+        at(1, state_index(setup, name)) = 1;
+        at(3, state_index(setup, name + "_u")) = 1;
+        if (c < 2) at(2, state_index(setup, name + "_u")) = hand_row[c];
+    }
+    for (size_t m = 0; m < setup.muscles.size(); ++m) {
+        at(4 + m, state_index(setup, setup.muscles[m] + ".activation")) = 1;
+        at(4 + setup.muscles.size() + m, state_index(setup, setup.muscles[m] + ".fiber_length")) =
+            1;
+    }
+    setup.y0 = setup.x0;
+    setup.y0.push_back(setup.hand_x0);
+    setup.y0.push_back(0.0);  // wrist y, z: no row uses them
+    setup.y0.push_back(0.0);
+}
+
 }  // namespace
 
 PoleGains default_pole_gains() {
@@ -113,6 +131,31 @@ PoleGains default_pole_gains() {
     g.reach_kd = 0.0856564;  // rad/(m/s)
     g.reach_n = 11.8986;     // 1/s
     return g;
+}
+
+PoleLqrGains default_pole_lqr_gains() {
+    // docs/closed_loop.md, "LQR": bench/design_pole_lqr.py, then sinew tune pole --controller lqr.
+    PoleLqrGains g;
+    g.k = std::vector<double>(kPoleLqrStates, 0.0);
+    return g;
+}
+
+const char *pole_controller_name(PoleController c) {
+    switch (c) {
+        case PoleController::Pid:
+            return "pid";
+        case PoleController::Lqr:
+            return "lqr";
+        case PoleController::Off:
+            return "off";
+    }
+    return "?";
+}
+
+PoleController parse_pole_controller(const std::string &name) {
+    for (PoleController c : {PoleController::Pid, PoleController::Lqr, PoleController::Off})
+        if (name == pole_controller_name(c)) return c;
+    throw HostError("controller '" + name + "': must be one of pid, lqr, off");
 }
 
 PoleSetup::~PoleSetup() {
@@ -217,6 +260,8 @@ void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::s
             setup.gain_matrix[static_cast<size_t>(2 * m + 1)] = d / pull2;
     }
 
+    set_reduced_map(setup, spec, J[0]);
+
     // The initial states for the S-function.
     Storage st;
     st.name = spec.name + "_static_optimization_states";
@@ -242,8 +287,111 @@ void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::s
     write_storage(setup.initial_states_file, st, kRoundTripPrecision);
 }
 
+namespace {
+
+// The hand offset beyond a dead zone of +-d (0 inside): hand_offset - clamp(hand_offset, -d, d).
+std::string dead_zone(double d) {
+    std::string s;
+    s += "block hand_inside saturation lo=" + num(-d) + " hi=" + num(d) + "\n";
+    s += "connect hand_offset -> hand_inside\n";
+    s += "block hand_beyond sum signs=+-\n";
+    s += "connect hand_offset -> hand_beyond:1\n";
+    s += "connect hand_inside -> hand_beyond:2\n";
+    return s;
+}
+
+// The cascade of PIDs (and the reach PD); its command is the block pole_pid.
+std::string pid_controller(const PoleDemoOptions &o) {
+    const PoleGains &g = o.gains;
+    const bool hand = o.hand_loop;
+    std::string d;
+    d += "# outer loop: hand offset (m) -> pole angle setpoint (rad)\n";
+    d += "block hand_pid pid kp=" + num(hand ? g.hand_kp : 0) + " ki=" + num(hand ? g.hand_ki : 0) +
+         " kd=" + num(hand ? g.hand_kd : 0) + " n=" + num(g.hand_n) + "\n";
+    d += "connect hand_offset -> hand_pid\n";
+    const bool reach = hand && (g.reach_kp != 0 || g.reach_kd != 0);
+    if (reach) {
+        d += "# reach term: a PD on the hand offset beyond +-reach_d (a dead zone), also to\n";
+        d += "# the pole angle setpoint\n";
+        d += dead_zone(g.reach_d);
+        d += "block reach_pd pid kp=" + num(g.reach_kp) + " ki=0 kd=" + num(g.reach_kd) +
+             " n=" + num(g.reach_n) + "\n";
+        d += "connect hand_beyond -> reach_pd\n";
+    }
+    d += "block tilt_setpoint constant value=0\n";
+    d += std::string("block tilt_error sum signs=") + (reach ? "+++-" : "++-") + "\n";
+    d += "connect tilt_setpoint -> tilt_error:1\n";
+    d += "connect hand_pid -> tilt_error:2\n";
+    if (reach) d += "connect reach_pd -> tilt_error:3\n";
+    d += std::string("connect pole_tilt -> tilt_error:") + (reach ? "4" : "3") + "\n";
+    d += "# inner loop: pole angle error (rad) -> hand force command (N)\n";
+    d += "block pole_pid pid kp=" + num(g.kp) + " ki=" + num(g.ki) + " kd=" + num(g.kd) +
+         " n=" + num(g.n) + "\n";
+    d += "connect tilt_error -> pole_pid\n";
+    return d;
+}
+
+// The LQR state feedback (PoleLqrGains); its command is the block lqr.
+std::string lqr_controller(const PoleDemoOptions &o, const PoleSetup &setup) {
+    const PoleLqrGains &g = o.lqr;
+    if (g.k.size() != kPoleLqrStates)
+        throw HostError("pole demo: the LQR needs " + std::to_string(kPoleLqrStates) +
+                        " gains, got " + std::to_string(g.k.size()));
+    const size_t ny = setup.y0.size();
+    std::vector<double> row(ny, 0.0);  // -k . R over the arm's outputs
+    double offset = 0;                 // k . R y0
+    for (size_t j = 0; j < ny; ++j) {
+        for (size_t i = 0; i < kPoleLqrStates; ++i)
+            row[j] -= g.k[i] * setup.reduced_map[i * ny + j];
+        offset -= row[j] * setup.y0[j];
+    }
+    const bool wall = g.wall_kp != 0 || g.wall_kd != 0;
+    std::string d;
+    d += "# LQR on the linearised loop with the muscle states: f = -k . (z - z0) - ki int(hand)\n";
+    d += "block lqr_state matrix rows=1 k=" + nums(row) + "\n";
+    d += "connect arm -> lqr_state\n";
+    d += "block lqr_start constant value=" + num(offset) + "\n";
+    d += "block hand_integral pid kp=0 ki=" + num(-g.k_integral) + " kd=0\n";
+    d += "connect hand_offset -> hand_integral\n";
+    if (wall) {
+        d += "# wall: a PD on the hand offset beyond +-wall_d, as pole-angle setpoint through\n";
+        d += "# the LQR's angle gain\n";
+        d += dead_zone(g.wall_d);
+        d += "block wall_pd pid kp=" + num(g.k[1] * g.wall_kp) +
+             " ki=0 kd=" + num(g.k[1] * g.wall_kd) + " n=" + num(g.wall_n) + "\n";
+        d += "connect hand_beyond -> wall_pd\n";
+    }
+    d += std::string("block lqr sum signs=") + (wall ? "++++" : "+++") + "\n";
+    d += "connect lqr_state -> lqr:1\n";
+    d += "connect lqr_start -> lqr:2\n";
+    d += "connect hand_integral -> lqr:3\n";
+    if (wall) d += "connect wall_pd -> lqr:4\n";
+    return d;
+}
+
+// The hand force command through the signed muscle gains onto the baseline, clamped.
+std::string muscle_drive(const PoleSetup &setup, const std::string &command) {
+    std::string d;
+    d += "# signed muscle gains: push (+x) and pull (-x) columns, least squared activation\n";
+    d += "block push saturation lo=0 hi=inf\n";
+    d += "block pull saturation lo=-inf hi=0\n";
+    d += "connect " + command + " -> push\n";
+    d += "connect " + command + " -> pull\n";
+    d += "block muscle_gains matrix rows=" + std::to_string(setup.muscles.size()) +
+         " k=" + nums(setup.gain_matrix) + "\n";
+    d += "connect push pull -> muscle_gains\n";
+    d += "block command sum signs=++\n";
+    d += "connect baseline -> command:1\n";
+    d += "connect muscle_gains -> command:2\n";
+    d += "block excitation saturation lo=" + num(kMinActivation) + " hi=1\n";
+    d += "connect command -> excitation\n";
+    d += "connect excitation disturbance force_yz -> arm\n";
+    return d;
+}
+
+}  // namespace
+
 std::string pole_description(const PoleDemoOptions &o, const PoleSetup &setup) {
-    const PoleGains g = o.gains;
     auto file = [&](const std::string &what) {
         return o.out_dir.empty() ? std::string()
                                  : " file=" + quoted(o.out_dir + "/" + o.name + "_" + what);
@@ -280,51 +428,11 @@ std::string pole_description(const PoleDemoOptions &o, const PoleSetup &setup) {
     d += "block hand_offset sum signs=+-\n";
     d += "connect arm:1[" + std::to_string(wrist_x) + "] -> hand_offset:1\n";
     d += "connect hand_start -> hand_offset:2\n";
-    if (o.controller) {
-        const bool hand = o.hand_loop;
-        d += "# outer loop: hand offset (m) -> pole angle setpoint (rad)\n";
-        d += "block hand_pid pid kp=" + num(hand ? g.hand_kp : 0) +
-             " ki=" + num(hand ? g.hand_ki : 0) + " kd=" + num(hand ? g.hand_kd : 0) +
-             " n=" + num(g.hand_n) + "\n";
-        d += "connect hand_offset -> hand_pid\n";
-        const bool reach = hand && (g.reach_kp != 0 || g.reach_kd != 0);
-        if (reach) {
-            d += "# reach term: a PD on the hand offset beyond +-reach_d (a dead zone), also to\n";
-            d += "# the pole angle setpoint\n";
-            d += "block hand_inside saturation lo=" + num(-g.reach_d) + " hi=" + num(g.reach_d) +
-                 "\n";
-            d += "connect hand_offset -> hand_inside\n";
-            d += "block hand_beyond sum signs=+-\n";
-            d += "connect hand_offset -> hand_beyond:1\n";
-            d += "connect hand_inside -> hand_beyond:2\n";
-            d += "block reach_pd pid kp=" + num(g.reach_kp) + " ki=0 kd=" + num(g.reach_kd) +
-                 " n=" + num(g.reach_n) + "\n";
-            d += "connect hand_beyond -> reach_pd\n";
-        }
-        d += "block tilt_setpoint constant value=0\n";
-        d += std::string("block tilt_error sum signs=") + (reach ? "+++-" : "++-") + "\n";
-        d += "connect tilt_setpoint -> tilt_error:1\n";
-        d += "connect hand_pid -> tilt_error:2\n";
-        if (reach) d += "connect reach_pd -> tilt_error:3\n";
-        d += std::string("connect pole_tilt -> tilt_error:") + (reach ? "4" : "3") + "\n";
-        d += "# inner loop: pole angle error (rad) -> hand force command (N)\n";
-        d += "block pole_pid pid kp=" + num(g.kp) + " ki=" + num(g.ki) + " kd=" + num(g.kd) +
-             " n=" + num(g.n) + "\n";
-        d += "connect tilt_error -> pole_pid\n";
-        d += "# signed muscle gains: push (+x) and pull (-x) columns, least squared activation\n";
-        d += "block push saturation lo=0 hi=inf\n";
-        d += "block pull saturation lo=-inf hi=0\n";
-        d += "connect pole_pid -> push\n";
-        d += "connect pole_pid -> pull\n";
-        d += "block muscle_gains matrix rows=" + std::to_string(setup.muscles.size()) +
-             " k=" + nums(setup.gain_matrix) + "\n";
-        d += "connect push pull -> muscle_gains\n";
-        d += "block command sum signs=++\n";
-        d += "connect baseline -> command:1\n";
-        d += "connect muscle_gains -> command:2\n";
-        d += "block excitation saturation lo=" + num(kMinActivation) + " hi=1\n";
-        d += "connect command -> excitation\n";
-        d += "connect excitation disturbance force_yz -> arm\n";
+    std::string command = "hand_force_command";
+    if (o.controller != PoleController::Off) {
+        command = o.controller == PoleController::Pid ? "pole_pid" : "lqr";
+        d += o.controller == PoleController::Pid ? pid_controller(o) : lqr_controller(o, setup);
+        d += muscle_drive(setup, command);
     } else {
         d += "# controller off: the baseline excitations alone\n";
         d += "block hand_force_command constant value=0\n";
@@ -335,10 +443,10 @@ std::string pole_description(const PoleDemoOptions &o, const PoleSetup &setup) {
     d += "block signals log" + file("signals.sto") +
          " labels=pole_angle_from_vertical,hand_x_from_start,disturbance_force_x,"
          "hand_force_command\n";
-    d += std::string("connect pole_tilt hand_offset disturbance ") +
-         (o.controller ? "pole_pid" : "hand_force_command") + " -> signals\n";
+    d += "connect pole_tilt hand_offset disturbance " + command + " -> signals\n";
     d += "block excitations log" + file("excitations.sto") + " labels=" + muscle_labels + "\n";
-    d += std::string("connect ") + (o.controller ? "excitation" : "baseline") + " -> excitations\n";
+    const bool on = o.controller != PoleController::Off;
+    d += std::string("connect ") + (on ? "excitation" : "baseline") + " -> excitations\n";
     return d;
 }
 
@@ -397,236 +505,3 @@ PoleDemoResult run_pole_demo(const PoleDemoOptions &o, const PoleSetup &setup) {
 }
 
 }  // namespace sinew::stub
-
-namespace {
-
-const char kDemoUsage[] =
-    "usage: sinew demo pole [options]\n"
-    "  arm26_pole balances a 10 kg, 0.30 m pole on the hand under random horizontal pushes at\n"
-    "  the pole's centre of mass (stub host, S-function sinew_sfun; docs/closed_loop.md).\n"
-    "options:\n"
-    "  --duration T        simulated time in s (default 1, as the paper's figure)\n"
-    "  --seed N            seed of the pushes (default 1)\n"
-    "  --amplitude F       pushes uniform in [-F, F] N (default 30)\n"
-    "  --period P          a new push every P s (default 0.01)\n"
-    "  --solver NAME       ode45 (default), ode15s (CVODE BDF), ode113, ode4\n"
-    "  --reltol R          relative tolerance (default 1e-3)\n"
-    "  --controller on|off off: the static-optimisation excitations alone (the pole falls)\n"
-    "  --hand-loop on|off  the outer loop that keeps the hand near its start (default on)\n"
-    "  --gains kp,ki,kd,n,hand_kp,hand_ki,hand_kd,hand_n   override the tuned gains\n"
-    "  --reach d,kp,kd,n   the reach PD on the hand offset beyond +-d m (kp = kd = 0: off)\n"
-    "  --cocontraction A   baseline activations at least A (static optimisation floor)\n"
-    "  --model FILE        default models/arm26_pole.osim\n"
-    "  --out DIR           results folder (default results/); writes NAME_states.sto,\n"
-    "                      NAME_signals.sto, NAME_excitations.sto and PNG plots\n"
-    "  --name NAME         file prefix (default pole)\n"
-    "  --stop-angle DEG    end the run once |pole angle| passes DEG (default: never)\n"
-    "  --no-plots          skip the PNG plots\n"
-    "  --print-diagram     print the diagram description and exit\n"
-    "  --sfunction FILE    the S-function module (default: the build's sinew_sfun)\n";
-
-bool on_off(const std::string &opt, const std::string &v) {
-    if (v == "on") return true;
-    if (v == "off") return false;
-    throw sinew::stub::HostError(opt + " takes on or off, got '" + v + "'");
-}
-
-double number(const std::string &opt, const std::string &v) {
-    char *end = nullptr;
-    double d = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end != '\0' || !std::isfinite(d))
-        throw sinew::stub::HostError(opt + " needs a number, got '" + v + "'");
-    return d;
-}
-
-// Exactly `count` comma-separated numbers.
-std::vector<double> numbers(const std::string &opt, const std::string &v, size_t count) {
-    std::stringstream ss(v);
-    std::string item;
-    std::vector<double> out;
-    while (std::getline(ss, item, ',')) out.push_back(number(opt, item));
-    if (out.size() != count)
-        throw sinew::stub::HostError(opt + " needs " + std::to_string(count) +
-                                     " comma-separated numbers");
-    return out;
-}
-
-int plot(const std::string &png, const std::string &sto, const std::string &columns, bool degrees,
-         const std::string &title) {
-    std::string cmd = "/usr/bin/python3 \"" + sinew::stub::bundled_file("scripts/plot_states.py") +
-                      "\" \"" + png + "\" \"" + sto + "\" --columns " + columns +
-                      (degrees ? " --degrees" : "") + " --title \"" + title + "\"";
-    return std::system(cmd.c_str());
-}
-
-// The browser viewer of the run (docs/viewing.md), the pushes drawn as arrows at the point
-// the model options apply them. A missing three.js is reported, not fatal.
-void write_pole_viewer(const std::string &prefix, const std::string &model,
-                       const sinew::stub::PoleSetup &setup) {
-    sinew::ViewerOptions v;
-    v.results_file = prefix + "_states.sto";
-    v.model_file = model;
-    v.load = sinew::parse_load_options(setup.model_options);
-    v.output = prefix + "_view.html";
-    v.extra_files = {prefix + "_signals.sto", prefix + "_excitations.sto"};
-    v.title = "pole balance";
-    // external_force=pole@x,y,z@ground: the push acts at x,y,z in the pole's frame, along
-    // ground x (the disturbance_force_x signal).
-    const std::string &mo = setup.model_options;
-    const auto begin = mo.find('=') + 1, end = mo.rfind('@');
-    sinew::ViewerArrow push =
-        sinew::parse_viewer_arrow(mo.substr(begin, end - begin) + "=disturbance_force_x");
-    push.name = "push";
-    v.arrows.push_back(push);
-    try {
-        sinew::ViewerResult r = sinew::write_viewer(v);
-        std::printf("  wrote %s (open it in a browser)\n", r.path.c_str());
-    } catch (const std::exception &e) {
-        std::fprintf(stderr, "sinew demo: no viewer: %s\n", e.what());
-    }
-}
-
-}  // namespace
-
-extern "C" int sinew_stub_demo_main(int argc, char **argv) {
-    using namespace sinew::stub;
-    PoleDemoOptions o;
-    std::string model = bundled_file("models/arm26_pole.osim"), out = "results", name = "pole";
-    bool plots = true, print = false;
-    try {
-        if (argc < 2 || std::string(argv[1]) != "pole") {
-            if (argc >= 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) {
-                std::cout << kDemoUsage;
-                return 0;
-            }
-            throw HostError("the only demo is 'pole'");
-        }
-        for (int i = 2; i < argc; ++i) {
-            std::string arg = argv[i];
-            auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw HostError(arg + " needs a value");
-                return argv[++i];
-            };
-            if (arg == "-h" || arg == "--help") {
-                std::cout << kDemoUsage;
-                return 0;
-            } else if (arg == "--duration") {
-                o.duration = number(arg, value());
-                if (!(o.duration > 0)) throw HostError("--duration must be > 0");
-            } else if (arg == "--seed") {
-                o.seed = static_cast<std::uint64_t>(number(arg, value()));
-            } else if (arg == "--amplitude") {
-                o.amplitude = number(arg, value());
-            } else if (arg == "--period") {
-                o.period = number(arg, value());
-                if (!(o.period > 0)) throw HostError("--period must be > 0");
-            } else if (arg == "--solver") {
-                o.solver.kind = parse_solver_kind(value());
-            } else if (arg == "--reltol") {
-                o.solver.reltol = number(arg, value());
-            } else if (arg == "--controller") {
-                o.controller = on_off(arg, value());
-            } else if (arg == "--hand-loop") {
-                o.hand_loop = on_off(arg, value());
-            } else if (arg == "--cocontraction") {
-                o.baseline_floor = number(arg, value());
-            } else if (arg == "--gains") {
-                const std::vector<double> g = numbers(arg, value(), 8);
-                PoleGains &p = o.gains;
-                p.kp = g[0], p.ki = g[1], p.kd = g[2], p.n = g[3];
-                p.hand_kp = g[4], p.hand_ki = g[5], p.hand_kd = g[6], p.hand_n = g[7];
-            } else if (arg == "--reach") {
-                const std::vector<double> g = numbers(arg, value(), 4);
-                if (!(g[0] >= 0)) throw HostError("--reach: the dead zone must be >= 0");
-                PoleGains &p = o.gains;
-                p.reach_d = g[0], p.reach_kp = g[1], p.reach_kd = g[2], p.reach_n = g[3];
-            } else if (arg == "--model") {
-                model = value();
-            } else if (arg == "--out") {
-                out = value();
-            } else if (arg == "--name") {
-                name = value();
-            } else if (arg == "--stop-angle") {
-                o.stop_angle_deg = number(arg, value());
-            } else if (arg == "--no-plots") {
-                plots = false;
-            } else if (arg == "--print-diagram") {
-                print = true;
-            } else if (arg == "--sfunction") {
-                o.sfunction = value();
-            } else {
-                throw HostError("unknown option " + arg);
-            }
-        }
-    } catch (const std::exception &e) {
-        std::cerr << "sinew demo: " << e.what() << "\n" << kDemoUsage;
-        return 2;
-    }
-    try {
-        if (!file_exists(model) && file_exists(std::string(SINEW_STUB_SOURCE_DIR) + "/" + model))
-            model = std::string(SINEW_STUB_SOURCE_DIR) + "/" + model;
-        if (!print && std::system(("mkdir -p \"" + out + "\"").c_str()) != 0)
-            throw HostError("cannot create " + out);
-        PoleSetup setup;
-        prepare_pole_setup(setup, model, print ? std::string() : out, o.baseline_floor);
-        o.out_dir = print ? std::string() : out;
-        o.name = name;
-        if (print) {
-            std::cout << pole_description(o, setup);
-            return 0;
-        }
-        PoleDemoResult r = run_pole_demo(o, setup);
-        const double rtf = o.duration / r.wall_seconds;
-        std::printf(
-            "pole demo: %g s, seed %llu, pushes +-%g N every %g s, %s reltol %g, "
-            "controller %s\n",
-            o.duration, static_cast<unsigned long long>(o.seed), o.amplitude, o.period,
-            solver_kind_name(o.solver.kind), o.solver.reltol, o.controller ? "on" : "off");
-        std::printf("  static optimisation: activations");
-        for (double a : setup.baseline) std::printf(" %.4f", a);
-        std::printf(", largest residual %.2e N m\n", setup.max_residual);
-        std::printf("  hand force along +x per unit activation (N):");
-        for (size_t m = 0; m < setup.drive.size(); ++m)
-            std::printf(" %s %.1f", setup.muscles[m].c_str(), setup.drive[m]);
-        std::printf("\n");
-        std::printf("  largest |pole angle from vertical|  %.4f deg (paper: 1.19 deg over 1 s)\n",
-                    r.max_pole_angle_deg);
-        if (r.stopped) std::printf("  %s\n", r.message.c_str());
-        if (r.fall_time >= 0)
-            std::printf("  the pole fell: past %g deg at t = %.3f s\n", kFallAngle, r.fall_time);
-        std::printf("  largest hand excursion from start   %.4f m\n", r.max_hand_excursion);
-        std::printf("  largest wrist distance from line    %.3e m\n", r.max_line_drift);
-        std::printf("  %ld steps, %ld rejected, %ld derivative evaluations\n", r.run.stats.steps,
-                    r.run.stats.rejected, r.run.stats.derivative_evals);
-        std::printf("  wall time %.3f s (diagram build + run): %.1fx real time\n", r.wall_seconds,
-                    rtf);
-        const std::string p = out + "/" + name;
-        std::printf("  wrote %s_states.sto, %s_signals.sto, %s_excitations.sto\n", p.c_str(),
-                    p.c_str(), p.c_str());
-        if (plots) {
-            std::fflush(stdout);
-            int bad = 0;
-            bad |= plot(p + "_disturbance.png", p + "_signals.sto", "disturbance_force_x", false,
-                        "push at the pole's centre of mass (N)");
-            bad |= plot(p + "_pole_angle.png", p + "_signals.sto", "pole_angle_from_vertical", true,
-                        "pole angle from vertical (deg)");
-            bad |= plot(p + "_hand.png", p + "_signals.sto", "hand_x_from_start", false,
-                        "hand (wrist) position along the line, from its start (m)");
-            bad |= plot(p + "_joint_angles.png", p + "_states.sto",
-                        "r_shoulder_elev,r_elbow_flex,pole_angle", true, "joint angles (deg)");
-            if (bad != 0) {
-                std::fprintf(stderr, "sinew demo: plotting failed (python3 with matplotlib?)\n");
-                return 1;
-            }
-            std::printf(
-                "  wrote %s_disturbance.png, %s_pole_angle.png, %s_hand.png, "
-                "%s_joint_angles.png\n",
-                p.c_str(), p.c_str(), p.c_str(), p.c_str());
-            write_pole_viewer(p, model, setup);
-        }
-        return 0;
-    } catch (const std::exception &e) {
-        std::cerr << "sinew demo: " << e.what() << "\n";
-        return 1;
-    }
-}

@@ -30,6 +30,25 @@ struct PoleGains {
 // The tuned defaults (docs/closed_loop.md, bench/linearize_pole.py).
 PoleGains default_pole_gains();
 
+// State feedback on the linearised loop with the muscle states (docs/closed_loop.md, "LQR"):
+// the hand force command (N) is f = -k . z - k_integral * int(hand offset) + wall, with
+// z = (hand offset, pole angle from vertical, their speeds, the six activations, the six fiber
+// lengths), each minus its start value. The wall is a PD on the hand offset beyond +-wall_d
+// that adds wall_kp (rad/m) and wall_kd (rad s/m) of pole-angle setpoint, through k's angle
+// gain (wall_kp = wall_kd = 0: no wall).
+struct PoleLqrGains {
+    std::vector<double> k;  // 16 gains, z's order
+    double k_integral = 0;  // N/(m s)
+    double wall_d = 0.1, wall_kp = 0, wall_kd = 0, wall_n = 10;
+};
+constexpr size_t kPoleLqrStates = 16;
+PoleLqrGains default_pole_lqr_gains();
+
+enum class PoleController { Pid, Lqr, Off };
+// "pid", "lqr", "off"; parse_pole_controller throws HostError naming the allowed ones.
+const char *pole_controller_name(PoleController c);
+PoleController parse_pole_controller(const std::string &name);
+
 // What the diagram is built from, computed once per model: the static-optimisation baseline at
 // the initial pose and the muscle gains.
 struct PoleSetup {
@@ -52,6 +71,10 @@ struct PoleSetup {
     double hand_x0 = 0;                // wrist x at the start (m)
     double line_point[3] = {0, 0, 0};  // the constraint's line, in ground
     double line_direction[3] = {1, 0, 0};
+    // z = reduced_map (y - y0) for the LQR, y the arm's outputs (states, wrist x, y, z):
+    // kPoleLqrStates rows, row-major; y0 the outputs at the start.
+    std::vector<double> reduced_map;
+    std::vector<double> y0;
     std::string initial_states_file;  // the x0 written as .sto for the S-function
     bool owns_initial_states_file = false;
 
@@ -78,9 +101,11 @@ struct PoleDemoOptions {
     std::uint64_t seed = 1;
     double amplitude = 30.0;  // the push is uniform in [-amplitude, amplitude] N
     double period = 0.01;     // a new push every period (s)
-    bool controller = true;   // false: the baseline excitations alone
-    bool hand_loop = true;    // the outer loop on hand position
+    // Off: the baseline excitations alone.
+    PoleController controller = PoleController::Pid;
+    bool hand_loop = true;  // PID: the outer loop on hand position
     PoleGains gains = default_pole_gains();
+    PoleLqrGains lqr = default_pole_lqr_gains();
     SolverOptions solver;   // ode45, reltol 1e-3 by default
     std::string sfunction;  // "" : default_sfunction_module()
     std::string out_dir;    // "" : no files; else out_dir/NAME_states.sto, ...
@@ -116,5 +141,5 @@ PoleDemoResult run_pole_demo(const PoleDemoOptions &options, const PoleSetup &se
 }  // namespace sinew::stub
 
 // `sinew demo pole [options]`: argv[0] is "demo". Returns the exit code (0 ok, 1 run failed,
-// 2 usage error).
+// 2 usage error). Defined in pole_cli.cpp.
 extern "C" int sinew_stub_demo_main(int argc, char **argv);

@@ -1,0 +1,171 @@
+#!/usr/bin/python3
+"""LQR for the pole demo on the linearised loop with the muscle states (docs/closed_loop.md).
+
+The plant is bench/linearize_pole.py's: z = (hand x along the line, pole angle from vertical,
+their speeds, six activations, six fiber lengths), the hand force command f entering through the
+demo's signed gain matrix (push column for f > 0, pull column for f < 0). The controller:
+
+  f = -K [z; int x]  -  wall(x),   wall = PD (filtered) on dz = x - clamp(x, -d, d)
+
+K is the LQR gain of (z, int x) for the mean of the two columns, weights
+Q = diag(1/hand^2, 1/angle^2, 0, 1/speed^2 (angle speed), 0..., 1/int^2), R = 1/force^2.
+The wall pulls the hand back once it is farther than d from its start.
+
+Linear runs replay the stub host's pushes (1 ms exact steps, the column and the wall's region
+chosen from the state at each step's start), all seeds at once.
+
+usage: bench/design_pole_lqr.py --weights hand,angle,speed,int,force --wall d,kp,kd,n
+       [--seeds 1-50] [--search N]
+prints K over the full state (the demo's form) as a KFULL line.
+"""
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+import scipy.linalg as sla
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import linearize_pole as lp  # noqa: E402
+
+
+def lqr(lin, w):
+    hand, angle, speed, integ, force = w
+    A, b = lin["A"], 0.5 * (lin["Bp"] + lin["Bn"])
+    nz = A.shape[0]
+    As = np.zeros((nz + 1, nz + 1))
+    As[:nz, :nz] = A
+    As[nz, 0] = 1
+    Bs = np.zeros((nz + 1, 1))
+    Bs[:nz, 0] = b
+    Q = np.zeros((nz + 1, nz + 1))
+    Q[0, 0], Q[1, 1], Q[3, 3], Q[nz, nz] = hand ** -2, angle ** -2, speed ** -2, integ ** -2
+    R = np.array([[force ** -2]])
+    S = sla.solve_continuous_are(As, Bs, Q, R)
+    return (np.linalg.solve(R, Bs.T @ S)).ravel()  # f = -K [z; int x]
+
+
+REF = [False]
+
+
+class Sim:
+    """X = (z, int x, wall filter s); f = c . X + c0 per (column, region)."""
+
+    def __init__(self, lin, K, wall, dt=1e-3):
+        d, kw, kwd, nw = wall
+        A = lin["A"]
+        nz = A.shape[0]
+        N = nz + 2
+        self.d, self.dt = d, dt
+        Ads, bds, cds, cfs, cf0s, self.As = [], [], [], [], [], []
+        for b in (lin["Bp"], lin["Bn"]):
+            for region in (-1, 0, 1):
+                on = 0.0 if region == 0 else 1.0
+                # dz = on * (x - region d); wall force = -(kw + kwd nw) dz + kwd nw s
+                # the wall scales the LQR's hand gains: kw K_x on dz, kwd K_v on its
+                # filtered derivative
+                kx, kv = -K[1] * kw, -K[1] * kwd
+                cf = np.zeros(N)
+                cf[:nz + 1] = -K
+                if REF[0]:  # the LQR sees the hand's offset beyond the dead zone, not x
+                    cf[0] = -K[0] * on
+                cf[0] -= (kx + kv * nw) * on
+                cf[nz + 1] += kv * nw
+                cf0 = (kx + kv * nw) * on * region * d
+                if REF[0]:
+                    cf0 += K[0] * on * region * d
+                M = np.zeros((N, N))
+                M[:nz, :nz] = A
+                M[:nz, :] += np.outer(b, cf)
+                c = np.zeros(N)
+                c[:nz] = b * cf0
+                M[nz, 0] = on if REF[0] else 1
+                M[nz + 1, 0] = nw * on
+                M[nz + 1, nz + 1] = -nw
+                c[nz + 1] = -nw * on * region * d
+                if REF[0]:
+                    c[nz] = -on * region * d
+                bd = np.zeros(N)
+                bd[:nz] = lin["Bd"]
+                E = np.zeros((N + 2, N + 2))
+                E[:N, :N] = M * dt
+                E[:N, N] = bd * dt
+                E[:N, N + 1] = c * dt
+                E = sla.expm(E)
+                Ads.append(E[:N, :N])
+                bds.append(E[:N, N])
+                cds.append(E[:N, N + 1])
+                cfs.append(cf)
+                cf0s.append(cf0)
+                self.As.append(M)
+        self.Ads, self.bds, self.cds = np.array(Ads), np.array(bds), np.array(cds)
+        self.cfs, self.cf0s = np.array(cfs), np.array(cf0s)
+
+    def slowest(self):
+        return max(np.linalg.eigvals(M).real.max() for M in self.As)
+
+    def run(self, seeds, duration, period=0.01):
+        P = np.array([lp.pushes(sd, int(round(duration / period)) + 1) for sd in seeds])
+        S, N = len(seeds), self.Ads.shape[1]
+        X = np.zeros((N, S))
+        angle, hand, fmax = np.zeros(S), np.zeros(S), np.zeros(S)
+        one_s = None
+        per = int(round(period / self.dt))
+        for k in range(int(round(duration / self.dt))):
+            region = np.where(X[0] > self.d, 2, np.where(X[0] < -self.d, 0, 1))
+            f = np.einsum("ij,ji->i", self.cfs[region], X) + self.cf0s[region]
+            m = np.where(f > 0, region, region + 3)
+            X = np.einsum("sij,js->is", self.Ads[m], X) + (
+                self.bds[m] * P[:, k // per][:, None] + self.cds[m]).T
+            angle = np.maximum(angle, np.abs(X[1]))
+            hand = np.maximum(hand, np.abs(X[0]))
+            fmax = np.maximum(fmax, np.abs(f))
+            if k + 1 == int(round(1.0 / self.dt)):
+                one_s = np.degrees(angle.copy())
+        return one_s, np.degrees(angle), hand, fmax
+
+
+def full_gain(lin_info, K):
+    """K over (z, int x) as a row over the model's full state (z = P (x - x0))."""
+    nz = len(K) - 1
+    return K[:nz] @ lin_info["P"], K[nz]
+
+
+def evaluate(lin, w, wall, seeds, long_duration):
+    K = lqr(lin, w)
+    sim = Sim(lin, K, wall)
+    ev = sim.slowest()
+    one, ang, hand, fmax = sim.run(seeds, long_duration)
+    return K, ev, one, ang, hand, fmax
+
+
+def summary(label, one, ang, hand, fmax, ev):
+    print("%s: 1 s median %.3f p95 %.3f worst %.3f deg | long: angle worst %.2f deg, hand "
+          "worst %.4f m, |f| max %.0f N | slowest %.3f" %
+          (label, np.median(one), np.percentile(one, 95), one.max(), ang.max(), hand.max(),
+           fmax.max(), ev), flush=True)
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--sinew", default=os.path.join(lp.ROOT, "build", "sinew"))
+    p.add_argument("--lib", default=os.path.join(lp.ROOT, "build", "libsinew.so"))
+    p.add_argument("--weights", default="0.1,0.02,0.5,0.1,30")
+    p.add_argument("--wall", default="0.08,400,200,10")
+    p.add_argument("--seeds", default="1-50")
+    p.add_argument("--duration", type=float, default=10.0)
+    a = p.parse_args()
+    lins = lp.linearise(a.lib, 0.024, a.sinew)
+    lin = lins["mean"]
+    lo, hi = (int(v) for v in a.seeds.split("-"))
+    seeds = list(range(lo, hi + 1))
+    w = [float(v) for v in a.weights.split(",")]
+    wall = [float(v) for v in a.wall.split(",")]
+    K, ev, one, ang, hand, fmax = evaluate(lin, w, wall, seeds, a.duration)
+    print("K", ",".join("%.6g" % v for v in K))
+    summary("weights %s wall %s" % (a.weights, a.wall), one, ang, hand, fmax, ev)
+
+
+if __name__ == "__main__":
+    main()
