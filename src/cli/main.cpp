@@ -28,6 +28,7 @@
 
 extern "C" int sinew_stub_simulate_main(int argc, char **argv);  // hosts/stub
 extern "C" int sinew_stub_demo_main(int argc, char **argv);      // hosts/stub/demo
+extern "C" int sinew_stub_tune_main(int argc, char **argv);      // hosts/stub/demo
 
 namespace {
 
@@ -188,6 +189,8 @@ const Delegated kDelegated[] = {
     {"simulate", "DIAGRAM.txt | --preset NAME",
      "run a block diagram in the stub host (docs/stubhost.md)"},
     {"demo", "pole", "the arm balancing a pole under random pushes (docs/closed_loop.md)"},
+    {"tune", "pole",
+     "the pole controller's tuning, reported on unseen seeds (docs/closed_loop.md)"},
     {"export-fmu", "MODEL.osim -o OUT.fmu", "an FMI 2.0 Model Exchange FMU of the model"},
     {"export-urdf", "MODEL.osim [-o OUT.urdf] [--sidecar OUT_muscles.xml]",
      "the skeleton as URDF plus a muscle sidecar"},
@@ -482,6 +485,7 @@ int run_delegated(const std::string &name, int argc, char **argv) {
     if (name == "export-urdf") return sinew::export_urdf_main(argc, argv);
     if (name == "export-fmu") return sinew::export_fmu_main(argc - 1, argv + 1);
     if (name == "demo") return sinew_stub_demo_main(argc - 1, argv + 1);
+    if (name == "tune") return sinew_stub_tune_main(argc - 1, argv + 1);
     return sinew_stub_simulate_main(argc - 1, argv + 1);
 }
 
