@@ -14,9 +14,20 @@ The wall pulls the hand back once it is farther than d from its start.
 Linear runs replay the stub host's pushes (1 ms exact steps, the column and the wall's region
 chosen from the state at each step's start), all seeds at once.
 
-usage: bench/design_pole_lqr.py --weights hand,angle,speed,int,force --wall d,kp,kd,n
-       [--seeds 1-50] [--search N]
-prints K over the full state (the demo's form) as a KFULL line.
+--optimise MAXFEV: Nelder-Mead in the log of the four weights (hand, angle, angle speed, hand
+integral; the force weight stays) and the wall's d, kp, kd, N, from --weights and --wall, on
+the linear runs of --seeds: minimise the median plus half the 95th percentile of the largest
+angle over 1 s, with 100 per m of the largest hand excursion over --duration s beyond
+--hand-max, 0.02 per N of command beyond 100 N, and every piece of the loop stable by 0.01 1/s.
+
+--pid-pareto N: the PID cascade's front instead (docs/closed_loop.md, "PID's front"): N seeded
+samples (log10 spread --spread) of its 12 gains around the demo's defaults on the linear runs of
+--seeds; prints the samples not dominated in (1 s median angle, largest hand over --duration).
+
+usage: bench/design_pole_lqr.py --pid-pareto N [--spread 0.3] [--seeds 1-50]
+       bench/design_pole_lqr.py --weights hand,angle,speed,int,force --wall d,kp,kd,n
+       [--seeds 1-50] [--duration 10] [--optimise MAXFEV --hand-max 0.13]
+prints the gains as `sinew demo pole --controller lqr` takes them (LQR and WALL lines).
 """
 import argparse
 import math
@@ -25,6 +36,7 @@ import sys
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.optimize as so
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import linearize_pole as lp  # noqa: E402
@@ -53,11 +65,12 @@ class Sim:
     """X = (z, int x, wall filter s); f = c . X + c0 per (column, region)."""
 
     def __init__(self, lin, K, wall, dt=1e-3):
-        d, kw, kwd, nw = wall
+        d, kw, kwd, nw = wall[:4]
+        tau = wall[4] if len(wall) > 4 else 0.0  # the wall sees the hand tau s ahead
         A = lin["A"]
         nz = A.shape[0]
         N = nz + 2
-        self.d, self.dt = d, dt
+        self.d, self.dt, self.tau = d, dt, tau
         Ads, bds, cds, cfs, cf0s, self.As = [], [], [], [], [], []
         for b in (lin["Bp"], lin["Bn"]):
             for region in (-1, 0, 1):
@@ -66,11 +79,13 @@ class Sim:
                 # the wall scales the LQR's hand gains: kw K_x on dz, kwd K_v on its
                 # filtered derivative
                 kx, kv = -K[1] * kw, -K[1] * kwd
+                xi = np.zeros(N)  # what the dead zone acts on: x + tau x'
+                xi[0], xi[2] = 1.0, tau
                 cf = np.zeros(N)
                 cf[:nz + 1] = -K
                 if REF[0]:  # the LQR sees the hand's offset beyond the dead zone, not x
                     cf[0] = -K[0] * on
-                cf[0] -= (kx + kv * nw) * on
+                cf -= (kx + kv * nw) * on * xi
                 cf[nz + 1] += kv * nw
                 cf0 = (kx + kv * nw) * on * region * d
                 if REF[0]:
@@ -81,7 +96,7 @@ class Sim:
                 c = np.zeros(N)
                 c[:nz] = b * cf0
                 M[nz, 0] = on if REF[0] else 1
-                M[nz + 1, 0] = nw * on
+                M[nz + 1, :] += nw * on * xi
                 M[nz + 1, nz + 1] = -nw
                 c[nz + 1] = -nw * on * region * d
                 if REF[0]:
@@ -113,7 +128,8 @@ class Sim:
         one_s = None
         per = int(round(period / self.dt))
         for k in range(int(round(duration / self.dt))):
-            region = np.where(X[0] > self.d, 2, np.where(X[0] < -self.d, 0, 1))
+            xi = X[0] + self.tau * X[2]
+            region = np.where(xi > self.d, 2, np.where(xi < -self.d, 0, 1))
             f = np.einsum("ij,ji->i", self.cfs[region], X) + self.cf0s[region]
             m = np.where(f > 0, region, region + 3)
             X = np.einsum("sij,js->is", self.Ads[m], X) + (
@@ -147,24 +163,96 @@ def summary(label, one, ang, hand, fmax, ev):
            fmax.max(), ev), flush=True)
 
 
+def design_cost(lin, w, wall, seeds, duration, hand_max):
+    try:
+        K = lqr(lin, w)
+    except (np.linalg.LinAlgError, ValueError):
+        return 1e6, None
+    sim = Sim(lin, K, wall)
+    ev = sim.slowest()
+    if ev > -0.01:
+        return 1000 + ev, None
+    one, ang, hand, fmax = sim.run(seeds, duration)
+    if not np.all(np.isfinite(ang)) or ang.max() > 30:
+        return 500, None
+    med, p95 = np.median(one), np.percentile(one, 95)
+    cost = med + 0.5 * p95 + 100 * max(0, hand.max() - hand_max) + 0.02 * max(0, fmax.max() - 100)
+    return cost, (one, ang, hand, fmax, ev)
+
+
+def optimise(lin, w0, wall0, seeds, duration, hand_max, maxfev):
+    best = [math.inf, w0, wall0]
+
+    def cost(p):
+        e = [math.exp(v) for v in p]
+        w, wall = e[:4] + [w0[4]], e[4:8]
+        c, _ = design_cost(lin, w, wall, seeds, duration, hand_max)
+        if c < best[0]:
+            best[:] = [c, w, wall]
+        return c
+
+    so.minimize(cost, [math.log(v) for v in w0[:4] + wall0[:4]], method="Nelder-Mead",
+                options=dict(maxfev=maxfev, xatol=1e-3, fatol=1e-4, adaptive=True))
+    return best[1], best[2]
+
+
+PID_DEFAULTS = [326.225, 865.152, 202.913, 996.96, 0.25041, 0.0696765, 0.328925, 3.76975,
+                0.0365463, 0.270782, 0.0856564, 11.8986]
+
+
+def pid_pareto(lins, samples, spread, seeds, duration):
+    rng = np.random.default_rng(2012)
+    scored = []
+    for k in range(samples + 1):
+        x = list(PID_DEFAULTS) if k == 0 else [
+            v * 10 ** rng.uniform(-spread, spread) for v in PID_DEFAULTS]
+        sim = lp.ReachSim(lins, x[:8], x[8:])
+        if sim.slowest_mode() > -0.01:
+            continue
+        one = sim.run(seeds, 1.0)[0]
+        angle, fwd, back, _, _ = sim.run(seeds, duration)
+        if not np.all(np.isfinite(angle)) or angle.max() > 30:
+            continue
+        hand = np.maximum(fwd, back).max()
+        scored.append((np.median(one), np.percentile(one, 95), hand, x))
+    front = [c for c in scored if not any(
+        o[0] <= c[0] and o[2] <= c[2] and o is not c for o in scored)]
+    print("PID front (%d of %d samples stable and balanced), seeds %d-%d, linear:" %
+          (len(scored), samples + 1, seeds[0], seeds[-1]))
+    for med, p95, hand, x in sorted(front, key=lambda c: c[0]):
+        print("  1 s median %.3f deg, 95th percentile %.3f deg; %g s hand %.4f m; --gains %s "
+              "--reach %s" % (med, p95, duration, hand, ",".join("%.6g" % v for v in x[:8]),
+                              ",".join("%.6g" % v for v in x[8:])))
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--sinew", default=os.path.join(lp.ROOT, "build", "sinew"))
     p.add_argument("--lib", default=os.path.join(lp.ROOT, "build", "libsinew.so"))
-    p.add_argument("--weights", default="0.1,0.02,0.5,0.1,30")
-    p.add_argument("--wall", default="0.08,400,200,10")
+    p.add_argument("--weights", default="0.59183,0.0078428,0.52793,0.079031,40")
+    p.add_argument("--wall", default="0.043002,0.83212,0.013065,3.7932")
     p.add_argument("--seeds", default="1-50")
     p.add_argument("--duration", type=float, default=10.0)
+    p.add_argument("--optimise", type=int, default=0, metavar="MAXFEV")
+    p.add_argument("--hand-max", type=float, default=0.13)
+    p.add_argument("--pid-pareto", type=int, default=0, metavar="N")
+    p.add_argument("--spread", type=float, default=0.3)
     a = p.parse_args()
     lins = lp.linearise(a.lib, 0.024, a.sinew)
     lin = lins["mean"]
     lo, hi = (int(v) for v in a.seeds.split("-"))
     seeds = list(range(lo, hi + 1))
+    if a.pid_pareto:
+        return pid_pareto(lins, a.pid_pareto, a.spread, seeds, a.duration)
     w = [float(v) for v in a.weights.split(",")]
     wall = [float(v) for v in a.wall.split(",")]
+    if a.optimise:
+        w, wall = optimise(lin, w, wall, seeds, a.duration, a.hand_max, a.optimise)
     K, ev, one, ang, hand, fmax = evaluate(lin, w, wall, seeds, a.duration)
-    print("K", ",".join("%.6g" % v for v in K))
-    summary("weights %s wall %s" % (a.weights, a.wall), one, ang, hand, fmax, ev)
+    summary("weights %s wall %s" % (",".join("%.6g" % v for v in w),
+                                    ",".join("%.6g" % v for v in wall)), one, ang, hand, fmax, ev)
+    print("LQR " + ",".join("%.6g" % v for v in K))
+    print("WALL " + ",".join("%.6g" % v for v in wall[:4]))
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@
 #include "plant/instance.h"
 #include "plant/load_options.h"
 #include "pole_demo.h"
+#include "pole_stats.h"
 
 using namespace sinew::stub;
 
@@ -33,9 +34,11 @@ class ClosedLoop : public ::testing::Test {
         prepare_pole_setup(*setup_, std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim", "");
     }
     static void TearDownTestSuite() { setup_.reset(); }
+    // The paper's PID cascade: the figures below are its (docs/closed_loop.md).
     static PoleDemoOptions options() {
         PoleDemoOptions o;
         o.sfunction = SINEW_STUB_SFUNCTION;
+        o.controller = PoleController::Pid;
         return o;
     }
     static std::unique_ptr<PoleSetup> setup_;
@@ -126,6 +129,7 @@ namespace {
 void five_seconds_balanced(const PoleSetup &setup, unsigned seed) {
     PoleDemoOptions o;
     o.sfunction = SINEW_STUB_SFUNCTION;
+    o.controller = PoleController::Pid;
     o.duration = 5;
     o.seed = seed;
     o.stop_angle_deg = 30;  // a fall fails the test; its aftermath need not be run
@@ -299,4 +303,97 @@ TEST_F(ClosedLoop, CvodeSolversKeepTheHandOnItsLine) {
         EXPECT_LT(r.max_line_drift, kLineDriftTol);
         EXPECT_LT(r.max_pole_angle_deg, kPaperMaxAngleDeg);
     }
+}
+
+namespace {
+
+// What docs/closed_loop.md reports for 20 validation seeds (51-70, never used in tuning), 1 s
+// each, with the demo's default controller, as bounds a little above the figures measured.
+constexpr double kValidationMedianBoundDeg = 2.5;
+constexpr double kValidationWorstBoundDeg = 8.0;
+
+}  // namespace
+
+TEST_F(ClosedLoop, TwentyValidationSeedsOfTheDefaultControllerInTwoThreads) {
+    PoleDemoOptions o;
+    o.sfunction = SINEW_STUB_SFUNCTION;
+    SeedRange seeds;
+    seeds.first = 51;
+    seeds.last = 70;
+    const std::vector<PoleSeedRun> runs = run_pole_seeds(o, *setup_, seeds, 2);
+    const PoleSeedStatistics s = pole_seed_statistics(runs);
+    std::printf(
+        "seeds 51-70, 1 s, controller %s: median %.4f deg, 95th percentile %.4f deg, worst %.4f "
+        "deg (seed %llu), hand %.4f m, fell %d (the issue's targets: median < 1.19 deg, 95th "
+        "percentile < 2 deg)\n",
+        pole_controller_name(o.controller), s.median_angle_deg, s.p95_angle_deg, s.worst_angle_deg,
+        static_cast<unsigned long long>(s.worst_angle_seed), s.max_hand_excursion, s.fell);
+    ASSERT_EQ(s.runs, 20u);
+    EXPECT_EQ(s.failed, 0);
+    EXPECT_EQ(s.fell, 0);
+    EXPECT_LT(s.median_angle_deg, kValidationMedianBoundDeg);
+    EXPECT_LT(s.worst_angle_deg, kValidationWorstBoundDeg);
+    // The threads change nothing: a seed run alone gives the same figure, to the last bit.
+    o.seed = runs[7].seed;
+    EXPECT_EQ(run_pole_demo(o, *setup_).max_pole_angle_deg, runs[7].max_pole_angle_deg);
+}
+
+TEST_F(ClosedLoop, WithoutPushesTheLqrHoldsTheStartStill) {
+    // The LQR's offset cancels its state feedback at the start: no pushes, no command, no
+    // motion (a wrong offset would be a steady hand force that leans the pole).
+    PoleDemoOptions o = options();
+    o.controller = PoleController::Lqr;
+    o.amplitude = 0;
+    o.duration = 0.5;
+    const PoleDemoResult r = run_pole_demo(o, *setup_);
+    std::printf("LQR, no pushes, 0.5 s: largest pole angle %.3e deg, hand %.3e m\n",
+                r.max_pole_angle_deg, r.max_hand_excursion);
+    EXPECT_DOUBLE_EQ(r.t.back(), 0.5);
+    EXPECT_LT(r.max_pole_angle_deg, 0.01);
+    EXPECT_LT(r.max_hand_excursion, 1e-4);
+}
+
+TEST_F(ClosedLoop, TheLqrCoordinatesAreThePoleAngleAndTheHandOffset) {
+    // z = R (y - y0): the angle row is the pole_tilt sum, the hand row the wrist's x.
+    const PoleSetup &s = *setup_;
+    const size_t ny = s.y0.size();
+    ASSERT_EQ(ny, s.state_names.size() + 3);
+    ASSERT_EQ(s.reduced_map.size(), kPoleLqrStates * ny);
+    std::vector<double> y = s.y0;
+    y[0] += 0.01;                     // shoulder
+    y[s.state_names.size()] += 0.02;  // wrist x
+    double angle = 0, hand = 0;
+    for (size_t j = 0; j < ny; ++j) {
+        angle += s.reduced_map[ny + j] * (y[j] - s.y0[j]);
+        hand += s.reduced_map[j] * (y[j] - s.y0[j]);
+    }
+    EXPECT_NEAR(angle, 0.01, 1e-15);
+    EXPECT_NEAR(hand, 0.02, 1e-15);
+}
+
+TEST(PoleSeedStatistics, QuantilesRangesAndCounts) {
+    EXPECT_DOUBLE_EQ(quantile({4, 1, 3, 2}, 0.5), 2.5);
+    EXPECT_NEAR(quantile({4, 1, 3, 2}, 0.95), 3.85, 1e-12);
+    EXPECT_DOUBLE_EQ(quantile({7}, 0.95), 7);
+    const SeedRange r = parse_seed_range("51-250");
+    EXPECT_EQ(r.first, 51u);
+    EXPECT_EQ(r.size(), 200u);
+    EXPECT_EQ(parse_seed_range("9").size(), 1u);
+    EXPECT_THROW(parse_seed_range("9-3"), HostError);
+    EXPECT_THROW(parse_seed_range("a-3"), HostError);
+    EXPECT_THROW(parse_seed_range("-3"), HostError);
+    std::vector<PoleSeedRun> runs(3);
+    for (size_t i = 0; i < 3; ++i) {
+        runs[i].seed = 10 + i;
+        runs[i].max_pole_angle_deg = 1.0 + static_cast<double>(i * i);
+        runs[i].max_hand_excursion = 0.1 - 0.01 * static_cast<double>(i);
+    }
+    runs[2].fell = true;
+    const PoleSeedStatistics s = pole_seed_statistics(runs);
+    EXPECT_DOUBLE_EQ(s.median_angle_deg, 2.0);
+    EXPECT_DOUBLE_EQ(s.worst_angle_deg, 5.0);
+    EXPECT_EQ(s.worst_angle_seed, 12u);
+    EXPECT_DOUBLE_EQ(s.max_hand_excursion, 0.1);
+    EXPECT_EQ(s.max_hand_seed, 10u);
+    EXPECT_EQ(s.fell, 1);
 }

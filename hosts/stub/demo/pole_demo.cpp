@@ -136,7 +136,15 @@ PoleGains default_pole_gains() {
 PoleLqrGains default_pole_lqr_gains() {
     // docs/closed_loop.md, "LQR": bench/design_pole_lqr.py, then sinew tune pole --controller lqr.
     PoleLqrGains g;
-    g.k = std::vector<double>(kPoleLqrStates, 0.0);
+    // N per unit of: hand offset (m), pole angle (rad), their speeds (m/s, rad/s), the six
+    // activations, the six fiber lengths (m), in the model's muscle order.
+    g.k = {-3895.23, 4775.77,  -1016.8, 379.842,  -43.2112, 46.2614, 46.2828, -39.5452,
+           -45.0003, -80.7512, 2273.74, -10008.1, -9828.12, 2659.84, 2570.05, 6806.51};
+    g.k_integral = -642.568;  // N/(m s)
+    g.wall_d = 0.0379992;     // m
+    g.wall_kp = 0.836493;     // rad/m
+    g.wall_kd = 0.0122471;    // rad s/m
+    g.wall_n = 3.7838;        // 1/s
     return g;
 }
 

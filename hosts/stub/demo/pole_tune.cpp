@@ -46,7 +46,7 @@ const sinew::cli::Command &tune_command() {
             return o;
         };
         cmd.options = {
-            opt("samples", Kind::Integer, "N", "samples besides the centre", "6", 0, 10000),
+            opt("samples", Kind::Integer, "N", "samples besides the centre", "4", 0, 10000),
             opt("spread", Kind::Number, "S",
                 "log10 spread of a sample's parameters around the centre", "0.05", 0, 2),
             opt("sampling-seed", Kind::Integer, "N", "seed of the samples", "2012", 0),
@@ -124,7 +124,7 @@ int tune(const sinew::cli::Args &a) {
     }
     if (tuning.first <= validation.last && validation.first <= tuning.last)
         throw sinew::cli::UsageError("the tuning and validation seeds overlap");
-    const int samples = a.integer("samples", 6);
+    const int samples = a.integer("samples", 4);
     const double spread = a.number("spread", 0.05), long_duration = a.number("long-duration", 10);
     const unsigned hw = std::thread::hardware_concurrency();
     const int jobs = a.integer("jobs", hw == 0 ? 1 : static_cast<int>(std::min(hw, 8u)));
