@@ -133,8 +133,8 @@ PoleGains default_pole_gains() {
     return g;
 }
 
-PoleLqrGains default_pole_lqr_gains() {
-    // docs/closed_loop.md, "LQR": bench/design_pole_lqr.py, then sinew tune pole --controller lqr.
+PoleLqrGains pole_lqr_linear_design() {
+    // docs/closed_loop.md, "LQR": bench/design_pole_lqr.py --optimise 150.
     PoleLqrGains g;
     // N per unit of: hand offset (m), pole angle (rad), their speeds (m/s, rad/s), the six
     // activations, the six fiber lengths (m), in the model's muscle order.
@@ -145,6 +145,12 @@ PoleLqrGains default_pole_lqr_gains() {
     g.wall_kp = 0.836493;     // rad/m
     g.wall_kd = 0.0122471;    // rad s/m
     g.wall_n = 3.7838;        // 1/s
+    return g;
+}
+
+PoleLqrGains default_pole_lqr_gains() {
+    // docs/closed_loop.md, "Tuning": sinew tune pole --controller lqr from the linear design.
+    PoleLqrGains g = pole_lqr_linear_design();
     return g;
 }
 

@@ -42,7 +42,10 @@ struct PoleLqrGains {
     double wall_d = 0.1, wall_kp = 0, wall_kd = 0, wall_n = 10;
 };
 constexpr size_t kPoleLqrStates = 16;
+// The demo's gains: sinew tune pole --controller lqr, started from the linear design.
 PoleLqrGains default_pole_lqr_gains();
+// The linear design (bench/design_pole_lqr.py), the tuning's centre.
+PoleLqrGains pole_lqr_linear_design();
 
 enum class PoleController { Pid, Lqr, Off };
 // "pid", "lqr", "off"; parse_pole_controller throws HostError naming the allowed ones.

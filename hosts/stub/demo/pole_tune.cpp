@@ -110,6 +110,7 @@ int tune(const sinew::cli::Args &a) {
     if (a.positional[0] != "pole")
         throw sinew::cli::UsageError("the only tuning is 'pole', got '" + a.positional[0] + "'");
     PoleDemoOptions o;
+    o.lqr = pole_lqr_linear_design();  // the centre, unless --lqr-gains or --wall say otherwise
     std::string model = bundled_file("models/arm26_pole.osim");
     apply_pole_run_options(a, o, model);
     if (o.controller == PoleController::Off)
