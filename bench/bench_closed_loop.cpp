@@ -44,6 +44,7 @@ int main(int argc, char **argv) {
         PoleDemoResult last;
         for (int i = 0; i < runs; ++i) {
             PoleDemoOptions o;
+            o.controller = PoleController::Pid;  // docs/closed_loop.md's speed figures are its
             o.duration = c.duration;
             o.solver.kind = c.kind;
             o.sfunction = SINEW_STUB_SFUNCTION;
@@ -69,6 +70,7 @@ int main(int argc, char **argv) {
     for (int per_push = 2; per_push <= 10; ++per_push) {
         const double h = 0.01 / per_push;
         PoleDemoOptions o;
+        o.controller = PoleController::Pid;
         o.solver.kind = SolverKind::Rk4;
         o.solver.fixed_step = h;
         o.sfunction = SINEW_STUB_SFUNCTION;

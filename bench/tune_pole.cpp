@@ -50,6 +50,7 @@ Score score(const PoleSetup &setup, const PoleGains &g, double duration,
     worst.value = -1;
     for (unsigned seed : seeds) {
         PoleDemoOptions o;
+        o.controller = PoleController::Pid;  // this search tunes the PID's gains
         o.duration = duration;
         o.seed = seed;
         o.gains = g;

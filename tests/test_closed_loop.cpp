@@ -309,8 +309,8 @@ namespace {
 
 // What docs/closed_loop.md reports for 20 validation seeds (51-70, never used in tuning), 1 s
 // each, with the demo's default controller, as bounds a little above the figures measured.
-constexpr double kValidationMedianBoundDeg = 2.5;
-constexpr double kValidationWorstBoundDeg = 8.0;
+constexpr double kValidationMedianBoundDeg = 2.4;  // measured 2.213 (LQR)
+constexpr double kValidationWorstBoundDeg = 11.0;  // measured 10.380 (seed 62)
 
 }  // namespace
 

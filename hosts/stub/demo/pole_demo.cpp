@@ -150,7 +150,12 @@ PoleLqrGains pole_lqr_linear_design() {
 
 PoleLqrGains default_pole_lqr_gains() {
     // docs/closed_loop.md, "Tuning": sinew tune pole --controller lqr from the linear design.
+    // Its best sample (3 of 4) changed the wall alone.
     PoleLqrGains g = pole_lqr_linear_design();
+    g.wall_d = 0.0418332;
+    g.wall_kp = 0.820161;
+    g.wall_kd = 0.0125899;
+    g.wall_n = 3.68045;
     return g;
 }
 
