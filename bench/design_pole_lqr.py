@@ -5,11 +5,12 @@ The plant is bench/linearize_pole.py's: z = (hand x along the line, pole angle f
 their speeds, six activations, six fiber lengths), the hand force command f entering through the
 demo's signed gain matrix (push column for f > 0, pull column for f < 0). The controller:
 
-  f = -K [z; int x]  -  wall(x),   wall = PD (filtered) on dz = x - clamp(x, -d, d)
+  f = -K [z; int x] + K_angle theta_wall,   theta_wall = PD (filtered) on dz = x - clamp(x, -d, d)
 
 K is the LQR gain of (z, int x) for the mean of the two columns, weights
 Q = diag(1/hand^2, 1/angle^2, 0, 1/speed^2 (angle speed), 0..., 1/int^2), R = 1/force^2.
-The wall pulls the hand back once it is farther than d from its start.
+The wall (a pole-angle setpoint, rad/m) pulls the hand back once it is farther than d from its
+start.
 
 Linear runs replay the stub host's pushes (1 ms exact steps, the column and the wall's region
 chosen from the state at each step's start), all seeds at once.
@@ -58,49 +59,36 @@ def lqr(lin, w):
     return (np.linalg.solve(R, Bs.T @ S)).ravel()  # f = -K [z; int x]
 
 
-REF = [False]
-
-
 class Sim:
     """X = (z, int x, wall filter s); f = c . X + c0 per (column, region)."""
 
     def __init__(self, lin, K, wall, dt=1e-3):
         d, kw, kwd, nw = wall[:4]
-        tau = wall[4] if len(wall) > 4 else 0.0  # the wall sees the hand tau s ahead
         A = lin["A"]
         nz = A.shape[0]
         N = nz + 2
-        self.d, self.dt, self.tau = d, dt, tau
+        self.d, self.dt = d, dt
         Ads, bds, cds, cfs, cf0s, self.As = [], [], [], [], [], []
         for b in (lin["Bp"], lin["Bn"]):
             for region in (-1, 0, 1):
                 on = 0.0 if region == 0 else 1.0
                 # dz = on * (x - region d); wall force = -(kw + kwd nw) dz + kwd nw s
-                # the wall scales the LQR's hand gains: kw K_x on dz, kwd K_v on its
-                # filtered derivative
+                # the wall: a pole-angle setpoint kw dz + kwd D(dz), through K's angle gain
                 kx, kv = -K[1] * kw, -K[1] * kwd
-                xi = np.zeros(N)  # what the dead zone acts on: x + tau x'
-                xi[0], xi[2] = 1.0, tau
                 cf = np.zeros(N)
                 cf[:nz + 1] = -K
-                if REF[0]:  # the LQR sees the hand's offset beyond the dead zone, not x
-                    cf[0] = -K[0] * on
-                cf -= (kx + kv * nw) * on * xi
+                cf[0] -= (kx + kv * nw) * on
                 cf[nz + 1] += kv * nw
                 cf0 = (kx + kv * nw) * on * region * d
-                if REF[0]:
-                    cf0 += K[0] * on * region * d
                 M = np.zeros((N, N))
                 M[:nz, :nz] = A
                 M[:nz, :] += np.outer(b, cf)
                 c = np.zeros(N)
                 c[:nz] = b * cf0
-                M[nz, 0] = on if REF[0] else 1
-                M[nz + 1, :] += nw * on * xi
+                M[nz, 0] = 1
+                M[nz + 1, 0] = nw * on
                 M[nz + 1, nz + 1] = -nw
                 c[nz + 1] = -nw * on * region * d
-                if REF[0]:
-                    c[nz] = -on * region * d
                 bd = np.zeros(N)
                 bd[:nz] = lin["Bd"]
                 E = np.zeros((N + 2, N + 2))
@@ -128,8 +116,7 @@ class Sim:
         one_s = None
         per = int(round(period / self.dt))
         for k in range(int(round(duration / self.dt))):
-            xi = X[0] + self.tau * X[2]
-            region = np.where(xi > self.d, 2, np.where(xi < -self.d, 0, 1))
+            region = np.where(X[0] > self.d, 2, np.where(X[0] < -self.d, 0, 1))
             f = np.einsum("ij,ji->i", self.cfs[region], X) + self.cf0s[region]
             m = np.where(f > 0, region, region + 3)
             X = np.einsum("sij,js->is", self.Ads[m], X) + (
