@@ -307,10 +307,12 @@ TEST_F(ClosedLoop, CvodeSolversKeepTheHandOnItsLine) {
 
 namespace {
 
-// What docs/closed_loop.md reports for 20 validation seeds (51-70, never used in tuning), 1 s
-// each, with the demo's default controller, as bounds a little above the figures measured.
-constexpr double kValidationMedianBoundDeg = 2.4;  // measured 2.213 (LQR)
-constexpr double kValidationWorstBoundDeg = 11.0;  // measured 10.380 (seed 62)
+// 20 validation seeds (51-70, never used in tuning), 1 s each, with the demo's default
+// controller: bounds a little above the figures measured. The targets (median below
+// 1.19 deg, 95th percentile below 2 deg) are not met by any controller here
+// (docs/closed_loop.md, "PID's front").
+constexpr double kValidationMedianBoundDeg = 2.9;  // measured 2.694 (PID)
+constexpr double kValidationWorstBoundDeg = 11.2;  // measured 10.611 (seed 62)
 
 }  // namespace
 

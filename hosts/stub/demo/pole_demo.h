@@ -104,9 +104,9 @@ struct PoleDemoOptions {
     std::uint64_t seed = 1;
     double amplitude = 30.0;  // the push is uniform in [-amplitude, amplitude] N
     double period = 0.01;     // a new push every period (s)
-    // Lqr (docs/closed_loop.md, "Which controller is the default"); Pid: the paper's cascade;
-    // Off: the baseline excitations alone.
-    PoleController controller = PoleController::Lqr;
+    // Pid: the paper's cascade (docs/closed_loop.md, "Which controller is the default");
+    // Lqr: the state feedback; Off: the baseline excitations alone.
+    PoleController controller = PoleController::Pid;
     bool hand_loop = true;  // PID: the outer loop on hand position
     PoleGains gains = default_pole_gains();
     PoleLqrGains lqr = default_pole_lqr_gains();
