@@ -12,6 +12,8 @@ extern "C" {
 int sinew_stub_simulate_main(int argc, char **argv);
 // `sinew demo pole`: the closed-loop pole balance (hosts/stub/demo/pole_demo.cpp).
 int sinew_stub_demo_main(int argc, char **argv);
+// `sinew tune pole`: the pole controllers' seeded tuning (hosts/stub/demo/pole_tune.cpp).
+int sinew_stub_tune_main(int argc, char **argv);
 
 #ifdef __cplusplus
 }
