@@ -167,6 +167,7 @@ target_link_libraries(sinew_cli PRIVATE sinew_stubhost SUNDIALS::cvode SUNDIALS:
 add_dependencies(sinew_cli sinew_sfun)
 target_link_libraries(sinew_cli PRIVATE sinew_stub_demo)
 sinew_stub_sundials_first(sinew_cli)
+add_subdirectory(src/sweep)  # `sinew sweep` and sinew-sweep-mpi
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/fmu/CMakeLists.txt)
   add_subdirectory(src/fmu)
 endif()

@@ -93,6 +93,12 @@ SINEW_API sinew_status sinew_model_load(const char *path, sinew_model **out, cha
  *   strict=off|on               on: an element the model file's element type does not define (a
  *                               typo) fails the load; off (default): a warning, see
  *                               sinew_model_num_warnings
+ *   set=ELEMENT.PROPERTY=VALUE  replace a property before the build; may be given repeatedly:
+ *                               a force's property (BIClong.max_isometric_force=600, a curve's
+ *                               as BIClong.ActiveForceLengthCurve.minimum_value), a coordinate's
+ *                               default_value, default_speed, range_min, range_max, clamped,
+ *                               locked, a body's mass; an unknown element or property, or a
+ *                               value that is not a number (true/false for flags), is an ERROR
  *   outputs=LIST                the outputs, comma separated groups and names, in that order:
  *                                 states (default)  every state
  *                                 coordinates       the generalized coordinates q

@@ -28,10 +28,12 @@ from ._version import __version__
 from .controls import (ControlSet, ControlsWarning, read_control_set, read_control_table,
                        read_controls)
 from .storage import StoTable, read_sto, write_sto
+from .sweep import plot_sweep, read_sweep
 
 __all__ = ["Model", "Instance", "SinewError", "SinewDiscard", "SinewWarning", "ControlSet",
            "ControlsWarning", "read_control_set", "read_control_table", "read_controls",
-           "StoTable", "read_sto", "write_sto", "simulate", "Result", "UnknownName", "version",
+           "StoTable", "read_sto", "write_sto", "read_sweep", "plot_sweep", "simulate", "Result",
+           "UnknownName", "version",
            "find_library", "library_path", "__version__",
            "OK", "WARNING", "DISCARD", "ERROR", "FATAL"]
 

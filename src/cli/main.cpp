@@ -18,6 +18,8 @@
 #include "model/error.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
+#include "sweep/sweep_command.h"
+#include "sweep/sweep_mpi_launch.h"
 #include "tools/export_fmu.h"
 #include "tools/export_urdf.h"
 #include "tools/forward_tool.h"
@@ -218,9 +220,28 @@ const Command &view_command() {
     return c;
 }
 
+const Command &sweep_command() {
+    static const Command c{
+        "sweep",
+        "SPEC.json",
+        "many runs (pole demo, forward, diagram) over varied values, one CSV row each "
+        "(docs/sweeps.md)",
+        1,
+        1,
+        {number("workers", "N", "worker threads", "the number of cores", 1, false, 4096,
+                Kind::Integer),
+         text("output", "FILE.csv", "the results table", "the spec's \"output\""),
+         text("sto-dir", "DIR", "also keep each run's .sto files there", "the spec's \"sto_dir\""),
+         flag("resume", "keep the table's rows and make only the runs it lacks"),
+         flag("quiet", "no progress on stderr")},
+        "Under mpirun (Open MPI) the same command runs one worker per rank, rank 0 handing out\n"
+        "runs and writing the table: mpirun -np N [--hostfile H] sinew sweep SPEC.json\n"};
+    return c;
+}
+
 std::vector<const Command *> own_commands() {
-    return {&forward_command(), &info_command(),       &compare_command(),
-            &analyze_command(), &static_opt_command(), &view_command()};
+    return {&forward_command(),    &info_command(), &compare_command(), &analyze_command(),
+            &static_opt_command(), &view_command(), &sweep_command()};
 }
 
 std::string overview() {
@@ -459,6 +480,18 @@ int cmd_compare(const sinew::cli::Args &a) {
     return 0;
 }
 
+int cmd_sweep(const sinew::cli::Args &a) {
+    sinew::sweep::SweepOptions o;
+    o.spec = a.positional[0];
+    if (auto v = a.text("output")) o.output = *v;
+    if (auto v = a.text("sto-dir")) o.sto_dir = *v;
+    o.workers = a.integer("workers", 0);
+    o.resume = a.has("resume");
+    o.quiet = a.has("quiet");
+    if (sinew::sweep::under_mpirun()) return sinew::sweep::exec_mpi_sweep(o);
+    return sinew::sweep::run_local(o);
+}
+
 using Handler = int (*)(const sinew::cli::Args &);
 
 Handler handler_of(const std::string &name) {
@@ -468,6 +501,7 @@ Handler handler_of(const std::string &name) {
     if (name == "analyze") return cmd_analyze;
     if (name == "static-opt") return cmd_static_opt;
     if (name == "view") return cmd_view;
+    if (name == "sweep") return cmd_sweep;
     return nullptr;
 }
 

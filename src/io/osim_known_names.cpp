@@ -329,4 +329,10 @@ bool has_known_children(const std::string &type) {
     return table().count(type) > 0;
 }
 
+std::vector<std::string> read_children(const std::string &type) {
+    const auto it = table().find(type);
+    if (it == table().end()) return {};
+    return {it->second.read.begin(), it->second.read.end()};
+}
+
 }  // namespace sinew::osimnames

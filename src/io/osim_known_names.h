@@ -27,4 +27,8 @@ bool is_visual_element(const std::string &name);
 // Whether `type` has a list of known children (for tests).
 bool has_known_children(const std::string &type);
 
+// The children Sinew reads for `type` (empty for a type without a list): the properties a
+// `set=` load option may name on a force of that type.
+std::vector<std::string> read_children(const std::string &type);
+
 }  // namespace sinew::osimnames

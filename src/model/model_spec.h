@@ -249,6 +249,13 @@ struct ExternalLoadSpec {
     int num_inputs() const { return 3 + (point_is_input ? 3 : 0) + (has_torque ? 3 : 0); }
 };
 
+// One `set=ELEMENT.PROPERTY=VALUE` load option: a property of a force, coordinate or body
+// replaced before the build (apply_property_overrides in plant/load_options.h).
+struct PropertyOverride {
+    std::string path;   // ELEMENT.PROPERTY as given
+    std::string value;  // as given
+};
+
 struct LoadOptions {
     bool muscles = true;  // false: muscles are left out entirely
     // The model file's controllers: all built (unsupported types are an error), none
@@ -272,6 +279,7 @@ struct LoadOptions {
     // Unknown elements in the model file (and, in the forward tool, in the setup and states
     // files) are errors rather than warnings.
     bool strict = false;
+    std::vector<PropertyOverride> overrides;  // set=..., in the order given
 };
 
 }  // namespace sinew

@@ -1,9 +1,12 @@
 #include "plant/load_options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "io/io_text.h"
+#include "io/osim_known_names.h"
 #include "model/error.h"
 
 namespace sinew {
@@ -23,7 +26,134 @@ int choice(const std::string &key, const std::string &value, const char *first,
     throw Error("load options: " + key + " must be " + first + " or " + second + ", got '" + value +
                 "'");
 }
+// set=ELEMENT.PROPERTY=VALUE: both parts present.
+PropertyOverride parse_override(const std::string &text) {
+    const auto eq = text.find('=');
+    PropertyOverride o;
+    o.path = trim(text.substr(0, eq));
+    if (eq != std::string::npos) o.value = trim(text.substr(eq + 1));
+    if (eq == std::string::npos || o.path.find('.') == std::string::npos || o.value.empty())
+        throw Error("load options: set needs ELEMENT.PROPERTY=VALUE, got '" + text + "'");
+    return o;
+}
+
+std::string override_text(const PropertyOverride &o) {
+    return "load options: set=" + o.path + "=" + o.value;
+}
+
+double finite_number(const PropertyOverride &o) {
+    double v = 0;
+    if (!iotext::parse_double(o.value, v) || !std::isfinite(v))
+        throw Error(override_text(o) + ": '" + o.value + "' is not a finite number");
+    return v;
+}
+
+bool flag_value(const PropertyOverride &o) {
+    if (o.value == "true") return true;
+    if (o.value == "false") return false;
+    throw Error(override_text(o) + ": '" + o.value + "' must be true or false");
+}
+
+std::string joined(const std::vector<std::string> &names) {
+    std::string out;
+    for (const auto &n : names) out += (out.empty() ? "" : ", ") + n;
+    return out;
+}
+
+// A force property, or CURVE.PROPERTY of a curve the force type reads.
+bool force_reads(const std::string &type, const std::string &property) {
+    const auto dot = property.find('.');
+    const std::vector<std::string> known = osimnames::read_children(type);
+    const std::string head = property.substr(0, dot);
+    if (std::find(known.begin(), known.end(), head) == known.end()) return false;
+    if (dot == std::string::npos) return head != "GeometryPath";
+    const std::vector<std::string> inner = osimnames::read_children(head);
+    return std::find(inner.begin(), inner.end(), property.substr(dot + 1)) != inner.end();
+}
+
+void set_force_property(ForceSpec &f, const std::string &property, const PropertyOverride &o) {
+    if (!force_reads(f.type, property)) {
+        std::vector<std::string> known = osimnames::read_children(f.type);
+        known.erase(std::remove(known.begin(), known.end(), "GeometryPath"), known.end());
+        throw Error(override_text(o) + ": " + f.type + " '" + f.name + "' has no property '" +
+                    property + "'" + (known.empty() ? "" : " (known: " + joined(known) + ")"));
+    }
+    if (o.value != "true" && o.value != "false") finite_number(o);
+    f.properties[property] = o.value;
+}
+
+void set_coordinate_property(CoordinateSpec &c, const std::string &property,
+                             const PropertyOverride &o) {
+    if (property == "default_value") {
+        c.default_value = finite_number(o);
+    } else if (property == "default_speed") {
+        c.default_speed = finite_number(o);
+    } else if (property == "range_min") {
+        c.range_min = finite_number(o);
+    } else if (property == "range_max") {
+        c.range_max = finite_number(o);
+    } else if (property == "clamped") {
+        c.clamped = flag_value(o);
+    } else if (property == "locked") {
+        c.locked = flag_value(o);
+    } else {
+        throw Error(override_text(o) + ": coordinate '" + c.name + "' has no property '" +
+                    property +
+                    "' (known: default_value, default_speed, range_min, range_max, clamped, "
+                    "locked)");
+    }
+    if (!(c.range_min <= c.range_max))
+        throw Error(override_text(o) + ": coordinate '" + c.name + "' range_min " +
+                    std::to_string(c.range_min) + " is above range_max " +
+                    std::to_string(c.range_max));
+    if (c.clamped && (c.default_value < c.range_min || c.default_value > c.range_max))
+        throw Error(override_text(o) + ": coordinate '" + c.name + "' is clamped and its " +
+                    "default_value " + std::to_string(c.default_value) + " is outside [" +
+                    std::to_string(c.range_min) + ", " + std::to_string(c.range_max) + "]");
+}
+
+void set_body_property(BodySpec &b, const std::string &property, const PropertyOverride &o) {
+    if (property != "mass")
+        throw Error(override_text(o) + ": body '" + b.name + "' has no property '" + property +
+                    "' (known: mass)");
+    const double m = finite_number(o);
+    if (!(m > 0))
+        throw Error(override_text(o) + ": body '" + b.name + "' mass must be > 0, got '" +
+                    o.value + "'");
+    b.mass = m;
+}
+
+// Tries ELEMENT.PROPERTY split at each dot in turn (an element name may hold dots).
+bool apply_one(ModelSpec &spec, const PropertyOverride &o) {
+    for (auto dot = o.path.find('.'); dot != std::string::npos; dot = o.path.find('.', dot + 1)) {
+        const std::string element = o.path.substr(0, dot), property = o.path.substr(dot + 1);
+        if (property.empty()) break;
+        if (int f = spec.find_force(element); f >= 0) {
+            set_force_property(spec.forces[static_cast<std::size_t>(f)], property, o);
+            return true;
+        }
+        if (int c = spec.find_coordinate(element); c >= 0) {
+            set_coordinate_property(spec.coordinates[static_cast<std::size_t>(c)], property, o);
+            return true;
+        }
+        if (int b = spec.find_body(element); b > 0) {  // ground has no mass to set
+            set_body_property(spec.bodies[static_cast<std::size_t>(b)], property, o);
+            return true;
+        }
+    }
+    return false;
+}
+
 }  // namespace
+
+void apply_property_overrides(ModelSpec &spec, const LoadOptions &options) {
+    for (const PropertyOverride &o : options.overrides)
+        if (!apply_one(spec, o))
+            throw Error(override_text(o) + ": " +
+                        (spec.source_file.empty() ? std::string("the model") : spec.source_file) +
+                        " has no force, coordinate or body '" +
+                        o.path.substr(0, o.path.find('.')) + "'");
+}
 
 LoadOptions parse_load_options(const std::string &text) {
     LoadOptions o;
@@ -120,11 +250,13 @@ LoadOptions parse_load_options(const std::string &text) {
             o.strict = choice(key, value, "off", "on") == 1;
         } else if (key == "outputs") {
             o.outputs = value;
+        } else if (key == "set") {
+            o.overrides.push_back(parse_override(value));
         } else {
             throw Error("load options: unknown key '" + key +
                         "' (known: muscles, controllers, thelen, gravity, outputs, external_force, "
                         "cylinder_wrap, "
-                        "ellipsoid_wrap, dynamics, kinematics, strict)");
+                        "ellipsoid_wrap, dynamics, kinematics, strict, set)");
         }
     }
     return o;

@@ -6,6 +6,7 @@
 
 #include "model/error.h"
 #include "muscle/smooth_curves.h"
+#include "plant/load_options.h"
 #include "plant/muscle_force.h"
 #include "plant/simbody_build.h"
 #include "plant/spec_geometry.h"
@@ -148,6 +149,7 @@ std::shared_ptr<const Plant> Plant::build(const ModelSpec &spec, const LoadOptio
 Plant::Plant(const ModelSpec &spec, const LoadOptions &options)
     : spec_(spec), options_(options), matter_(system_), forces_(system_) {
     if (options_.override_gravity) spec_.gravity = options_.gravity;
+    apply_property_overrides(spec_, options_);  // set=... (plant/load_options.h)
     build_bodies_and_joints();
     build_muscles();
     build_controllers();
