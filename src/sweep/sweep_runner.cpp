@@ -1,6 +1,7 @@
 #include "sweep/sweep_runner.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -23,10 +24,11 @@ std::string joined(const std::vector<std::string> &items) {
     return out;
 }
 
+// The shortest text that reads back to the same double.
 std::string metric_text(double v) {
     char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
+    const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+    return std::string(buf, end);
 }
 
 // One line: the table holds one row per run.

@@ -1,5 +1,6 @@
 #include "sweep/sweep_spec.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -261,8 +262,8 @@ double draw(const Spec &s, const Variation &v, long sample) {
 std::string value_text(const Value &v) {
     if (v.is_text) return v.text;
     char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v.number);
-    return buf;
+    const auto end = std::to_chars(buf, buf + sizeof buf, v.number).ptr;  // shortest exact
+    return std::string(buf, end);
 }
 
 const char *run_kind_name(RunKind kind) {

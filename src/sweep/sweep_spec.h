@@ -17,7 +17,7 @@ struct Value {
     double number = 0;
     std::string text;
 };
-// As the table writes it: a number with 17 significant digits (it reads back bit for bit).
+// As the table writes it: a number in the shortest form that reads back bit for bit.
 std::string value_text(const Value &v);
 
 // One varied parameter: its values, or a seeded random draw per sample.
