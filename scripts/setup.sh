@@ -8,7 +8,8 @@ packages=(build-essential cmake pkg-config libsimbody-dev libsundials-dev libeig
           octave octave-dev scilab-cli scilab-full-bin  # hosts: MEX (mkoctfile), Xcos block
           libxml2-utils  # xmllint: the FMU description against the FMI schema
           locales  # localedef: the decimal-comma locale test
-          zlib1g-dev libjs-three chromium)  # sinew view: compressed meshes, three.js, its test
+          zlib1g-dev libjs-three chromium  # sinew view: compressed meshes, three.js, its test
+          nlohmann-json3-dev openmpi-bin libopenmpi-dev)  # sinew sweep: its spec, Open MPI
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

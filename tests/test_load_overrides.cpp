@@ -43,8 +43,8 @@ double state_default(const Plant &plant, const std::string &name) {
 }
 
 TEST(LoadOverrides, ParsesEachSetInOrder) {
-    const LoadOptions o =
-        sinew::parse_load_options("set=BIClong.max_isometric_force=600; set=r_elbow_flex.default_value=0.5");
+    const LoadOptions o = sinew::parse_load_options(
+        "set=BIClong.max_isometric_force=600; set=r_elbow_flex.default_value=0.5");
     ASSERT_EQ(o.overrides.size(), 2u);
     EXPECT_EQ(o.overrides[0].path, "BIClong.max_isometric_force");
     EXPECT_EQ(o.overrides[0].value, "600");
@@ -56,13 +56,16 @@ TEST(LoadOverrides, ParsesEachSetInOrder) {
 
 TEST(LoadOverrides, ReachThePlant) {
     const auto nominal = build("");
-    const auto changed = build("set=BIClong.max_isometric_force=600;set=r_elbow_flex.default_value=0.5");
+    const auto changed =
+        build("set=BIClong.max_isometric_force=600;set=r_elbow_flex.default_value=0.5");
     const int f = changed->spec().find_force("BIClong");
     ASSERT_GE(f, 0);
-    EXPECT_EQ(changed->spec().forces[static_cast<std::size_t>(f)].properties.at("max_isometric_force"),
-              "600");
-    EXPECT_NE(nominal->spec().forces[static_cast<std::size_t>(f)].properties.at("max_isometric_force"),
-              "600");
+    EXPECT_EQ(
+        changed->spec().forces[static_cast<std::size_t>(f)].properties.at("max_isometric_force"),
+        "600");
+    EXPECT_NE(
+        nominal->spec().forces[static_cast<std::size_t>(f)].properties.at("max_isometric_force"),
+        "600");
     EXPECT_EQ(state_default(*changed, "r_elbow_flex"), 0.5);
     EXPECT_NE(state_default(*nominal, "r_elbow_flex"), 0.5);
     // A body's mass and a Thelen property the file leaves at its default.

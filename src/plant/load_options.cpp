@@ -118,8 +118,8 @@ void set_body_property(BodySpec &b, const std::string &property, const PropertyO
                     "' (known: mass)");
     const double m = finite_number(o);
     if (!(m > 0))
-        throw Error(override_text(o) + ": body '" + b.name + "' mass must be > 0, got '" +
-                    o.value + "'");
+        throw Error(override_text(o) + ": body '" + b.name + "' mass must be > 0, got '" + o.value +
+                    "'");
     b.mass = m;
 }
 
@@ -151,8 +151,8 @@ void apply_property_overrides(ModelSpec &spec, const LoadOptions &options) {
         if (!apply_one(spec, o))
             throw Error(override_text(o) + ": " +
                         (spec.source_file.empty() ? std::string("the model") : spec.source_file) +
-                        " has no force, coordinate or body '" +
-                        o.path.substr(0, o.path.find('.')) + "'");
+                        " has no force, coordinate or body '" + o.path.substr(0, o.path.find('.')) +
+                        "'");
 }
 
 LoadOptions parse_load_options(const std::string &text) {

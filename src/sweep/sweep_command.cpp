@@ -115,9 +115,9 @@ int run_local(const SweepOptions &options) {
     const Plan plan = make_plan(options);
     const Runner runner(plan.spec);  // checks every run before any starts
     TableWriter table(plan.spec.output, table_header(plan.spec), options.resume);
-    const int workers = std::max(
-        1, std::min<int>(options.workers > 0 ? options.workers : default_workers(),
-                         static_cast<int>(std::max<std::size_t>(plan.pending.size(), 1))));
+    const int workers =
+        std::max(1, std::min<int>(options.workers > 0 ? options.workers : default_workers(),
+                                  static_cast<int>(std::max<std::size_t>(plan.pending.size(), 1))));
     if (!options.quiet)
         std::fprintf(stderr, "sweep: %ld runs (%ld to make) on %d worker thread%s -> %s\n",
                      plan.total, static_cast<long>(plan.pending.size()), workers,

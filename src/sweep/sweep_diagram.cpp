@@ -50,8 +50,9 @@ class DiagramRunner : public KindRunner {
                                      " has no ${" + name + "}");
         for (const auto &name : used)
             if (!given.count(name))
-                spec_error(spec, spec.diagram + " uses ${" + name + "}, which the spec does not "
-                                                                    "give (fixed or vary)");
+                spec_error(spec, spec.diagram + " uses ${" + name +
+                                     "}, which the spec does not "
+                                     "give (fixed or vary)");
         if (!spec.sto_dir.empty()) {
             std::error_code ec;
             std::filesystem::create_directories(spec.sto_dir, ec);
@@ -75,7 +76,8 @@ class DiagramRunner : public KindRunner {
             bool found = false;
             for (const auto &l : logs) found |= l == log;
             if (!found || r.column.find('.') == std::string::npos)
-                spec_error(spec, "metric '" + m + "': expected LOG.COLUMN with LOG a log block of " +
+                spec_error(spec, "metric '" + m +
+                                     "': expected LOG.COLUMN with LOG a log block of " +
                                      spec.diagram);
         }
         for (const auto &m : metrics_) {
@@ -129,7 +131,8 @@ class DiagramRunner : public KindRunner {
         std::string text = text_;
         auto replace = [&](const std::string &name, const std::string &value) {
             const std::string key = "${" + name + "}";
-            for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + value.size()))
+            for (auto at = text.find(key); at != std::string::npos;
+                 at = text.find(key, at + value.size()))
                 text.replace(at, key.size(), value);
         };
         for (const auto &[name, value] : values.values) replace(name, value_text(value));
@@ -145,7 +148,8 @@ class DiagramRunner : public KindRunner {
     // The final value or the largest |value| of a log block's column, from its rows.
     static double log_metric(const stub::Diagram &diagram, const MetricRef &m) {
         const auto dot = m.column.find('.');
-        const auto *log = dynamic_cast<const stub::LoggerBlock *>(diagram.find(m.column.substr(0, dot)));
+        const auto *log =
+            dynamic_cast<const stub::LoggerBlock *>(diagram.find(m.column.substr(0, dot)));
         if (log == nullptr) throw Error("metric " + m.name + ": no log block");
         Storage table;
         table.labels = {"time"};

@@ -22,7 +22,8 @@ struct ForwardParameter {
 
 const std::vector<ForwardParameter> &forward_parameters() {
     static const std::vector<ForwardParameter> p = {
-        {"initial_time", false, [](ForwardOptions &o, const Value &v) { o.initial_time = v.number; }},
+        {"initial_time", false,
+         [](ForwardOptions &o, const Value &v) { o.initial_time = v.number; }},
         {"final_time", false, [](ForwardOptions &o, const Value &v) { o.final_time = v.number; }},
         {"tolerance", false, [](ForwardOptions &o, const Value &v) { o.tolerance = v.number; }},
         {"max_step", false, [](ForwardOptions &o, const Value &v) { o.max_step = v.number; }},
@@ -103,7 +104,8 @@ class ForwardRunner : public KindRunner {
     void check_name(const std::string &name) const {
         if (find_parameter(name) || is_model_parameter(name)) return;
         std::string known;
-        for (const auto &p : forward_parameters()) known += std::string(known.empty() ? "" : ", ") + p.name;
+        for (const auto &p : forward_parameters())
+            known += std::string(known.empty() ? "" : ", ") + p.name;
         spec_error(spec_, "unknown parameter '" + name + "' for kind forward (known: " + known +
                               ", set:ELEMENT.PROPERTY)");
     }

@@ -20,7 +20,7 @@ using stub::PoleDemoOptions;
 
 struct PoleParameter {
     const char *name;
-    NumberRule rule;  // numbers
+    NumberRule rule;                 // numbers
     std::vector<std::string> words;  // words instead (on/off); solver: any solver name
     std::function<void(PoleDemoOptions &, double, const std::string &)> apply;
 };
@@ -54,30 +54,47 @@ NumberRule reltol_rule() {
     return r;
 }
 
-#define GAIN(field, rule)                                                                       \
-    PoleParameter {                                                                             \
-        #field, rule, {}, [](PoleDemoOptions &o, double x, const std::string &) { o.gains.field = x; } \
+#define GAIN(field, rule)                                                                     \
+    PoleParameter {                                                                           \
+#field, rule,                                                                         \
+            {}, [](PoleDemoOptions & o, double x, const std::string &) { o.gains.field = x; } \
     }
 
 const std::vector<PoleParameter> &pole_parameters() {
     static const std::vector<PoleParameter> p = {
         {"duration", positive(), {}, [](PoleDemoOptions &o, double x, auto &) { o.duration = x; }},
-        {"seed", seed_rule(), {},
+        {"seed",
+         seed_rule(),
+         {},
          [](PoleDemoOptions &o, double x, auto &) { o.seed = static_cast<std::uint64_t>(x); }},
-        {"amplitude", at_least_zero(), {},
+        {"amplitude",
+         at_least_zero(),
+         {},
          [](PoleDemoOptions &o, double x, auto &) { o.amplitude = x; }},
         {"period", positive(), {}, [](PoleDemoOptions &o, double x, auto &) { o.period = x; }},
-        {"controller", {}, {"on", "off"},
+        {"controller",
+         {},
+         {"on", "off"},
          [](PoleDemoOptions &o, double, auto &w) { o.controller = w == "on"; }},
-        {"hand_loop", {}, {"on", "off"},
+        {"hand_loop",
+         {},
+         {"on", "off"},
          [](PoleDemoOptions &o, double, auto &w) { o.hand_loop = w == "on"; }},
-        {"solver", {}, {"ode45", "ode4", "ode15s", "ode113"},
+        {"solver",
+         {},
+         {"ode45", "ode4", "ode15s", "ode113"},
          [](PoleDemoOptions &o, double, auto &w) { o.solver.kind = stub::parse_solver_kind(w); }},
-        {"reltol", reltol_rule(), {},
+        {"reltol",
+         reltol_rule(),
+         {},
          [](PoleDemoOptions &o, double x, auto &) { o.solver.reltol = x; }},
-        {"stop_angle", at_least_zero(), {},
+        {"stop_angle",
+         at_least_zero(),
+         {},
          [](PoleDemoOptions &o, double x, auto &) { o.stop_angle_deg = x; }},
-        {"cocontraction", at_least_zero(), {},
+        {"cocontraction",
+         at_least_zero(),
+         {},
          [](PoleDemoOptions &o, double x, auto &) { o.baseline_floor = x; }},
         GAIN(kp, any()),
         GAIN(ki, any()),
@@ -180,14 +197,13 @@ class PoleRunner : public KindRunner {
   private:
     void check_name(const std::string &name) const {
         if (find_parameter(name) || is_model_parameter(name)) return;
-        spec_error(spec_, "unknown parameter '" + name + "' for kind pole (known: " +
-                              [] {
-                                  std::string s;
-                                  for (const auto &p : known_parameters(RunKind::Pole))
-                                      s += (s.empty() ? "" : ", ") + p;
-                                  return s;
-                              }() +
-                              ")");
+        spec_error(
+            spec_, "unknown parameter '" + name + "' for kind pole (known: " + [] {
+                std::string s;
+                for (const auto &p : known_parameters(RunKind::Pole))
+                    s += (s.empty() ? "" : ", ") + p;
+                return s;
+            }() + ")");
     }
 
     PoleDemoOptions options(const RunValues &values) const {
@@ -210,8 +226,9 @@ class PoleRunner : public KindRunner {
         if (!given.empty()) floors.clear();
         for (const Value &v : given) floors.push_back(v.number);
         if (floors.size() > 1000)
-            spec_error(spec_, "parameter 'cocontraction' takes more than 1000 values (each needs "
-                              "its own static optimisation)");
+            spec_error(spec_,
+                       "parameter 'cocontraction' takes more than 1000 values (each needs "
+                       "its own static optimisation)");
         for (double f : floors) {
             if (setups_.count(f)) continue;
             auto s = std::make_unique<stub::PoleSetup>();

@@ -77,8 +77,8 @@ double checked_number(const Spec &spec, const std::string &name, const Value &v,
 std::string checked_word(const Spec &spec, const std::string &name, const Value &v,
                          const std::vector<std::string> &words) {
     if (!v.is_text || std::find(words.begin(), words.end(), v.text) == words.end())
-        spec_error(spec, "parameter '" + name + "' value '" + value_text(v) +
-                             "' is not one of " + joined(words));
+        spec_error(spec, "parameter '" + name + "' value '" + value_text(v) + "' is not one of " +
+                             joined(words));
     return v.text;
 }
 
@@ -127,21 +127,20 @@ void check_model_parameters(const Spec &spec, const std::string &model,
         bool drawn = false;
         for (const auto &v : spec.vary) drawn |= v.name == name && v.draw != Variation::Draw::None;
         if (drawn) {
-            auto [lo, hi] = std::minmax_element(values.begin(), values.end(), [](auto &a, auto &b) {
-                return a.number < b.number;
-            });
+            auto [lo, hi] = std::minmax_element(
+                values.begin(), values.end(), [](auto &a, auto &b) { return a.number < b.number; });
             values = {*lo, *hi};
         }
         for (const Value &v : values) {
             const std::string option =
                 "set=" + name.substr(sizeof kModelPrefix - 1) + "=" + value_text(v);
             try {
-                LoadOptions o = parse_load_options(base_options.empty() ? option
-                                                                        : base_options + ";" + option);
+                LoadOptions o =
+                    parse_load_options(base_options.empty() ? option : base_options + ";" + option);
                 Plant::build(model_spec, o);
             } catch (const std::exception &e) {
-                spec_error(spec, "parameter '" + name + "' value '" + value_text(v) +
-                                     "': " + e.what());
+                spec_error(spec,
+                           "parameter '" + name + "' value '" + value_text(v) + "': " + e.what());
             }
         }
     }
@@ -188,14 +187,16 @@ double table_metric(const MetricRef &m, const Storage &table, const Storage *ref
     if (m.kind == "final") return table.rows.back()[static_cast<std::size_t>(c)];
     if (m.kind == "max_abs") {
         double top = 0;
-        for (const auto &row : table.rows) top = std::max(top, std::fabs(row[static_cast<std::size_t>(c)]));
+        for (const auto &row : table.rows)
+            top = std::max(top, std::fabs(row[static_cast<std::size_t>(c)]));
         return top;
     }
     // rms: this column alone against the reference's, interpolated at the run's times.
     Storage mine;
     mine.labels = {"time", m.column};
     mine.in_degrees = table.in_degrees;
-    for (const auto &row : table.rows) mine.rows.push_back({row[0], row[static_cast<std::size_t>(c)]});
+    for (const auto &row : table.rows)
+        mine.rows.push_back({row[0], row[static_cast<std::size_t>(c)]});
     const StorageComparison cmp = compare_storages(mine, *reference);
     const ColumnDifference *d = cmp.find(m.column);
     if (d == nullptr || cmp.rows == 0)
@@ -212,8 +213,9 @@ std::string run_name(long index) {
 std::vector<std::string> known_metrics(RunKind kind) {
     switch (kind) {
         case RunKind::Pole:
-            return {"max_pole_angle", "max_hand_excursion", "max_line_drift", "fall_time",
-                    "evaluations",    "steps",              "rejected",       "wall_time"};
+            return {"max_pole_angle", "max_hand_excursion", "max_line_drift",
+                    "fall_time",      "evaluations",        "steps",
+                    "rejected",       "wall_time"};
         case RunKind::Forward:
             return {"evaluations", "steps", "wall_time"};
         case RunKind::Diagram:

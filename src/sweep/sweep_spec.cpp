@@ -83,8 +83,9 @@ void expand_grid(const Spec &s, const std::string &where, const std::vector<doub
                          std::to_string(count));
     const long n = static_cast<long>(count);
     for (long k = 0; k < n; ++k)
-        v.values.push_back(number_value(
-            n == 1 ? g[0] : g[0] + (g[1] - g[0]) * static_cast<double>(k) / static_cast<double>(n - 1)));
+        v.values.push_back(number_value(n == 1 ? g[0]
+                                               : g[0] + (g[1] - g[0]) * static_cast<double>(k) /
+                                                            static_cast<double>(n - 1)));
 }
 
 Variation variation_of(const Spec &s, const std::string &name, const Json &j) {
@@ -125,13 +126,13 @@ Variation variation_of(const Spec &s, const std::string &name, const Json &j) {
                              "' (known: list, range, grid, uniform, integers, normal)");
         }
     } else {
-        fail(s.path, where + ": expected an array of values or one of {\"list\": [...]}, "
-                             "{\"range\": [first, last, step]}, {\"grid\": [from, to, count]}, "
-                             "{\"uniform\": [lo, hi]}, {\"integers\": [lo, hi]}, "
-                             "{\"normal\": [mean, sd]}");
+        fail(s.path, where +
+                         ": expected an array of values or one of {\"list\": [...]}, "
+                         "{\"range\": [first, last, step]}, {\"grid\": [from, to, count]}, "
+                         "{\"uniform\": [lo, hi]}, {\"integers\": [lo, hi]}, "
+                         "{\"normal\": [mean, sd]}");
     }
-    if (v.draw == Variation::Draw::None && v.values.empty())
-        fail(s.path, where + ": no values");
+    if (v.draw == Variation::Draw::None && v.values.empty()) fail(s.path, where + ": no values");
     return v;
 }
 
@@ -159,8 +160,8 @@ void read_kind(Spec &s, const Json &j) {
 }
 
 long whole(const Spec &s, const Json &j, const char *key, double lo, double hi) {
-    if (!j.is_number() || j.get<double>() != std::floor(j.get<double>()) ||
-        j.get<double>() < lo || j.get<double>() > hi)
+    if (!j.is_number() || j.get<double>() != std::floor(j.get<double>()) || j.get<double>() < lo ||
+        j.get<double>() > hi)
         fail(s.path, std::string(key) + ": expected a whole number from " +
                          std::to_string(static_cast<long long>(lo)) + " to " +
                          std::to_string(static_cast<long long>(hi)) + ", got " + j.dump());
@@ -235,8 +236,9 @@ std::uint64_t name_hash(const std::string &name) {
 
 // A uniform number in [0, 1) for (seed, parameter, sample, stream).
 double unit(std::uint64_t seed, const std::string &name, long sample, int stream) {
-    const std::uint64_t x = mix(mix(mix(seed) ^ name_hash(name)) ^
-                                (static_cast<std::uint64_t>(sample) * 2 + static_cast<unsigned>(stream)));
+    const std::uint64_t x =
+        mix(mix(mix(seed) ^ name_hash(name)) ^
+            (static_cast<std::uint64_t>(sample) * 2 + static_cast<unsigned>(stream)));
     return static_cast<double>(x >> 11) * (1.0 / 9007199254740992.0);
 }
 

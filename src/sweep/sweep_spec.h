@@ -32,12 +32,12 @@ struct Spec {
     std::string path;  // the spec file
     std::string base_dir;
     RunKind kind = RunKind::Pole;
-    std::string model;     // resolved against base_dir
-    std::string diagram;   // the description file (diagram kind)
-    std::string reference; // a .sto for rms: metrics
+    std::string model;                                 // resolved against base_dir
+    std::string diagram;                               // the description file (diagram kind)
+    std::string reference;                             // a .sto for rms: metrics
     std::vector<std::pair<std::string, Value>> fixed;  // every run's values
     std::vector<Variation> vary;                       // in the spec's order
-    long samples = 1;             // random draws per combination of the listed values
+    long samples = 1;  // random draws per combination of the listed values
     std::uint64_t random_seed = 1;
     std::vector<std::string> metrics;
     std::string output;   // the CSV table

@@ -72,8 +72,10 @@ void coordinate(const Plan &plan, const SweepOptions &options, int size) {
             progress.ran(cells.size() >= 2 ? cells[cells.size() - 2] : "");
         }
         long run = -1;
-        if (next < plan.pending.size()) run = plan.pending[next++];
-        else --active;
+        if (next < plan.pending.size())
+            run = plan.pending[next++];
+        else
+            --active;
         MPI_Send(&run, 1, MPI_LONG, status.MPI_SOURCE, kWorkTag, MPI_COMM_WORLD);
     }
     table.close();
@@ -82,7 +84,8 @@ void coordinate(const Plan &plan, const SweepOptions &options, int size) {
     std::error_code ec;
     std::filesystem::remove(plan.spec.output + ".work", ec);  // only when empty
     if (!options.quiet)
-        std::fprintf(stderr, "sweep: wrote %s (%ld rows, %ld failed now); rank 0 peak memory %.0f MiB\n",
+        std::fprintf(stderr,
+                     "sweep: wrote %s (%ld rows, %ld failed now); rank 0 peak memory %.0f MiB\n",
                      plan.spec.output.c_str(), plan.total, progress.failed(), peak_memory_mib());
 }
 
@@ -127,7 +130,8 @@ int main(int argc, char **argv) {
             MPI_Bcast(&rank0_ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
             // The same spec fails alike everywhere: rank 0 tells it; a rank that alone failed
             // (a file missing on its machine) tells its own.
-            if (!error.empty() && rank == 0) std::fprintf(stderr, "sinew sweep: %s\n", error.c_str());
+            if (!error.empty() && rank == 0)
+                std::fprintf(stderr, "sinew sweep: %s\n", error.c_str());
             if (!error.empty() && rank != 0 && rank0_ok)
                 std::fprintf(stderr, "sinew sweep (rank %d): %s\n", rank, error.c_str());
             if (!all_ok) {
