@@ -41,6 +41,14 @@ const std::vector<ForwardParameter> &forward_parameters() {
     return p;
 }
 
+NumberRule step_limit() {
+    NumberRule r;
+    r.lo = 1;
+    r.hi = 2e9;
+    r.whole = true;
+    return r;
+}
+
 const ForwardParameter *find_parameter(const std::string &name) {
     for (const auto &p : forward_parameters())
         if (name == p.name) return &p;
@@ -120,6 +128,8 @@ class ForwardRunner : public KindRunner {
             if (p->word != value.is_text)
                 spec_error(spec_, "parameter '" + name + "' value '" + value_text(value) +
                                       "': expected " + (p->word ? "a string" : "a number"));
+            // Ranges are validate_forward_options'; the step limit must fit an int first.
+            if (name == "max_steps") checked_number(spec_, name, value, step_limit());
             Value v = value;
             if (p->word && (name == "controls" || name == "states") &&
                 !std::filesystem::path(v.text).is_absolute())

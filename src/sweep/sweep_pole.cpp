@@ -142,6 +142,26 @@ void copy_setup(const stub::PoleSetup &from, stub::PoleSetup &to, const std::str
     to.owns_initial_states_file = false;
 }
 
+// Removes a run's scratch files (PREFIX_states.sto ..., and the .partial.sto of a failed run)
+// when it goes out of scope, whether the run ended or threw.
+class RunFiles {
+  public:
+    explicit RunFiles(std::string prefix) : prefix_(std::move(prefix)) {}
+    RunFiles(const RunFiles &) = delete;
+    RunFiles &operator=(const RunFiles &) = delete;
+    ~RunFiles() {
+        if (prefix_.empty()) return;
+        for (const char *what : {"_states", "_signals", "_excitations"})
+            for (const char *end : {".sto", ".partial.sto"}) {
+                std::error_code ec;
+                std::filesystem::remove(prefix_ + what + end, ec);
+            }
+    }
+
+  private:
+    std::string prefix_;
+};
+
 const std::vector<std::string> kSignals = {"pole_angle_from_vertical", "hand_x_from_start",
                                            "disturbance_force_x", "hand_force_command"};
 
@@ -177,6 +197,7 @@ class PoleRunner : public KindRunner {
             o.out_dir = spec_.sto_dir.empty() ? work_dir_ : spec_.sto_dir;
             o.name = run_name(values.index);
         }
+        const RunFiles cleanup(files && spec_.sto_dir.empty() ? o.out_dir + "/" + o.name : "");
         Outcome out;
         const stub::PoleDemoResult r = run_pole_demo(o, setup);
         if (r.stopped) {
@@ -189,7 +210,6 @@ class PoleRunner : public KindRunner {
             states = read_storage(prefix + "_states.sto");
             signals = read_storage(prefix + "_signals.sto");
         }
-        if (files && spec_.sto_dir.empty()) remove_files(o);
         for (const MetricRef &m : metrics_) out.metrics.push_back(metric(m, r, states, signals));
         return out;
     }
@@ -248,13 +268,6 @@ class PoleRunner : public KindRunner {
         const std::string dir = spec_.sto_dir.empty() ? work_dir_ : spec_.sto_dir;
         std::filesystem::create_directories(dir, ec);
         if (ec) spec_error(spec_, "cannot create " + dir + ": " + ec.message());
-    }
-
-    static void remove_files(const PoleDemoOptions &o) {
-        for (const char *what : {"_states.sto", "_signals.sto", "_excitations.sto"}) {
-            std::error_code ec;
-            std::filesystem::remove(o.out_dir + "/" + o.name + what, ec);
-        }
     }
 
     double metric(const MetricRef &m, const stub::PoleDemoResult &r, const Storage &states,

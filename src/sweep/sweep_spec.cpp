@@ -16,7 +16,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-constexpr long kMaxRuns = 100000000;  // a spec asking for more is surely a mistake
+constexpr long kMaxRuns = 10000000;  // a spec asking for more is surely a mistake
 constexpr long kMaxListed = 10000000;
 
 [[noreturn]] void fail(const std::string &path, const std::string &message) {
@@ -298,7 +298,7 @@ Spec parse_spec(const std::string &text, const std::string &path) {
     check_names(s);
     if (s.output.empty())
         s.output = resolved(s, std::filesystem::path(path).stem().string() + ".csv");
-    if (run_count(s) > kMaxRuns) fail(path, "more than 10^8 runs");
+    if (run_count(s) > kMaxRuns) fail(path, "more than 10^7 runs");
     return s;
 }
 

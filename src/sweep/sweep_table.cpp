@@ -37,8 +37,10 @@ std::string csv_line(const std::vector<std::string> &cells) {
     std::string out;
     for (std::size_t i = 0; i < cells.size(); ++i) {
         if (i) out += ',';
-        const std::string &c = cells[i];
-        if (c.find_first_of(",\"\n\r") == std::string::npos) {
+        std::string c = cells[i];
+        for (char &ch : c)  // one line per row, whatever a value holds
+            if (ch == '\n' || ch == '\r') ch = ' ';
+        if (c.find_first_of(",\"") == std::string::npos) {
             out += c;
             continue;
         }

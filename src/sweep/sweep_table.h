@@ -8,7 +8,8 @@
 
 namespace sinew::sweep {
 
-// Cells joined by commas, quoted where needed (RFC 4180), ending in '\n'.
+// Cells joined by commas, quoted where needed (RFC 4180), ending in '\n'; a line break inside
+// a cell becomes a space, so that a row is one line.
 std::string csv_line(const std::vector<std::string> &cells);
 // The cells of one line (without its '\n').
 std::vector<std::string> csv_cells(const std::string &line);
