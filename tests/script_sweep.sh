@@ -3,7 +3,8 @@
 # thread, 2 threads and `mpirun -np 3 --oversubscribe` (wall_time aside, the one column a clock
 # makes); a killed MPI worker is reported and --resume completes the table to the serial one;
 # a spec with an unknown parameter, a bad value or an unknown metric fails before any run,
-# naming it; set= model parameters reach forward runs; the Python reader and plot.
+# naming it; set= model parameters reach forward runs and the S-function of a diagram; rms:
+# against a reference; the Python reader and plot.
 set -euo pipefail
 sinew=${SINEW_BIN:?}
 dir=$SINEW_BINARY_DIR/test_tmp/script_sweep
@@ -88,6 +89,34 @@ awk -F, 'NR == 2 { weak = $3 } NR == 3 { strong = $3 }
   END { if (!(strong > weak)) { print "FAIL: elbow " weak " (400 N) vs " strong " (800 N)"; exit 1 }
         print "forward, set=BIClong.max_isometric_force 400 -> 800 N: elbow at 0.1 s " weak " -> " strong " rad" }' forward.csv
 
+# rms: against a reference table: run 1's own states (8 decimals) give ~0 for run 1, more for run 0.
+sed -e 's|"metrics": \[.*\]|"reference": "forward_runs/run_000001_states.sto", "metrics": ["rms:r_elbow_flex"]|' \
+  forward.json > forward_rms.json
+"$sinew" sweep forward_rms.json --quiet
+awk -F, 'NR == 2 { other = $3 } NR == 3 { own = $3 }
+  END { if (!(own < 1e-7 && other > 1e-3)) { print "FAIL: rms " other " and " own; exit 1 }
+        print "rms:r_elbow_flex against run 1: " other " rad (run 0), " own " (run 1)" }' forward_rms.csv
+
+# ---- a stub-host diagram with ${NAME} placeholders; set= through the S-function's model_options ----
+cat > arm.txt <<EOF
+name arm
+time 0 0.1
+solver ode45 reltol=\${reltol}
+block controls controlset file=$SINEW_SOURCE_DIR/models/arm26_flexion_controls.xml for=arm
+block arm sfunction model_file=$SINEW_SOURCE_DIR/models/arm26.osim model_options="set=BIClong.max_isometric_force=\${fmax}"
+block states log
+connect controls -> arm
+connect arm -> states
+EOF
+echo '{"kind": "diagram", "diagram": "arm.txt", "fixed": {"reltol": 1e-4}, "vary": {"fmax": [400, 800]},
+       "metrics": ["final:states.r_elbow_flex", "evaluations"]}' > diagram.json
+"$sinew" sweep diagram.json --quiet
+awk -F, 'NR == 2 { weak = $3 } NR == 3 { strong = $3 }
+  END { if (!(strong > weak)) { print "FAIL: diagram elbow " weak " vs " strong; exit 1 }
+        print "diagram, S-function model_options set=BIClong.max_isometric_force 400 -> 800 N: elbow " weak " -> " strong " rad" }' diagram.csv
+bad diagram_unknown_parameter 'has no ${gain}' \
+  '{"kind": "diagram", "diagram": "arm.txt", "fixed": {"reltol": 1e-4, "fmax": 500}, "vary": {"gain": [1]}, "metrics": ["evaluations"]}'
+
 # ---- Python: the table as a structured array, and a PNG ----
 if /usr/bin/python3 -c 'import numpy, matplotlib' 2> /dev/null; then
   PYTHONPATH=$SINEW_SOURCE_DIR/python /usr/bin/python3 - one.csv <<'EOF'
@@ -109,7 +138,7 @@ fi
 
 # ---- a worker killed mid-sweep: reported, and --resume completes the table ----
 if [ "$mpi" = 1 ]; then
-  sed -e 's/"duration": 0.1/"duration": 0.4/' seeds.json > long.json
+  sed -e 's/"duration": 0.1/"duration": 0.25/' seeds.json > long.json
   "$sinew" sweep long.json --workers 2 --output long_serial.csv --quiet
   mpirun -np 3 --oversubscribe "$sinew" sweep long.json --output long.csv > mpi.out 2>&1 &
   launcher=$!

@@ -110,7 +110,10 @@ int main(int argc, char **argv) {
     int code = 0;
     try {
         SweepOptions options = parse_mpi_arguments(argc, argv);
-        if (rank != 0) options.quiet = true;
+        if (rank != 0) {
+            options.quiet = true;
+            options.resume = false;  // the table is rank 0's alone (it may be on another machine)
+        }
         if (size == 1) {
             options.workers = 1;
             code = run_local(options);
