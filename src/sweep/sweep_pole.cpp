@@ -21,7 +21,7 @@ using stub::PoleDemoOptions;
 struct PoleParameter {
     const char *name;
     NumberRule rule;                 // numbers
-    std::vector<std::string> words;  // words instead (on/off); solver: any solver name
+    std::vector<std::string> words;  // or one of these words (on/off, the solvers)
     std::function<void(PoleDemoOptions &, double, const std::string &)> apply;
 };
 
@@ -54,11 +54,12 @@ NumberRule reltol_rule() {
     return r;
 }
 
-#define GAIN(field, rule)                                                                     \
-    PoleParameter {                                                                           \
-#field, rule,                                                                         \
-            {}, [](PoleDemoOptions & o, double x, const std::string &) { o.gains.field = x; } \
-    }
+// A controller gain (PoleGains, pole_demo.h).
+PoleParameter gain(const char *name, double stub::PoleGains::*field, NumberRule rule) {
+    return {name, rule, {}, [field](PoleDemoOptions &o, double x, const std::string &) {
+                o.gains.*field = x;
+            }};
+}
 
 const std::vector<PoleParameter> &pole_parameters() {
     static const std::vector<PoleParameter> p = {
@@ -96,22 +97,21 @@ const std::vector<PoleParameter> &pole_parameters() {
          at_least_zero(),
          {},
          [](PoleDemoOptions &o, double x, auto &) { o.baseline_floor = x; }},
-        GAIN(kp, any()),
-        GAIN(ki, any()),
-        GAIN(kd, any()),
-        GAIN(n, positive()),
-        GAIN(hand_kp, any()),
-        GAIN(hand_ki, any()),
-        GAIN(hand_kd, any()),
-        GAIN(hand_n, positive()),
-        GAIN(reach_d, at_least_zero()),
-        GAIN(reach_kp, any()),
-        GAIN(reach_kd, any()),
-        GAIN(reach_n, positive()),
+        gain("kp", &stub::PoleGains::kp, any()),
+        gain("ki", &stub::PoleGains::ki, any()),
+        gain("kd", &stub::PoleGains::kd, any()),
+        gain("n", &stub::PoleGains::n, positive()),
+        gain("hand_kp", &stub::PoleGains::hand_kp, any()),
+        gain("hand_ki", &stub::PoleGains::hand_ki, any()),
+        gain("hand_kd", &stub::PoleGains::hand_kd, any()),
+        gain("hand_n", &stub::PoleGains::hand_n, positive()),
+        gain("reach_d", &stub::PoleGains::reach_d, at_least_zero()),
+        gain("reach_kp", &stub::PoleGains::reach_kp, any()),
+        gain("reach_kd", &stub::PoleGains::reach_kd, any()),
+        gain("reach_n", &stub::PoleGains::reach_n, positive()),
     };
     return p;
 }
-#undef GAIN
 
 const PoleParameter *find_parameter(const std::string &name) {
     for (const auto &p : pole_parameters())
