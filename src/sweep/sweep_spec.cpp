@@ -288,7 +288,7 @@ Spec parse_spec(const std::string &text, const std::string &path) {
     Json j;
     try {
         j = Json::parse(text, nullptr, true, true);  // comments allowed
-    } catch (const nlohmann::json::parse_error &e) {
+    } catch (const nlohmann::json::exception &e) {
         fail(path, std::string("not valid JSON: ") + e.what());
     }
     if (!j.is_object()) fail(path, "expected a JSON object");
