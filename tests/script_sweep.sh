@@ -138,7 +138,7 @@ fi
 
 # ---- a worker killed mid-sweep: reported, and --resume completes the table ----
 if [ "$mpi" = 1 ]; then
-  sed -e 's/"duration": 0.1/"duration": 0.25/' seeds.json > long.json
+  sed -e 's/"duration": 0.1/"duration": 0.4/' seeds.json > long.json
   "$sinew" sweep long.json --workers 2 --output long_serial.csv --quiet
   mpirun -np 3 --oversubscribe "$sinew" sweep long.json --output long.csv > mpi.out 2>&1 &
   launcher=$!
@@ -148,11 +148,10 @@ if [ "$mpi" = 1 ]; then
     rows=0
     [ -f long.csv ] && rows=$(($(wc -l < long.csv) - 1))
     if [ "$rows" -ge 3 ]; then
-      for p in /proc/[0-9]*; do
-        [ "$(awk '/^PPid:/ { print $2 }' "$p/status" 2> /dev/null)" = "$launcher" ] || continue
-        tr '\0' '\n' < "$p/environ" 2> /dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=2' && victim=${p#/proc/}
+      for p in $(ps -o pid= --ppid "$launcher"); do
+        grep -qxz 'OMPI_COMM_WORLD_RANK=2' "/proc/$p/environ" 2> /dev/null && victim=$p
       done
-      break
+      [ -n "$victim" ] && break
     fi
     sleep 0.1
   done

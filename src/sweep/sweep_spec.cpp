@@ -289,7 +289,7 @@ Spec parse_spec(const std::string &text, const std::string &path) {
     try {
         j = Json::parse(text, nullptr, true, true);  // comments allowed
     } catch (const nlohmann::json::exception &e) {
-        fail(path, std::string("not valid JSON: ") + e.what());
+        fail(path, std::string("cannot be read as JSON: ") + e.what());
     }
     if (!j.is_object()) fail(path, "expected a JSON object");
     if (!j.contains("kind")) fail(path, "no \"kind\" (pole, forward or diagram)");
