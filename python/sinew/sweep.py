@@ -32,9 +32,10 @@ def _column(name, cells):
     return np.array(cells, dtype="U%d" % width)
 
 
-def read_sweep(path, pandas=False):
+def read_sweep(path, as_frame=False):
     """The table at `path` as a numpy structured array (one record per run, in the file's
-    order); pandas=True gives a pandas DataFrame instead (pandas must be installed)."""
+    order); as_frame=True gives a pandas DataFrame instead (pandas must be installed), as
+    read_sto does."""
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     if not rows:
@@ -47,7 +48,7 @@ def read_sweep(path, pandas=False):
             raise ValueError("%s:%d: %d cells, the header has %d" % (
                 path, number, len(row), len(header)))
     columns = [_column(name, [row[k] for row in body]) for k, name in enumerate(header)]
-    if pandas:
+    if as_frame:
         import pandas as pd
         return pd.DataFrame({name: col for name, col in zip(header, columns)})
     table = np.empty(len(body), dtype=[(name, col.dtype) for name, col in zip(header, columns)])
