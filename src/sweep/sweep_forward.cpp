@@ -86,8 +86,7 @@ class ForwardRunner : public KindRunner {
         const ForwardResult r = run_forward(o);
         if (spec_.sto_dir.empty()) {
             std::error_code ec;
-            std::filesystem::remove(r.states_path, ec);
-            std::filesystem::remove(r.partial_path, ec);
+            std::filesystem::remove(r.states_path, ec);  // a failed run's partial file stays
         }
         Outcome out;
         if (!r.ok) {

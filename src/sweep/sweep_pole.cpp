@@ -142,8 +142,8 @@ void copy_setup(const stub::PoleSetup &from, stub::PoleSetup &to, const std::str
     to.owns_initial_states_file = false;
 }
 
-// Removes a run's scratch files (PREFIX_states.sto ..., and the .partial.sto of a failed run)
-// when it goes out of scope, whether the run ended or threw.
+// Removes a run's scratch tables (PREFIX_states.sto ...) when it goes out of scope, whether
+// the run ended or threw; a failed run's .partial.sto files stay, as its message names them.
 class RunFiles {
   public:
     explicit RunFiles(std::string prefix) : prefix_(std::move(prefix)) {}
@@ -151,11 +151,10 @@ class RunFiles {
     RunFiles &operator=(const RunFiles &) = delete;
     ~RunFiles() {
         if (prefix_.empty()) return;
-        for (const char *what : {"_states", "_signals", "_excitations"})
-            for (const char *end : {".sto", ".partial.sto"}) {
-                std::error_code ec;
-                std::filesystem::remove(prefix_ + what + end, ec);
-            }
+        for (const char *what : {"_states.sto", "_signals.sto", "_excitations.sto"}) {
+            std::error_code ec;
+            std::filesystem::remove(prefix_ + what, ec);
+        }
     }
 
   private:
