@@ -146,8 +146,14 @@ int main(int argc, char **argv) {
             }
         }
     } catch (const std::exception &e) {
-        std::fprintf(stderr, "sinew sweep (rank %d): %s\n", rank, e.what());
-        MPI_Abort(MPI_COMM_WORLD, 1);
+        // Alone, an error ends this process; in a job, every rank (rank 0 may wait on this one).
+        if (size == 1) {
+            std::fprintf(stderr, "sinew sweep: %s\n", e.what());
+        } else {
+            std::fprintf(stderr, "sinew sweep (rank %d): %s\n", rank, e.what());
+            MPI_Abort(MPI_COMM_WORLD, 1);
+        }
+        code = 1;
     }
     MPI_Finalize();
     return code;
