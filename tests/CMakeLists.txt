@@ -61,3 +61,8 @@ endif()
 # needs (the reference collection, Octave, Scilab) says so in one line and exits 77.
 get_property(SINEW_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_tests_properties(${SINEW_ALL_TESTS} PROPERTIES SKIP_RETURN_CODE 77)
+
+# The sweep's spec and table (src/sweep, built beside the CLI).
+if(TARGET test_sweep_spec AND TARGET sinew_sweep)
+  target_link_libraries(test_sweep_spec PRIVATE sinew_sweep)
+endif()
