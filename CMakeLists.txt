@@ -189,6 +189,7 @@ target_link_libraries(sinew_commands PRIVATE sinew_stubhost SUNDIALS::cvode SUND
 add_dependencies(sinew_commands sinew_sfun)
 target_link_libraries(sinew_commands PRIVATE sinew_stub_demo)
 sinew_stub_sundials_first(sinew_commands)
+add_subdirectory(src/sweep)  # `sinew sweep` and sinew-sweep-mpi
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/fmu/CMakeLists.txt)
   add_subdirectory(src/fmu)
 endif()

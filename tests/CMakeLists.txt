@@ -85,3 +85,8 @@ if(TARGET test_linearization)
   target_sources(test_linearization PRIVATE ${CMAKE_SOURCE_DIR}/src/abi/sinew_abi.cpp
     ${CMAKE_SOURCE_DIR}/src/abi/sinew_linearize.cpp)
 endif()
+
+# The sweep's spec and table (src/sweep, built beside the CLI).
+if(TARGET test_sweep_spec AND TARGET sinew_sweep)
+  target_link_libraries(test_sweep_spec PRIVATE sinew_sweep)
+endif()
