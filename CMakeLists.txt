@@ -160,9 +160,8 @@ add_library(Sinew::sinew ALIAS sinew)
 # The commands are a module (sinew_commands.so) that the `sinew` executable, a thin launcher,
 # loads only when a command needs it: `sinew --version` loads none of the libraries.
 file(GLOB SINEW_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-# The option parser, also for the stub host's commands (simulate, demo, tune).
-list(REMOVE_ITEM SINEW_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/options.cpp)
-add_library(sinew_cli_options STATIC src/cli/options.cpp)
+# The option parser of every command, the stub host's (simulate, demo, tune) too.
+add_library(sinew_cli_options STATIC src/options/options.cpp)
 target_include_directories(sinew_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(sinew_cli_options PRIVATE ${SINEW_WARNINGS})
 set_target_properties(sinew_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -61,7 +61,7 @@ endforeach()
 
 # The CLI's option parser lives in the sinew executable's sources; its test compiles it in.
 if(TARGET test_cli_options)
-  target_sources(test_cli_options PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/options.cpp)
+  target_sources(test_cli_options PRIVATE ${CMAKE_SOURCE_DIR}/src/options/options.cpp)
 endif()
 # Exit code 77 is CTest's SKIPPED, for every test here: a program or script that lacks what it
 # needs (the reference collection, Octave, Scilab) says so in one line and exits 77.
@@ -77,7 +77,7 @@ foreach(name test_abi_files test_locale)
   endif()
 endforeach()
 if(TARGET test_locale)
-  target_sources(test_locale PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/options.cpp)
+  target_sources(test_locale PRIVATE ${CMAKE_SOURCE_DIR}/src/options/options.cpp)
 endif()
 
 # The linearisation's C ABI (tests/test_linearization.cpp), compiled in as above.

@@ -2,7 +2,9 @@
 """The project's layering, checked on every #include "...": each folder may include only the
 folders listed for it. The layers, lowest first:
 
-  model <- io <- muscle, path <- plant <- tools, abi <- fmu, cli, sweep <- hosts, sfunction
+  model <- io <- muscle, path <- plant <- tools, abi <- fmu, hosts, sfunction <- sweep <- cli
+
+(options, the command-line parser, sits beside io: every command uses it, it uses io_text.)
 
 Pure-math folders (muscle, path) see no file format except the text layer io/io_text.h. Front
 ends (the S-function and host glue, the stub host, the FMI importer, the FMU runtime) reach
@@ -20,20 +22,30 @@ RULES = {
     "src/io": ["model/"],
     "src/muscle": ["model/", "io/io_text.h"],
     "src/path": ["model/", "io/io_text.h"],
-    "src/plant": ["model/", "io/io_text.h", "muscle/", "path/"],
+    "src/plant": ["model/", "io/", "muscle/", "path/"],
+    "src/options": ["io/io_text.h"],
+    "src/launcher": [],
     "src/tools": ["model/", "io/", "muscle/", "path/", "plant/"],
     "src/abi": ["sinew/", "model/", "io/", "plant/"],
     "src/fmu": ["sinew/", "fmu/", "io/fmu_format.h", "fmi2"],
     "src/fmu/tools": ["tools/"],
-    "src/sweep": ["sinew/", "model/", "io/", "plant/", "tools/", "sweep/", "stub_commands.h"],
-    "src/cli": ["sinew/", "model/", "io/", "plant/", "tools/", "cli/", "sweep/",
-                "stub_commands.h"],
+    "src/sweep": ["sinew/", "model/", "io/", "plant/", "tools/", "sweep/", "options/",
+                  "@hosts/stub/src", "@hosts/stub/demo"],
+    "src/sweep/mpi": ["sweep/"],
+    # The `sinew` command dispatches to the tools, the sweep and the stub host's commands.
+    "src/cli": ["sinew/", "model/", "io/", "plant/", "tools/", "cli/", "sweep/", "options/",
+                "@hosts/stub/src"],
     # The stub host's source and sink blocks read and write files with io/, as Simulink's own
     # From File and To File blocks do without the model's library; the model itself is reached
     # through the S-function, which is a client of sinew.h.
-    "hosts/stub/src": ["sinew/", "io/", "model/error.h", "sinew_host_controls.h", "simstruc.h",
-                       "simulink.c", "cg_sfun.h"],
-    "hosts/stub/demo": ["sinew/", "@hosts/stub/src"],
+    "hosts/stub/src": ["sinew/", "io/", "model/error.h", "options/", "sinew_host_controls.h",
+                       "simstruc.h", "simulink.c", "cg_sfun.h"],
+    # The pole demo and its tuning are commands, as src/cli's are: their controller design
+    # (static optimisation at the start pose, moment arms, the muscle-gain matrix) uses the
+    # tools, which the C ABI does not offer; the simulated arm is reached through the
+    # S-function alone.
+    "hosts/stub/demo": ["sinew/", "@hosts/stub/src", "io/", "model/", "plant/", "tools/",
+                        "options/"],
     "hosts/stub/tools": ["@hosts/stub/src", "@hosts/stub/demo"],
     "hosts/stub/include": ["sinew/"],
     "hosts/fmi/src": ["fmi2"],
@@ -64,9 +76,48 @@ def allowed(root, folder, included):
     return False
 
 
+def folder_of(root, folder, included):
+    """The rule folder an include lands in (None: the folder itself or the system)."""
+    if included in own_names(root, folder):
+        return None
+    for other in RULES:
+        if other.startswith("src/") and included.startswith(other[4:] + "/") \
+                and os.path.isfile(os.path.join(root, other, included[len(other) - 3:])):
+            return other
+        path = os.path.join(root, other)
+        if os.path.isdir(path) and "/" not in included and included in own_names(root, other):
+            return other
+    return None
+
+
+def find_cycle(edges):
+    """A folder cycle in the include graph, as a list of folders, or None."""
+    state = {}
+
+    def visit(node, stack):
+        state[node] = 1
+        for nxt in sorted(edges.get(node, ())):
+            if state.get(nxt) == 1:
+                return stack[stack.index(nxt):] + [nxt] if nxt in stack else [node, nxt]
+            if state.get(nxt) is None:
+                found = visit(nxt, stack + [nxt])
+                if found:
+                    return found
+        state[node] = 2
+        return None
+
+    for start in sorted(edges):
+        if state.get(start) is None:
+            found = visit(start, [start])
+            if found:
+                return found
+    return None
+
+
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else "."
     problems, checked = [], 0
+    edges = {}
     for folder in sorted(RULES):
         path = os.path.join(root, folder)
         if not os.path.isdir(path):
@@ -80,6 +131,9 @@ def main():
                     if not m:
                         continue
                     checked += 1
+                    target = folder_of(root, folder, m.group(1))
+                    if target and target != folder:
+                        edges.setdefault(folder, set()).add(target)
                     if not allowed(root, folder, m.group(1)):
                         problems.append(f"{folder}/{name}:{number}: {folder} -> {m.group(1)}")
     # Every folder holding sources must have a rule, so a new folder cannot slip past.
@@ -89,6 +143,9 @@ def main():
             if any(f.endswith((".c", ".cpp", ".h")) for f in files) and rel not in RULES \
                     and "/tests" not in rel:
                 problems.append(f"{rel}: a source folder with no layering rule in {__file__}")
+    cycle = find_cycle(edges)
+    if cycle:
+        problems.append("a cycle between folders: " + " -> ".join(cycle))
     for p in problems:
         print(p)
     print(f"{checked} includes checked, {len(problems)} forbidden")

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/options.h"
+#include "options/options.h"
 #include "plant/load_options.h"
 #include "sinew/sinew.h"
 #include "test_support.h"

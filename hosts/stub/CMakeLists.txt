@@ -110,7 +110,7 @@ if(TARGET sinew_core)
   file(GLOB SINEW_STUB_DEMO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/demo/*.cpp)
   add_library(sinew_stub_demo STATIC ${SINEW_STUB_DEMO_SOURCES})
   target_include_directories(sinew_stub_demo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/demo)
-  # The demo's options are declared on the command line's one parser (src/cli/options.h).
+  # The demo's options are declared on the command line's one parser (src/options/options.h).
   target_link_libraries(sinew_stub_demo PUBLIC sinew_cli_options)
   # SUNDIALS before Simbody (see sinew_stub_attach_tests below).
   target_link_libraries(sinew_stub_demo PUBLIC sinew_stubhost SUNDIALS::cvode SUNDIALS::nvecserial

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "cli/matrix_files.h"
-#include "cli/options.h"
+#include "options/options.h"
 #include "description.h"  // hosts/stub: default_sfunction_module
 #include "io/model_reader.h"
 #include "io/storage.h"

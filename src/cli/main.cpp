@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "cli/linearize_command.h"
-#include "cli/options.h"
+#include "options/options.h"
 #include "stub_commands.h"
 #include "io/compare.h"
 #include "io/control_set.h"

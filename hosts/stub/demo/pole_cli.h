@@ -1,10 +1,10 @@
 // The options `sinew demo pole` and `sinew tune pole` share (on the one option parser,
-// src/cli/options.h), and what they set.
+// src/options/options.h), and what they set.
 #pragma once
 #include <string>
 #include <vector>
 
-#include "cli/options.h"
+#include "options/options.h"
 #include "pole_demo.h"
 
 namespace sinew::stub {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "blocks.h"
-#include "cli/options.h"
+#include "options/options.h"
 #include "host_error.h"
 #include "sfunction_block.h"
 #include "stubhost.h"
@@ -18,7 +18,7 @@ namespace sinew::stub {
 
 namespace {
 
-// The command, declared for the one option parser of `sinew` (src/cli/options.h), which
+// The command, declared for the one option parser of `sinew` (src/options/options.h), which
 // checks the arguments and writes the usage.
 sinew::cli::Option option(const char *name, const char *placeholder, const char *help,
                           const char *default_text = "") {
