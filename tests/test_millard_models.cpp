@@ -27,7 +27,7 @@ void check_model(const std::string &file, int expected_muscles, int &checked) {
         if (fs.type != "Millard2012EquilibriumMuscle") continue;
         SCOPED_TRACE(file + ": " + fs.name);
         MusclePtr base;
-        ASSERT_NO_THROW(base = make_muscle(fs, LoadOptions{}));
+        ASSERT_NO_THROW(base = make_muscle(fs, MuscleBuildOptions{}));
         auto m = std::dynamic_pointer_cast<const Millard2012Muscle>(base);
         ASSERT_TRUE(m);
         const double lopt = m->optimal_fiber_length(), tsl = m->tendon_slack_length();

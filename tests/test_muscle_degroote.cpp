@@ -32,14 +32,14 @@ ForceSpec degroote_spec(const std::string &name) {
 }
 
 std::shared_ptr<const DeGroote2016Muscle> build(const ForceSpec &s) {
-    auto m = std::dynamic_pointer_cast<const DeGroote2016Muscle>(make_muscle(s, LoadOptions{}));
+    auto m = std::dynamic_pointer_cast<const DeGroote2016Muscle>(make_muscle(s, MuscleBuildOptions{}));
     EXPECT_TRUE(m != nullptr);
     return m;
 }
 
 std::string error_of(const ForceSpec &s) {
     try {
-        make_muscle(s, LoadOptions{});
+        make_muscle(s, MuscleBuildOptions{});
     } catch (const Error &e) {
         return e.what();
     }

@@ -94,14 +94,14 @@ ForceSpec millard_spec(const std::string &name) {
 }
 
 std::shared_ptr<const Millard2012Muscle> build(const ForceSpec &s) {
-    auto m = std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}));
+    auto m = std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, MuscleBuildOptions{}));
     EXPECT_TRUE(m != nullptr);
     return m;
 }
 
 std::string error_of(const ForceSpec &s) {
     try {
-        make_muscle(s, LoadOptions{});
+        make_muscle(s, MuscleBuildOptions{});
     } catch (const Error &e) {
         return e.what();
     }
@@ -327,10 +327,10 @@ TEST(MillardMuscle, CurvesSharedThroughAPool) {
     CurvePool pool;
     ForceSpec s = millard_spec("a");
     auto a =
-        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}, &pool));
+        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, MuscleBuildOptions{}, &pool));
     s.name = "b";
     auto b =
-        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}, &pool));
+        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, MuscleBuildOptions{}, &pool));
     ASSERT_TRUE(a && b);
     EXPECT_EQ(pool.size(), 5u);
     EXPECT_EQ(&a->active_force_length_curve(), &b->active_force_length_curve());
@@ -338,7 +338,7 @@ TEST(MillardMuscle, CurvesSharedThroughAPool) {
     s.name = "c";
     s.properties["TendonForceLengthCurve.strain_at_one_norm_force"] = "0.06";
     auto c =
-        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, LoadOptions{}, &pool));
+        std::dynamic_pointer_cast<const Millard2012Muscle>(make_muscle(s, MuscleBuildOptions{}, &pool));
     ASSERT_TRUE(c);
     EXPECT_EQ(pool.size(), 6u);
     EXPECT_NE(&a->tendon_force_length_curve(), &c->tendon_force_length_curve());

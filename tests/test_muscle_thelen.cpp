@@ -68,14 +68,14 @@ ForceSpec arm26_deprecated_spec(const std::string &name) {
 
 std::shared_ptr<const Thelen2003Muscle> modern(const std::string &name) {
     auto m = std::dynamic_pointer_cast<const Thelen2003Muscle>(
-        make_muscle(arm26_spec(name), LoadOptions{}));
+        make_muscle(arm26_spec(name), MuscleBuildOptions{}));
     EXPECT_TRUE(m);
     return m;
 }
 
 std::shared_ptr<const Thelen2003MuscleDeprecated> deprecated(const std::string &name) {
     auto m = std::dynamic_pointer_cast<const Thelen2003MuscleDeprecated>(
-        make_muscle(arm26_deprecated_spec(name), LoadOptions{}));
+        make_muscle(arm26_deprecated_spec(name), MuscleBuildOptions{}));
     EXPECT_TRUE(m);
     return m;
 }
@@ -451,11 +451,11 @@ TEST(MuscleFactory, TypesAndDefaults) {
     EXPECT_TRUE(is_supported_muscle_type("Thelen2003Muscle_Deprecated"));
     EXPECT_FALSE(is_supported_muscle_type("Millard2012EquilibriumMuscle_X"));
 
-    LoadOptions legacy;
+    MuscleBuildOptions legacy;
     legacy.thelen_deprecated = true;
     auto d = make_muscle(arm26_spec("BIClong"), legacy);
     EXPECT_STREQ(d->type_name(), "Thelen2003Muscle_Deprecated");
-    auto m = make_muscle(arm26_spec("BIClong"), LoadOptions{});
+    auto m = make_muscle(arm26_spec("BIClong"), MuscleBuildOptions{});
     EXPECT_STREQ(m->type_name(), "Thelen2003Muscle");
     EXPECT_EQ(m->num_states(), 2);
     EXPECT_STREQ(m->state_suffix(0), "activation");
@@ -470,7 +470,7 @@ TEST(MuscleFactory, TypesAndDefaults) {
     ForceSpec bare;
     bare.type = "Thelen2003Muscle";
     bare.name = "bare";
-    auto b = std::dynamic_pointer_cast<const Thelen2003Muscle>(make_muscle(bare, LoadOptions{}));
+    auto b = std::dynamic_pointer_cast<const Thelen2003Muscle>(make_muscle(bare, MuscleBuildOptions{}));
     ASSERT_TRUE(b);
     const auto &p = b->params();
     EXPECT_EQ(p.max_isometric_force, 1000);
@@ -486,7 +486,7 @@ TEST(MuscleFactory, TypesAndDefaults) {
     EXPECT_NEAR(p.maximum_pennation_angle, std::acos(0.1), 1e-15);
     bare.type = "Thelen2003Muscle_Deprecated";
     auto bd = std::dynamic_pointer_cast<const Thelen2003MuscleDeprecated>(
-        make_muscle(bare, LoadOptions{}));
+        make_muscle(bare, MuscleBuildOptions{}));
     ASSERT_TRUE(bd);
     EXPECT_EQ(bd->params().KshapeActive, 0.5);
     EXPECT_EQ(bd->params().damping, 0.05);
@@ -499,7 +499,7 @@ TEST(MuscleFactory, BadPropertiesAreNamed) {
         s.properties[key] = value;
         return s;
     };
-    const LoadOptions o;
+    const MuscleBuildOptions o;
     expect_error([&] { make_muscle(with("optimal_fiber_length", "abc"), o); },
                  {"arm26.osim:1278", "Thelen2003Muscle 'BIClong'", "optimal_fiber_length", "abc"});
     expect_error([&] { make_muscle(with("optimal_fiber_length", "0.1x"), o); }, {"'0.1x'"});
@@ -601,9 +601,9 @@ TEST(ThelenReferences, DeprecatedVelocityAndModernEquilibriumAgree) {
         s.properties["optimal_fiber_length"] = text(m.lopt);
         s.properties["tendon_slack_length"] = text(m.lts);
         s.properties["pennation_angle_at_optimal"] = text(m.pen);
-        auto mod = std::dynamic_pointer_cast<const Thelen2003Muscle>(make_muscle(s, LoadOptions{}));
+        auto mod = std::dynamic_pointer_cast<const Thelen2003Muscle>(make_muscle(s, MuscleBuildOptions{}));
         s.type = "Thelen2003Muscle_Deprecated";
-        auto dep = make_muscle(s, LoadOptions{});
+        auto dep = make_muscle(s, MuscleBuildOptions{});
 
         const auto &l = old_rows.at(std::string(m.name) + ".fiber_length");
         const auto &a = old_rows.at(std::string(m.name) + ".activation");

@@ -234,7 +234,6 @@ struct ModelSpec {
     int find_force(const std::string &name) const;       // -1 if absent
 };
 
-// Load-time choices that change what is built (see sinew_model_load_ex in sinew.h).
 // An external load on a body, driven by block inputs (or, in the forward tool, by an OpenSim
 // ExternalLoads file): a force, optionally with a moving point of application and a torque.
 struct ExternalLoadSpec {
@@ -247,39 +246,6 @@ struct ExternalLoadSpec {
     bool has_torque = false;
     bool torque_in_ground = true;
     int num_inputs() const { return 3 + (point_is_input ? 3 : 0) + (has_torque ? 3 : 0); }
-};
-
-// One `set=ELEMENT.PROPERTY=VALUE` load option: a property of a force, coordinate or body
-// replaced before the build (apply_property_overrides in plant/load_options.h).
-struct PropertyOverride {
-    std::string path;   // ELEMENT.PROPERTY as given
-    std::string value;  // as given
-};
-
-struct LoadOptions {
-    bool muscles = true;  // false: muscles are left out entirely
-    // The model file's controllers: all built (unsupported types are an error), none
-    // (controllers=off), or PrescribedControllers only (controllers=prescribed); what is left
-    // out is named in the plant's warnings.
-    enum class Controllers { On, Off, PrescribedOnly };
-    Controllers controllers = Controllers::On;
-    bool thelen_deprecated = false;  // treat Thelen2003Muscle as Thelen2003Muscle_Deprecated
-    bool override_gravity = false;
-    Vec3d gravity{0, 0, 0};
-    std::string outputs = "states";                // output selection, comma separated
-    std::vector<ExternalLoadSpec> external_loads;  // inputs after the actuators'
-    bool cylinder_geodesic = false;   // exact cylinder geodesics instead of OpenSim's tangents
-    bool ellipsoid_geodesic = false;  // ellipsoid geodesics instead of OpenSim's planar path
-    // Unconstrained trees: derivatives by Sinew's own articulated-body pass (tree_dynamics.h)
-    // rather than Simbody's realize(Acceleration); the two agree to rounding.
-    bool direct_dynamics = true;
-    // With direct dynamics, on trees of pins, sliders and welds: Sinew's own poses, velocities
-    // and articulated inertias rather than Simbody's Position and Velocity stages.
-    bool own_kinematics = true;
-    // Unknown elements in the model file (and, in the forward tool, in the setup and states
-    // files) are errors rather than warnings.
-    bool strict = false;
-    std::vector<PropertyOverride> overrides;  // set=..., in the order given
 };
 
 }  // namespace sinew

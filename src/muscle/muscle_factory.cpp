@@ -315,7 +315,7 @@ bool is_supported_muscle_type(const std::string &type) {
            type == "Schutte1993Muscle_Deprecated";
 }
 
-MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options, CurvePool *curves) {
+MusclePtr make_muscle(const ForceSpec &spec, const MuscleBuildOptions &options, CurvePool *curves) {
     if (spec.type == "Thelen2003Muscle")
         return options.thelen_deprecated ? make_thelen_deprecated(spec) : make_thelen(spec);
     if (spec.type == "Thelen2003Muscle_Deprecated") return make_thelen_deprecated(spec);

@@ -105,12 +105,17 @@ using MusclePtr = std::shared_ptr<const MuscleModel>;
 
 class CurvePool;
 
+// The load's choices a muscle model's build depends on.
+struct MuscleBuildOptions {
+    bool thelen_deprecated = false;  // Thelen2003Muscle in its OpenSim 2.x form
+};
+
 // Builds the muscle model a ForceSpec asks for ("Thelen2003Muscle",
 // "Thelen2003Muscle_Deprecated"; with options.thelen_deprecated, Thelen2003Muscle is built in
 // the deprecated form). Properties absent from the spec take OpenSim's class defaults. Throws
 // sinew::Error naming file, line, muscle and property for invalid values or unsupported types.
 // `curves` (nullable): a pool the model's muscles share their curves through (Millard).
-MusclePtr make_muscle(const ForceSpec &spec, const LoadOptions &options,
+MusclePtr make_muscle(const ForceSpec &spec, const MuscleBuildOptions &options = {},
                       CurvePool *curves = nullptr);
 
 // True if make_muscle knows this OpenSim class name.

@@ -525,7 +525,7 @@ void Plant::build_muscles() {
                 "': this force type is not supported" +
                 (fs.is_muscle ? " (load with muscles=off to build the skeleton alone)" : ""));
         }
-        MuscleEntry entry{muscle::make_muscle(fs, options_, &curves),
+        MuscleEntry entry{muscle::make_muscle(fs, {options_.thelen_deprecated}, &curves),
                           path::GeometryPath(spec_, fs, path_options), static_cast<int>(f), 0,
                           num_inputs()};
         muscles_.push_back(std::move(entry));

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "model/model_spec.h"
+#include "plant/load_options.h"
 #include "muscle/muscle_model.h"
 #include "path/geometry_path.h"
 #include "plant/force_elements.h"

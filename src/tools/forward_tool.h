@@ -7,6 +7,7 @@
 
 #include "io/storage.h"
 #include "model/model_spec.h"
+#include "plant/load_options.h"
 
 namespace sinew {
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/model_spec.h"
+#include "plant/load_options.h"
 
 namespace sinew {
 
