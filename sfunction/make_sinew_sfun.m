@@ -31,24 +31,7 @@ p.parse(varargin{:});
 opts = p.Results;
 
 here = fileparts(mfilename('fullpath'));
-lib_dir = opts.LibDir;
-if isempty(lib_dir)
-    candidates = {fullfile(sinew_root, 'lib'), fullfile(sinew_root, 'build'), ...
-                  fullfile(sinew_root, 'lib64')};
-    for k = 1:numel(candidates)
-        if ~isempty(dir(fullfile(candidates{k}, '*sinew*')))
-            lib_dir = candidates{k};
-            break;
-        end
-    end
-end
-if isempty(lib_dir)
-    error('make_sinew_sfun:nolib', ...
-          'No Sinew library under %s (lib, build, lib64); pass ''LibDir''.', sinew_root);
-end
-if ~exist(fullfile(opts.IncludeDir, 'sinew', 'sinew.h'), 'file')
-    error('make_sinew_sfun:noheader', 'No sinew/sinew.h under %s.', opts.IncludeDir);
-end
+lib_dir = sinew_find_library(sinew_root, opts.LibDir, opts.IncludeDir, 'make_sinew_sfun');
 
 args = {'-R2018a', ...
         ['-I' opts.IncludeDir], ['-I' here], ...
