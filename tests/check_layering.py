@@ -28,7 +28,6 @@ RULES = {
     "src/tools": ["model/", "io/", "muscle/", "path/", "plant/"],
     "src/abi": ["sinew/", "model/", "io/", "plant/"],
     "src/fmu": ["sinew/", "fmu/", "io/fmu_format.h", "fmi2"],
-    "src/fmu/tools": ["tools/"],
     "src/sweep": ["sinew/", "model/", "io/", "plant/", "tools/", "sweep/", "options/",
                   "@hosts/stub/src", "@hosts/stub/demo"],
     "src/sweep/mpi": ["sweep/"],

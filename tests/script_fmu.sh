@@ -13,13 +13,10 @@ controls=$SINEW_SOURCE_DIR/tests/data/opensim-core/HEAD/Forward/arm26_StaticOpti
 run=$SINEW_BINARY_DIR/sinew-fmi-run
 fail() { echo "FAILED: $*"; exit 1; }
 
-# Export, with the CLI command and with the stand-alone exporter: the same bytes.
-"$SINEW_BINARY_DIR/sinew-export-fmu" "$model" -o "$work/arm26_standalone.fmu"
-if "$SINEW_BIN" export-fmu "$model" -o "$work/arm26.fmu"; then
-  cmp "$work/arm26.fmu" "$work/arm26_standalone.fmu" || fail "sinew export-fmu and sinew-export-fmu differ"
-else
-  fail "sinew export-fmu failed (is the command wired into the CLI?)"
-fi
+# Export twice: the same bytes (the FMU depends on the model, the options and the version only).
+"$SINEW_BIN" export-fmu "$model" --output "$work/arm26_again.fmu" || fail "sinew export-fmu failed"
+"$SINEW_BIN" export-fmu "$model" -o "$work/arm26.fmu" || fail "sinew export-fmu -o failed"
+cmp "$work/arm26.fmu" "$work/arm26_again.fmu" || fail "two exports of one model differ"
 /usr/bin/python3 -m zipfile -t "$work/arm26.fmu" >/dev/null || fail "the FMU is not a valid zip"
 listing=$(/usr/bin/python3 -m zipfile -l "$work/arm26.fmu")
 for entry in modelDescription.xml binaries/linux64/arm26.so resources/arm26.osim resources/sinew_fmu.cfg; do

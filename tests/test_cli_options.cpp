@@ -55,6 +55,20 @@ TEST(CliOptions, ParsesValuesFlagsAndPositionals) {
     EXPECT_TRUE(parse_words({"--tolerance", "1e-6", "--help"}).help);
 }
 
+TEST(CliOptions, ShortNameStandsForItsOption) {
+    Command c = sample_command();
+    c.options[4].short_name = 'm';  // -m FILE is --model FILE
+    std::vector<std::string> words = {"sinew", "run", "-m", "a.osim", "--model", "-m"};
+    std::vector<char *> argv;
+    for (auto &w : words) argv.push_back(w.data());
+    Args a = parse(c, static_cast<int>(argv.size()), argv.data(), 2);
+    EXPECT_EQ(*a.text("model"), "-m");  // the value of --model, not the short name
+    ASSERT_EQ(a.values.size(), 2u);
+    EXPECT_EQ(a.values[0].second, "a.osim");
+    EXPECT_NE(usage(c).find("-m, --model FILE"), std::string::npos) << usage(c);
+    EXPECT_NE(error_of({"-m", "x"}).find("unknown option -m"), std::string::npos);  // no 'm' here
+}
+
 TEST(CliOptions, RefusesBadValuesNamingTheRange) {
     EXPECT_EQ(error_of({"--tolerance", "0"}),
               "--tolerance 0: out of range (allowed: a number > 0 and <= 1)");

@@ -170,10 +170,11 @@ TEST(UrdfExport, Arm26RoundTripReproducesTrajectory) {
     const std::string urdf = dir + "/arm26_export.urdf";
     const std::string sidecar = dir + "/arm26_export_muscles.xml";
     std::string model = test::source_path("models/arm26.osim");
-    std::vector<std::string> args = {"sinew", "export-urdf", model, "-o", urdf};
-    std::vector<char *> argv;
-    for (auto &s : args) argv.push_back(s.data());
-    ASSERT_EQ(export_urdf_main(static_cast<int>(argv.size()), argv.data()), 0);
+    ExportUrdfOptions options;
+    options.model_file = model;
+    options.urdf_file = urdf;
+    const ExportUrdfResult written = export_urdf(options);
+    EXPECT_EQ(written.sidecar_file, sidecar);
     ASSERT_TRUE(is_muscle_sidecar(sidecar));
     const ModelSpec back = read_model_file(sidecar);
     const ModelSpec orig = read_model_file(model);
@@ -260,13 +261,17 @@ TEST(UrdfExport, RefusesGait2392WithTheReason) {
     EXPECT_NE(msg.find("not representable"), std::string::npos) << msg;
     EXPECT_NE(msg.find("CustomJoint 'knee_r'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("SimmSpline of coordinate 'knee_angle_r'"), std::string::npos) << msg;
-    // The command refuses too, with status 1.
-    std::vector<std::string> args = {"sinew", "export-urdf",
-                                     test::reference_path("models/gait2392_millard2012muscle.osim"),
-                                     "-o", test::scratch_dir("urdf_export") + "/gait2392.urdf"};
-    std::vector<char *> argv;
-    for (auto &s : args) argv.push_back(s.data());
-    EXPECT_EQ(export_urdf_main(static_cast<int>(argv.size()), argv.data()), 1);
+    // The export refuses too, naming the joint.
+    ExportUrdfOptions options;
+    options.model_file = test::reference_path("models/gait2392_millard2012muscle.osim");
+    options.urdf_file = test::scratch_dir("urdf_export") + "/gait2392.urdf";
+    try {
+        export_urdf(options);
+        ADD_FAILURE() << "export_urdf accepted gait2392";
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find("CustomJoint 'knee_r'"), std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(UrdfExport, RefusesBallJointAndLockedCoordinate) {

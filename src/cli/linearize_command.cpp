@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "cli/matrix_files.h"
-#include "options/options.h"
 #include "description.h"  // hosts/stub: default_sfunction_module
 #include "io/model_reader.h"
 #include "io/storage.h"
 #include "linmod.h"  // hosts/stub
 #include "model/error.h"
+#include "options/options.h"
 #include "plant/instance.h"
 #include "plant/linearization.h"
 #include "plant/load_options.h"
@@ -60,8 +60,7 @@ const Command &linearize_command() {
                    "the inputs, all in model order or some by name",
                    "excitations equal the state's activations, other inputs 0"),
             option("output", Kind::Text, "FILE",
-                   "the result, .txt (Octave text) or .npz "
-                   "(numpy); -o FILE too (required)"),
+                   "the result, .txt (Octave text) or .npz (numpy) (required)"),
             option("reduced", Kind::Flag, "",
                    "in independent coordinates (sinew_linearize_reduced)"),
             method,
@@ -72,6 +71,8 @@ const Command &linearize_command() {
         c.notes =
             "Writes t, x0, u0, A, B, C, D and the state, input and output names (with "
             "--reduced also T\nand the reduced state names: x - x0 = T z).\n";
+        for (Option &o : c.options)
+            if (o.name == "output") o.short_name = 'o';
         return c;
     }();
     return c;
@@ -245,28 +246,12 @@ int run(const Args &a) {
     return 0;
 }
 
-// "-o FILE" is --output's short name (not when it is the value of the option before it).
-std::vector<std::string> spelled_out(int argc, char **argv) {
-    std::vector<std::string> spelled(argv, argv + argc);
-    for (size_t i = 0; i < spelled.size(); ++i) {
-        const bool is_value = i > 0 && spelled[i - 1].rfind("--", 0) == 0 &&
-                              spelled[i - 1].find('=') == std::string::npos &&
-                              spelled[i - 1] != "--reduced";
-        if (spelled[i] == "-o" && !is_value) spelled[i] = "--output";
-    }
-    return spelled;
-}
-
 }  // namespace
 
 int linearize_main(int argc, char **argv) {
     const Command &command = linearize_command();
-    std::vector<std::string> spelled = spelled_out(argc, argv);
-    std::vector<char *> args;
-    for (auto &s : spelled) args.push_back(s.data());
-    args.push_back(nullptr);
     try {
-        Args parsed = parse(command, argc, args.data(), 2);
+        Args parsed = parse(command, argc, argv, 2);
         if (parsed.help) {
             std::fputs(usage(command).c_str(), stdout);
             return 0;

@@ -11,16 +11,16 @@
 #include <vector>
 
 #include "cli/linearize_command.h"
-#include "options/options.h"
-#include "stub_commands.h"
 #include "io/compare.h"
 #include "io/control_set.h"
 #include "io/io_text.h"
 #include "io/model_reader.h"
 #include "io/storage.h"
 #include "model/error.h"
+#include "options/options.h"
 #include "plant/load_options.h"
 #include "plant/plant.h"
+#include "stub_commands.h"
 #include "sweep/sweep_command.h"
 #include "sweep/sweep_mpi_launch.h"
 #include "tools/export_fmu.h"
@@ -30,7 +30,6 @@
 #include "tools/static_optimization.h"
 #include "tools/viewer.h"
 #include "tools/viewer_frames.h"
-
 
 namespace {
 
@@ -67,6 +66,12 @@ Option choice(const char *name, std::vector<std::string> choices, const char *he
     Option o = text(name, "", help, default_text);
     o.kind = Kind::Choice;
     o.choices = std::move(choices);
+    return o;
+}
+
+// The option, also spelled -o.
+Option short_o(Option o) {
+    o.short_name = 'o';
     return o;
 }
 
@@ -193,9 +198,6 @@ const Delegated kDelegated[] = {
     {"demo", "pole", "the arm balancing a pole under random pushes (docs/closed_loop.md)"},
     {"tune", "pole",
      "the pole controller's tuning, reported on unseen seeds (docs/closed_loop.md)"},
-    {"export-fmu", "MODEL.osim -o OUT.fmu", "an FMI 2.0 Model Exchange FMU of the model"},
-    {"export-urdf", "MODEL.osim [-o OUT.urdf] [--sidecar OUT_muscles.xml]",
-     "the skeleton as URDF plus a muscle sidecar"},
     {"linearize", "MODEL --states F.sto -o lin.txt|lin.npz",
      "the block's A, B, C, D at a state (docs/linearization.md)"},
 };
@@ -208,7 +210,7 @@ const Command &view_command() {
         1,
         1,
         {text("model", "MODEL", "the model the results belong to (required)"),
-         text("output", "FILE", "the HTML file (-o FILE too)", "view.html"),
+         short_o(text("output", "FILE", "the HTML file", "view.html")),
          text("geometry", "DIR", "where the bone meshes (.vtp) are",
               "a Geometry folder beside the model"),
          text("three", "FILE", "three.min.js to inline",
@@ -244,9 +246,42 @@ const Command &sweep_command() {
     return c;
 }
 
+const Command &export_fmu_command() {
+    static const Command c{
+        "export-fmu",
+        "MODEL.osim",
+        "an FMI 2.0 Model Exchange FMU of the model (docs/fmi.md)",
+        1,
+        1,
+        {short_o(text("output", "OUT.fmu", "the FMU to write (required)")),
+         text("load-options", "OPTS", "load options the FMU's instances use (sinew.h)", "none"),
+         text("model-identifier", "ID", "the FMU's model identifier", "from the model's name"),
+         text("fmu-binary", "PATH", "the prebuilt FMU binary",
+              "$SINEW_FMU_BINARY, else sinew_fmu.so beside the sinew executable")},
+        ""};
+    return c;
+}
+
+const Command &export_urdf_command() {
+    static const Command c{
+        "export-urdf",
+        "MODEL.osim",
+        "the skeleton as URDF plus a muscle sidecar (docs/urdf.md)",
+        1,
+        1,
+        {short_o(
+             text("output", "OUT.urdf", "the URDF to write", "MODEL.urdf in the current folder")),
+         text("sidecar", "OUT_muscles.xml",
+              "the muscles, wrap objects, markers and gravity; load it to get the whole model back",
+              "OUT_muscles.xml beside the URDF")},
+        ""};
+    return c;
+}
+
 std::vector<const Command *> own_commands() {
-    return {&forward_command(),    &info_command(), &compare_command(), &analyze_command(),
-            &static_opt_command(), &view_command(), &sweep_command()};
+    return {&forward_command(), &info_command(),       &compare_command(),
+            &analyze_command(), &static_opt_command(), &view_command(),
+            &sweep_command(),   &export_fmu_command(), &export_urdf_command()};
 }
 
 std::string overview() {
@@ -496,6 +531,30 @@ int cmd_sweep(const sinew::cli::Args &a) {
     return sinew::sweep::run_local(o);
 }
 
+int cmd_export_fmu(const sinew::cli::Args &a) {
+    sinew::ExportFmuOptions o;
+    o.model_file = a.positional[0];
+    const std::string *out = a.text("output");
+    if (!out) throw UsageError("-o OUT.fmu is needed (the FMU to write)");
+    o.output_file = *out;
+    if (auto v = a.text("load-options")) o.load_options = *v;
+    if (auto v = a.text("model-identifier")) o.model_identifier = *v;
+    if (auto v = a.text("fmu-binary")) o.fmu_binary = *v;
+    sinew::export_fmu(o);
+    return 0;
+}
+
+int cmd_export_urdf(const sinew::cli::Args &a) {
+    sinew::ExportUrdfOptions o;
+    o.model_file = a.positional[0];
+    if (auto v = a.text("output")) o.urdf_file = *v;
+    if (auto v = a.text("sidecar")) o.sidecar_file = *v;
+    const sinew::ExportUrdfResult r = sinew::export_urdf(o);
+    for (const auto &n : r.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+    std::printf("wrote %s and %s\n", r.urdf_file.c_str(), r.sidecar_file.c_str());
+    return 0;
+}
+
 using Handler = int (*)(const sinew::cli::Args &);
 
 Handler handler_of(const std::string &name) {
@@ -506,6 +565,8 @@ Handler handler_of(const std::string &name) {
     if (name == "static-opt") return cmd_static_opt;
     if (name == "view") return cmd_view;
     if (name == "sweep") return cmd_sweep;
+    if (name == "export-fmu") return cmd_export_fmu;
+    if (name == "export-urdf") return cmd_export_urdf;
     return nullptr;
 }
 
@@ -517,8 +578,6 @@ const Command *own_command(const std::string &name) {
 
 // Runs a command that parses its own arguments; argv[1] is the command's name.
 int run_delegated(const std::string &name, int argc, char **argv) {
-    if (name == "export-urdf") return sinew::export_urdf_main(argc, argv);
-    if (name == "export-fmu") return sinew::export_fmu_main(argc - 1, argv + 1);
     if (name == "demo") return sinew_stub_demo_main(argc - 1, argv + 1);
     if (name == "linearize") return sinew::cli::linearize_main(argc, argv);
     if (name == "tune") return sinew_stub_tune_main(argc - 1, argv + 1);
@@ -564,20 +623,6 @@ int help(const std::string &name) {
 
 int run_own(const Command &command, int argc, char **argv) {
     sinew::cli::Args args;
-    // `sinew view R.sto -o view.html`: -o is view's short name for --output.
-    std::vector<std::string> spelled(argv, argv + argc);
-    std::vector<char *> view_argv;
-    if (command.name == "view") {
-        for (std::size_t i = 0; i < spelled.size(); ++i) {
-            // Not when it is the value of the option before it (`--title -o`).
-            const bool is_value = i > 0 && spelled[i - 1].rfind("--", 0) == 0 &&
-                                  spelled[i - 1].find('=') == std::string::npos;
-            if (spelled[i] == "-o" && !is_value) spelled[i] = "--output";
-            view_argv.push_back(spelled[i].data());
-        }
-        view_argv.push_back(nullptr);
-        argv = view_argv.data();
-    }
     try {
         args = sinew::cli::parse(command, argc, argv, 2);
     } catch (const UsageError &e) {

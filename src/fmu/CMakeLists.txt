@@ -4,9 +4,6 @@
 # finds it and copies it into each FMU as binaries/linux64/<modelIdentifier>.so. It exports the
 # fmi2* functions only (a version script hides the core), and depends on system shared
 # libraries alone (Simbody, tinyxml2, libstdc++; see `ldd`), not on the build tree.
-#
-# Also: sinew-export-fmu, the exporter as its own executable (the same code as
-# `sinew export-fmu`), useful before and besides the CLI wiring.
 file(GLOB SINEW_FMU_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(sinew_fmu MODULE ${SINEW_FMU_SOURCES} ${SINEW_ABI_SOURCES})
 target_link_libraries(sinew_fmu PRIVATE sinew_core)
@@ -20,12 +17,6 @@ set_target_properties(sinew_fmu PROPERTIES PREFIX ""
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fmu_exports.map)
 install(TARGETS sinew_fmu LIBRARY DESTINATION lib/sinew)
 
-add_executable(sinew_export_fmu ${CMAKE_CURRENT_SOURCE_DIR}/tools/export_fmu_main.cpp)
-set_target_properties(sinew_export_fmu PROPERTIES OUTPUT_NAME sinew-export-fmu
-  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(sinew_export_fmu PRIVATE sinew_core)
-target_compile_options(sinew_export_fmu PRIVATE ${SINEW_WARNINGS})
-add_dependencies(sinew_export_fmu sinew_fmu)
 if(TARGET sinew_cli)
   add_dependencies(sinew_cli sinew_fmu)  # `sinew export-fmu` needs the binary beside it
 endif()

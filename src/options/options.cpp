@@ -129,7 +129,11 @@ Args parse(const Command &command, int argc, char **argv, int first) {
             args.help = true;
             continue;
         }
-        if (arg.rfind("--", 0) != 0 || arg.size() == 2) {
+        std::string spelled = arg;  // "-o" of an option whose short name is 'o': "--output"
+        if (arg.size() == 2 && arg[0] == '-' && arg[1] != '-')
+            for (const Option &o : command.options)
+                if (o.short_name == arg[1]) spelled = "--" + o.name;
+        if (spelled.rfind("--", 0) != 0 || spelled.size() == 2) {
             if (arg.size() > 1 && arg[0] == '-' && arg != "--" &&
                 !(arg.size() > 1 &&
                   (std::isdigit(static_cast<unsigned char>(arg[1])) || arg[1] == '.')))
@@ -137,7 +141,7 @@ Args parse(const Command &command, int argc, char **argv, int first) {
             args.positional.push_back(arg);
             continue;
         }
-        std::string name = arg.substr(2), value;
+        std::string name = spelled.substr(2), value;
         const auto eq = name.find('=');
         const bool inline_value = eq != std::string::npos;
         if (inline_value) {
@@ -185,7 +189,8 @@ std::string usage(const Command &command) {
     out += "\n  " + command.summary + "\n";
     if (!command.options.empty()) out += "options:\n";
     for (const auto &o : command.options) {
-        std::string left = "  --" + o.name;
+        std::string left =
+            o.short_name ? std::string("  -") + o.short_name + ", --" + o.name : "  --" + o.name;
         if (o.kind != Kind::Flag) left += " " + placeholder(o);
         std::string line = left;
         if (line.size() < 30)

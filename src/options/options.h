@@ -28,6 +28,7 @@ struct Option {
     double max = std::numeric_limits<double>::infinity();
     bool min_exclusive = false;
     std::vector<std::string> choices;  // Choice only
+    char short_name = 0;               // 'o': "-o VALUE" is "--name VALUE"; 0: none
 };
 
 struct Command {
@@ -55,7 +56,8 @@ class Args {
     std::vector<std::pair<std::string, std::string>> values;  // in command-line order
 };
 
-// Parses argv[first..argc): "--name value", "--name=value", flags, positionals, "-h"/"--help".
+// Parses argv[first..argc): "--name value", "--name=value", "-x value" for an option whose
+// short_name is 'x', flags, positionals, "-h"/"--help".
 // Throws UsageError naming the option and its allowed values or range.
 Args parse(const Command &command, int argc, char **argv, int first);
 

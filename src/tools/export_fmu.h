@@ -39,9 +39,4 @@ struct ExportFmuOptions {
 // Throws sinew::Error naming the file or element at fault.
 void export_fmu(const ExportFmuOptions &options);
 
-// The command: argv[0] is the command's name ("export-fmu"), then
-//   MODEL.osim -o OUT.fmu [--load-options S] [--model-identifier ID] [--fmu-binary PATH]
-// Returns the process exit status (0 done, 1 failed, 2 usage); prints errors to stderr.
-int export_fmu_main(int argc, char **argv);
-
 }  // namespace sinew
