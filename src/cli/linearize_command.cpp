@@ -14,6 +14,7 @@
 
 #include "cli/matrix_files.h"
 #include "description.h"  // hosts/stub: default_sfunction_module
+#include "io/io_text.h"
 #include "io/model_reader.h"
 #include "io/storage.h"
 #include "linmod.h"  // hosts/stub
@@ -83,9 +84,8 @@ void fail_usage(const std::string &message) {
 }
 
 double parse_number(const std::string &item, const std::string &what) {
-    char *end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v))
+    double v = 0;
+    if (!sinew::iotext::parse_double(item, v) || !std::isfinite(v))
         fail_usage("--inputs: " + what + " '" + item + "' is not a finite number");
     return v;
 }

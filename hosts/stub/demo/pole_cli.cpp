@@ -12,6 +12,7 @@
 
 #include "bundled_files.h"
 #include "host_error.h"
+#include "io/io_text.h"
 #include "plant/load_options.h"
 #include "pole_stats.h"
 #include "tools/viewer.h"
@@ -100,9 +101,8 @@ std::vector<double> gain_list(const std::string &option, const std::string &text
     std::stringstream ss(text);
     std::string item;
     while (std::getline(ss, item, ',')) {
-        char *end = nullptr;
-        const double v = std::strtod(item.c_str(), &end);
-        if (item.empty() || *end != '\0' || !std::isfinite(v))
+        double v = 0;
+        if (!iotext::parse_double(item, v) || !std::isfinite(v))
             throw cli::UsageError("--" + option + ": '" + item + "' is not a finite number");
         out.push_back(v);
     }

@@ -255,11 +255,7 @@ void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::s
     setup.max_isometric_force.assign(static_cast<size_t>(nm), 0.0);
     double push2 = 0, pull2 = 0;
     for (int m = 0; m < nm; ++m) {
-        const ForceSpec &f = spec.forces[static_cast<size_t>(plant->muscles()[m].force_index)];
-        auto it = f.properties.find("max_isometric_force");
-        if (it == f.properties.end())
-            throw Error(model + ": muscle '" + f.name + "' has no max_isometric_force");
-        const double fmax = std::stod(it->second);
+        const double fmax = plant->muscles()[m].model->max_isometric_force();
         plant->moment_arms(s, m, arms.data());
         const double d = fmax * (arms[0] * v[0] + arms[1] * v[1]);
         setup.max_isometric_force[static_cast<size_t>(m)] = fmax;
