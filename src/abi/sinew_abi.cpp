@@ -271,7 +271,7 @@ sinew_status sinew_instance_new(const sinew_model *m, sinew_instance **out) {
         // another thread's State: Simbody keeps a pointer to the State being realized in the
         // shared System). The first instance at a time takes the model's own plant, which the
         // model never realizes; the others build theirs from the model's spec and options
-        // (about 0.2 ms for arm26).
+        // (cheap next to reading the file).
         bool in_use = false;
         if (m->plant_in_use->compare_exchange_strong(in_use, true, std::memory_order_acq_rel)) {
             s->borrowed_plant = m->plant_in_use;

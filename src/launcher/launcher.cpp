@@ -1,7 +1,7 @@
 // The `sinew` executable: a thin launcher. `sinew --version` answers by itself; every other
 // command loads the commands' module (sinew_commands.so, src/cli/*.cpp with Simbody, SUNDIALS
 // and the rest) and runs it, so a call that needs none of those libraries does not pay for
-// loading and relocating them (about 8 ms of 19 libraries on this kind of machine).
+// loading and relocating them (design note 37).
 #include <dlfcn.h>
 #include <unistd.h>
 

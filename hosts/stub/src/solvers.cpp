@@ -571,10 +571,9 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
         if (sys.provides_jacobian()) check(CVodeSetJacFn(r.mem, cvode_jacobian), "CVodeSetJacFn");
         // Newton's corrector stops, by CVODE's default, once its estimated error is below 0.1
         // of the local error tolerance. At loose tolerances that leaves the stiff muscle states
-        // unresolved: arm26 at reltol 1e-3 then lands anywhere from 0.03 to 5 deg from the
-        // truth, depending on the exact tolerance (docs/open_loop.md). Converging to 1e-6 of
-        // the states (or the default's 0.1 of the tolerance, when that is tighter) lands it
-        // 0.002-0.014 deg from the truth at every tolerance tried near 1e-3.
+        // unresolved, and the result jumps with the exact tolerance; converging to 1e-6 of the
+        // states (or the default's 0.1 of the tolerance, when that is tighter) resolves them
+        // (figures in docs/open_loop.md).
         check(CVodeSetNonlinConvCoef(r.mem, std::min(0.1, kCorrectorRelativeError / o.reltol)),
               "CVodeSetNonlinConvCoef");
     } else {
