@@ -17,12 +17,6 @@
 
 namespace {
 
-double peak_memory_mb() {
-    struct rusage usage {};
-    getrusage(RUSAGE_SELF, &usage);
-    return usage.ru_maxrss / 1024.0;  // ru_maxrss is in kB on Linux
-}
-
 // Big models get fewer calls a batch, so that a run stays within a minute or so.
 void print_timing_here(const std::string &path) {
     sinew_model *probe = nullptr;
@@ -41,7 +35,7 @@ void print_timing_here(const std::string &path) {
         "%-40s states %3d inputs %3d | sinew_derivatives %8.2f us | bare Simbody "
         "realize(Acceleration) %8.2f us | ratio %5.2fx | peak memory %6.1f MB\n",
         path.substr(path.find_last_of('/') + 1).c_str(), t.num_states, t.num_inputs, t.sinew_us,
-        t.bare_us, t.ratio, peak_memory_mb());
+        t.bare_us, t.ratio, bench::peak_memory_mib());
 }
 
 // In a child process: its own peak memory, and a crash is reported rather than shared.

@@ -4,7 +4,7 @@
 // cheaper "midpoint" ellipsoid method in place of "hybrid" (a different path: it moves arm26's
 // 1 s run by about half a degree); without the ellipsoid wraps; without any wrap (straight paths
 // between the path points). The variants are edited copies of the model's text in a temporary
-// folder.
+// folder. The process's peak memory follows the times.
 // usage: bench_wrap_cost [MODEL.osim]   (default: models/arm26.osim)
 #include <cstdio>
 #include <filesystem>
@@ -95,6 +95,7 @@ int main(int argc, char **argv) {
         {"all wraps removed (straight paths)", no_wraps, ""},
     };
     for (const auto &v : variants) print_timing(v);
+    std::printf("peak memory %.1f MiB\n", bench::peak_memory_mib());
     std::filesystem::remove_all(dir);
     return 0;
 }

@@ -2,6 +2,8 @@
 // the same skeleton (the model built with muscles=off), timed in alternating batches so that a
 // slow spell of a shared machine slows both; shared by the bench programs.
 #pragma once
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -23,6 +25,13 @@ struct DerivativeTiming {
     double sinew_us = 0, bare_us = 0;  // medians per call
     double ratio = 0;                  // median of the batch pairs' ratios
 };
+
+// The process's peak resident memory so far (getrusage's ru_maxrss, kB on Linux), in MiB.
+inline double peak_memory_mib() {
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
 
 inline double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
