@@ -2,7 +2,8 @@
 // unconstrained models, against Simbody's realize(Acceleration) (the load option
 // dynamics=simbody) on every bundled and shared model, at states scattered around each model's
 // default: they must agree to rounding. Both of Sinew's sources are checked: its own kinematics
-// (the default on trees of pins, sliders and welds) and Simbody's (kinematics=simbody).
+// (the default on trees of pins, sliders, welds and function-based CustomJoints) and Simbody's
+// (kinematics=simbody).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -45,8 +46,9 @@ std::vector<Case> cases() {
         {"double_pendulum", source_path("models/double_pendulum.osim"), false, true, ""},
         {"arm26_pole", source_path("models/arm26_pole.osim"), true, false, ""},
         {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false, true, ""},
-        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false, false, ""},
-        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false, false,
+        // Function-based CustomJoints (knees, the pelvis' six coordinates) on own kinematics.
+        {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false, true, ""},
+        {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false, true,
          ""},
         {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true, false, ""},
     };

@@ -1,6 +1,7 @@
 #include "plant/plant.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -184,6 +185,20 @@ void check_transform_axes(const JointSpec &j) {
     }
 }
 
+// A function-based CustomJoint's functions and axes for TreeDynamics' own kinematics, as
+// build_bodies_and_joints gives them to Simbody (mobility indices, unit or zero axes).
+FunctionJointKinematics function_joint_kinematics(const JointSpec &j,
+                                                  const std::vector<std::vector<int>> &indices,
+                                                  const std::vector<Vec3> &axes) {
+    std::array<FunctionJointKinematics::Axis, 6> own;
+    for (int i = 0; i < 6; ++i) {
+        own[i].function = j.spatial_transform[i].function;
+        own[i].coordinate = indices[i].empty() ? -1 : indices[i][0];
+        own[i].direction = axes[i];
+    }
+    return FunctionJointKinematics(own, static_cast<int>(j.coordinates.size()));
+}
+
 }  // namespace
 
 void Plant::build_bodies_and_joints() {
@@ -286,6 +301,9 @@ void Plant::build_bodies_and_joints() {
                         mobod = SimTK::MobilizedBody::FunctionBased(
                             parent, X_PF, body, X_BM, static_cast<int>(j.coordinates.size()),
                             functions, indices, axes);
+                        // Own dynamics: the same joint for TreeDynamics' own kinematics.
+                        function_joints_.push_back({mobod.getMobilizedBodyIndex(),
+                                                    function_joint_kinematics(j, indices, axes)});
                     }
                     break;
             }
@@ -598,7 +616,7 @@ void Plant::build_layout() {
     // Contact forces read the contact subsystem's Dynamics-stage cache: those plants take
     // Simbody's realize.
     if (options_.direct_dynamics && num_constraints_ == 0 && !system_.hasContactSubsystem()) {
-        tree_ = std::make_unique<TreeDynamics>(matter_, default_state_);
+        tree_ = std::make_unique<TreeDynamics>(matter_, default_state_, function_joints_);
         body_weight_.assign(matter_.getNumBodies(), Vec3(0));
         body_mass_center_.assign(matter_.getNumBodies(), Vec3(0));
         for (int b = 1; b < matter_.getNumBodies(); ++b) {

@@ -253,6 +253,8 @@ class Plant {
     int gravity_index_ = -1;                   // the UniformGravity's index in forces_
     std::vector<SimTK::Vec3> body_weight_;     // m g, by MobilizedBodyIndex (with tree_)
     std::vector<SimTK::Vec3> body_mass_center_;
+    // Own dynamics: the function-based joints, for tree_'s own kinematics.
+    std::vector<TreeDynamics::FunctionJoint> function_joints_;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate

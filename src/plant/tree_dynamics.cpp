@@ -115,7 +115,8 @@ void cholesky_solve(const double *l, int n, double *x) {
 }  // namespace
 
 TreeDynamics::TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter,
-                           const SimTK::State &model_state)
+                           const SimTK::State &model_state,
+                           const std::vector<FunctionJoint> &function_joints)
     : matter_(matter) {
     const int nb = matter.getNumBodies();
     nodes_.resize(nb);
@@ -136,8 +137,14 @@ TreeDynamics::TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter,
             node.joint = Joint::Slider;
         else if (SimTK::MobilizedBody::Weld::isInstanceOf(mobod))
             node.joint = Joint::Weld;
-        else
-            own_kinematics_ = false;
+        for (const FunctionJoint &f : function_joints)
+            if (f.body == b && node.joint == Joint::Other && f.kinematics.num_u() == node.num_u &&
+                node.num_u <= 6) {
+                node.joint = Joint::Function;
+                node.function_joint = static_cast<int>(function_joints_.size());
+                function_joints_.push_back(f.kinematics);
+            }
+        if (node.joint == Joint::Other) own_kinematics_ = false;
         node.fixed = node.joint == Joint::Weld && (node.parent == 0 || nodes_[node.parent].fixed);
         const SimTK::Transform X_PF = mobod.getDefaultInboardFrame();
         const SimTK::Transform X_MB = ~mobod.getDefaultOutboardFrame();
@@ -177,6 +184,7 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.eps.assign(num_u_, 0.0);
     w.rhs.assign(num_u_, 0.0);
     w.D.assign(num_d_, 0.0);
+    w.function_joint.assign(function_joints_.size(), Scratch::FunctionJointState{});
     w.current = 0;
 }
 
@@ -206,7 +214,7 @@ int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_fo
 
 void TreeDynamics::kinematics(const double *q, const double *u, Scratch &w) const {
     if (w.current < 1) positions(q, w);
-    if (w.current < 2) velocities(u, w);
+    if (w.current < 2) velocities(q, u, w);
     w.current = 2;
 }
 
@@ -249,6 +257,8 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
             }
         } else if (node.joint == Joint::Slider) {
             for (int r = 0; r < 3; ++r) p_GM[r] += R_GF[r][0] * q[node.first_q];
+        } else if (node.joint == Joint::Function) {
+            function_joint_positions(node, q, R_GF, p_GF, R_GM, p_GM, w);
         }
         double R_GB[3][3], p_GB[3];
         for (int r = 0; r < 3; ++r) {
@@ -269,6 +279,14 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
             w.H[node.first_u] = SpatialVec(axis, axis % arm);
         } else if (node.joint == Joint::Slider) {
             w.H[node.first_u] = SpatialVec(Vec3(0), Vec3(R_GF[0][0], R_GF[1][0], R_GF[2][0]));
+        } else if (node.joint == Joint::Function) {
+            Scratch::FunctionJointState &f = w.function_joint[node.function_joint];
+            f.arm = Vec3(p_GB[0] - p_GM[0], p_GB[1] - p_GM[1], p_GB[2] - p_GM[2]);
+            for (int k = 0; k < node.num_u; ++k) {
+                const Vec3 angular = f.R_GF * f.H_FM[k][0];
+                w.H[node.first_u + k] =
+                    SpatialVec(angular, f.R_GF * f.H_FM[k][1] + angular % f.arm);
+            }
         }
         // The body's mass centre offset and inertia about its origin, in G: c = R com,
         // I = R I_B R^T.
@@ -306,7 +324,9 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
         const Node &node = nodes_[b];
         if (node.parent == 0) continue;
         SpatialInertia66 passed = w.inertia[b];
-        if (node.num_u == 1) {
+        if (node.num_u > 1) {
+            reduce_across(node, w, passed);
+        } else if (node.num_u == 1) {
             const SpatialVec PH = times(passed, w.H[node.first_u]);
             const double D = spatial_dot(w.H[node.first_u], PH);
             // A singular D is reported by the recursion; nothing is passed on across it.
@@ -322,11 +342,89 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
     }
 }
 
-void TreeDynamics::velocities(const double *u, Scratch &w) const {
+void TreeDynamics::function_joint_positions(const Node &node, const double *q,
+                                            const double R_GF[3][3], const double p_GF[3],
+                                            double R_GM[3][3], double p_GM[3], Scratch &w) const {
+    Scratch::FunctionJointState &f = w.function_joint[node.function_joint];
+    SimTK::Transform X_FM;
+    function_joints_[node.function_joint].positions(q + node.first_q, f.cache, X_FM, f.H_FM);
+    f.R_GF = SimTK::Rotation(Mat33(R_GF[0][0], R_GF[0][1], R_GF[0][2], R_GF[1][0], R_GF[1][1],
+                                   R_GF[1][2], R_GF[2][0], R_GF[2][1], R_GF[2][2]),
+                             true);
+    const Mat33 &R_FM = X_FM.R().asMat33();
+    const Vec3 &p_FM = X_FM.p();
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            R_GM[r][c] =
+                R_GF[r][0] * R_FM(0, c) + R_GF[r][1] * R_FM(1, c) + R_GF[r][2] * R_FM(2, c);
+        p_GM[r] = p_GF[r] + R_GF[r][0] * p_FM[0] + R_GF[r][1] * p_FM[1] + R_GF[r][2] * p_FM[2];
+    }
+}
+
+void TreeDynamics::reduce_across(const Node &node, Scratch &w, SpatialInertia66 &passed) const {
+    const int n = node.num_u, u0 = node.first_u;
+    SpatialVec PH[6];
+    double D[36];
+    for (int k = 0; k < n; ++k) PH[k] = times(passed, w.H[u0 + k]);
+    for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) D[j * n + k] = spatial_dot(w.H[u0 + j], PH[k]);
+    // A singular D is reported by the recursion; nothing is passed on across it.
+    if (!cholesky(D, n)) return;
+    // P - PH D^-1 (PH)^T = P - Y^T Y with Y = L^-1 (PH)^T, one row per mobility.
+    double Y[6][6];
+    for (int k = 0; k < n; ++k) {
+        for (int i = 0; i < 6; ++i) {
+            double v = PH[k][i / 3][i % 3];
+            for (int m = 0; m < k; ++m) v -= D[k * n + m] * Y[m][i];
+            Y[k][i] = v / D[k * n + k];
+        }
+    }
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) {
+            double sum = 0.0;
+            for (int k = 0; k < n; ++k) sum += Y[k][i] * Y[k][j];
+            passed.b[i / 3][j / 3][i % 3][j % 3] -= sum;
+        }
+}
+
+void TreeDynamics::function_joint_velocities(int b, const double *q, const double *u,
+                                             Scratch &w) const {
+    const Node &node = nodes_[b];
+    Scratch::FunctionJointState &f = w.function_joint[node.function_joint];
+    const int u0 = node.first_u, n = node.num_u;
+    function_joints_[node.function_joint].velocities(q + node.first_q, u + u0, f.cache, f.H_FM,
+                                                     f.HDot_FM);
+    const SpatialVec &V_GP = w.velocity[node.parent];
+    const Vec3 &w_P = V_GP[0];
+    SpatialVec relative(Vec3(0), Vec3(0));  // V_PB_G = H u
+    for (int k = 0; k < n; ++k) relative += w.H[u0 + k] * u[u0 + k];
+    const Vec3 &w_rel = relative[0];
+    // HDot u: the hinge's own change in F (HDot_FM, and its arm to B turning with w_rel), then
+    // the parent's rotation carrying H along.
+    SpatialVec hdot_u(Vec3(0), Vec3(0));
+    for (int k = 0; k < n; ++k) {
+        const Vec3 angular = f.R_GF * f.HDot_FM[k][0];
+        const SpatialVec &H = w.H[u0 + k];
+        hdot_u += SpatialVec(angular + w_P % H[0], f.R_GF * f.HDot_FM[k][1] + angular % f.arm +
+                                                       H[0] % (w_rel % f.arm) + w_P % H[1]) *
+                  u[u0 + k];
+    }
+    const Vec3 r = w.pose[b].p() - w.pose[node.parent].p();
+    SpatialVec &V = w.velocity[b];
+    V = SpatialVec(w_P + w_rel, V_GP[1] + w_P % r + relative[1]);
+    w.coriolis[b] = SpatialVec(hdot_u[0], hdot_u[1] + w_P % (V[1] - V_GP[1]));
+}
+
+void TreeDynamics::velocities(const double *q, const double *u, Scratch &w) const {
     const int nb = static_cast<int>(nodes_.size());
     for (int b = 1; b < nb; ++b) {
         const Node &node = nodes_[b];
         if (node.fixed) continue;  // at rest: velocity, Coriolis and gyroscopic terms stay 0
+        if (node.joint == Joint::Function) {
+            function_joint_velocities(b, q, u, w);
+            gyroscopic(b, w);
+            continue;
+        }
         const SpatialVec &V_GP = w.velocity[node.parent];
         const Vec3 &w_P = V_GP[0];
         const Vec3 r = w.pose[b].p() - w.pose[node.parent].p();
@@ -339,11 +437,15 @@ void TreeDynamics::velocities(const double *u, Scratch &w) const {
         // rotation carrying the hinge along, and (Pin) the hinge's own turn, w_rel x v_rel.
         w.coriolis[b] =
             SpatialVec(w_P % w_rel, w_P % (w_P % r) + 2.0 * (w_P % v_rel) + w_rel % v_rel);
-        const Vec3 &omega = V[0];
-        const Vec3 &c = w.mass_center[b];
-        w.gyroscopic[b] = SpatialVec(omega % rotational_times(w.rigid_inertia[b], omega),
-                                     node.mass * (omega % (omega % c)));
+        gyroscopic(b, w);
     }
+}
+
+void TreeDynamics::gyroscopic(int b, Scratch &w) const {
+    const Vec3 &omega = w.velocity[b][0];
+    const Vec3 &c = w.mass_center[b];
+    w.gyroscopic[b] = SpatialVec(omega % rotational_times(w.rigid_inertia[b], omega),
+                                 nodes_[b].mass * (omega % (omega % c)));
 }
 
 int TreeDynamics::recursion(const SpatialVec *body_forces, const double *mobility_forces,

@@ -15,14 +15,18 @@
 // Those quantities come from one of two sources:
 //  - Simbody's, after realize(Velocity) (load_poses, accelerations(State...)): any mobilizer;
 //  - its own kinematics (kinematics(), accelerations(Scratch...)), when every mobilizer is a
-//    Pin, Slider or Weld (own_kinematics()): poses, velocities and articulated inertias from q
-//    and u directly, with Simbody's conventions (velocities of the body origins; Pin rotates
-//    about the inboard frame's z, Slider moves along its x), and qdot = u.
+//    Pin, Slider, Weld or a function-based CustomJoint whose FunctionJointKinematics the plant
+//    passes in (own_kinematics()): poses, velocities and articulated inertias from q and u
+//    directly, with Simbody's conventions (velocities of the body origins; Pin rotates about
+//    the inboard frame's z, Slider moves along its x; a function-based joint's velocity terms
+//    are Simbody's HDot u plus the parent's rotation), and qdot = u.
 // The results equal Simbody's to rounding (tests compare them on every bundled model).
 #pragma once
 #include <Simbody.h>
 
 #include <vector>
+
+#include "plant/function_joint_kinematics.h"
 
 namespace sinew {
 
@@ -35,12 +39,18 @@ struct SpatialInertia66 {
 
 class TreeDynamics {
   public:
+    // A function-based mobilizer's own kinematics (the functions Simbody does not give back).
+    struct FunctionJoint {
+        SimTK::MobilizedBodyIndex body;
+        FunctionJointKinematics kinematics;
+    };
     // Records the tree's shape (parents, mobilities, joint frames, mass properties) from a
     // State realized to Model stage.
-    TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter, const SimTK::State &model_state);
+    TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter, const SimTK::State &model_state,
+                 const std::vector<FunctionJoint> &function_joints = {});
 
-    // True when every mobilizer is a Pin, Slider or Weld, so kinematics() can stand in for
-    // Simbody's Position and Velocity stages.
+    // True when every mobilizer is a Pin, Slider, Weld or a given function-based joint, so
+    // kinematics() can stand in for Simbody's Position and Velocity stages.
     bool own_kinematics() const { return own_kinematics_; }
 
     // Per-evaluation scratch, sized by make_scratch (one per instance: evaluations allocate
@@ -56,6 +66,14 @@ class TreeDynamics {
         std::vector<double> D;                    // per body, dof x dof
         // Per body: its own spatial inertia about its origin, in G (inertia starts from it).
         std::vector<SpatialInertia66> rigid_inertia;
+        // Per function-based joint: what positions() leaves for velocities().
+        struct FunctionJointState {
+            FunctionJointKinematics::Cache cache;
+            SimTK::Rotation R_GF;
+            SimTK::Vec3 arm;  // from M's origin to B's, in G
+            SimTK::SpatialVec H_FM[6], HDot_FM[6];
+        };
+        std::vector<FunctionJointState> function_joint;
         // Bodies welded to Ground (directly or through welds) have a constant pose, velocity 0
         // and a constant rigid inertia: kept from the first positions() (fixed_ready).
         bool fixed_ready = false;
@@ -86,7 +104,7 @@ class TreeDynamics {
                       Scratch &w, double *udot) const;
 
   private:
-    enum class Joint { Other, Weld, Pin, Slider };
+    enum class Joint { Other, Weld, Pin, Slider, Function };
     struct Node {
         SimTK::MobilizedBodyIndex index;
         int parent = 0;  // node number of the parent (0: Ground)
@@ -94,7 +112,8 @@ class TreeDynamics {
         int first_d = 0;  // offset of its D in Scratch::D
         // Own kinematics: the joint, its frames and the body's mass properties.
         Joint joint = Joint::Other;
-        bool fixed = false;  // welded to Ground, directly or through welds
+        bool fixed = false;       // welded to Ground, directly or through welds
+        int function_joint = -1;  // Joint::Function: its index in function_joints_
         // The inboard frame F on the parent (X_PF) and the body frame on the outboard M (X_MB).
         double R_PF[3][3] = {}, p_PF[3] = {}, R_MB[3][3] = {}, p_MB[3] = {};
         double mass = 0;
@@ -102,12 +121,23 @@ class TreeDynamics {
         double origin_inertia[3][3] = {};  // about B's origin, in B
     };
     void positions(const double *q, Scratch &w) const;
-    void velocities(const double *u, Scratch &w) const;
+    void velocities(const double *q, const double *u, Scratch &w) const;
+    // A function-based joint's part of positions(): X_GM from the parent's frame, and H.
+    void function_joint_positions(const Node &node, const double *q, const double R_GF[3][3],
+                                  const double p_GF[3], double R_GM[3][3], double p_GM[3],
+                                  Scratch &w) const;
+    // Its velocity, Coriolis acceleration (HDot u and the parent's rotation), given the parent's.
+    void function_joint_velocities(int b, const double *q, const double *u, Scratch &w) const;
+    // Body b's gyroscopic force from its velocity.
+    void gyroscopic(int b, Scratch &w) const;
+    // The articulated inertia a body passes to its parent across n free mobilities.
+    void reduce_across(const Node &node, Scratch &w, SpatialInertia66 &passed) const;
     // The recursion on w's inertia, hinges, Coriolis accelerations and gyroscopic forces.
     int recursion(const SimTK::SpatialVec *body_forces, const double *mobility_forces, Scratch &w,
                   double *udot) const;
 
     const SimTK::SimbodyMatterSubsystem &matter_;
+    std::vector<FunctionJointKinematics> function_joints_;
     std::vector<Node> nodes_;  // by MobilizedBodyIndex; parents come before their children
     int num_u_ = 0, num_d_ = 0;
     bool own_kinematics_ = false;
