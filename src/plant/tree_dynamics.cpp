@@ -116,7 +116,8 @@ void cholesky_solve(const double *l, int n, double *x) {
 
 TreeDynamics::TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter,
                            const SimTK::State &model_state,
-                           const std::vector<FunctionJoint> &function_joints)
+                           const std::vector<FunctionJoint> &function_joints,
+                           const std::vector<SimTK::MobilizedBodyIndex> &prescribed_bodies)
     : matter_(matter) {
     const int nb = matter.getNumBodies();
     nodes_.resize(nb);
@@ -145,6 +146,8 @@ TreeDynamics::TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter,
                 function_joints_.push_back(f.kinematics);
             }
         if (node.joint == Joint::Other) own_kinematics_ = false;
+        for (SimTK::MobilizedBodyIndex p : prescribed_bodies)
+            if (p == b) node.prescribed = true;
         node.fixed = node.joint == Joint::Weld && (node.parent == 0 || nodes_[node.parent].fixed);
         const SimTK::Transform X_PF = mobod.getDefaultInboardFrame();
         const SimTK::Transform X_MB = ~mobod.getDefaultOutboardFrame();
@@ -183,6 +186,7 @@ void TreeDynamics::make_scratch(Scratch &w) const {
     w.PH.assign(num_u_, zero);
     w.eps.assign(num_u_, 0.0);
     w.rhs.assign(num_u_, 0.0);
+    w.prescribed_udot.assign(num_u_, 0.0);
     w.D.assign(num_d_, 0.0);
     w.function_joint.assign(function_joints_.size(), Scratch::FunctionJointState{});
     w.current = 0;
@@ -324,7 +328,9 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
         const Node &node = nodes_[b];
         if (node.parent == 0) continue;
         SpatialInertia66 passed = w.inertia[b];
-        if (node.num_u > 1) {
+        if (node.prescribed) {
+            // known udot: nothing is taken out
+        } else if (node.num_u > 1) {
             reduce_across(node, w, passed);
         } else if (node.num_u == 1) {
             const SpatialVec PH = times(passed, w.H[node.first_u]);
@@ -450,24 +456,52 @@ void TreeDynamics::gyroscopic(int b, Scratch &w) const {
 
 int TreeDynamics::recursion(const SpatialVec *body_forces, const double *mobility_forces,
                             Scratch &w, double *udot) const {
+    return pass(body_forces, mobility_forces, true, w, udot, w.acceleration.data());
+}
+
+int TreeDynamics::response(const SpatialVec *body_forces, const double *mobility_forces, Scratch &w,
+                           double *udot, SpatialVec *accelerations) const {
+    return pass(body_forces, mobility_forces, false, w, udot, accelerations);
+}
+
+int TreeDynamics::pass(const SpatialVec *body_forces, const double *mobility_forces,
+                       bool velocity_terms, Scratch &w, double *udot,
+                       SpatialVec *accelerations) const {
     const int nb = static_cast<int>(nodes_.size());
-    for (int b = 1; b < nb; ++b) w.z[b] = SpatialVec(Vec3(0), Vec3(0));
+    const SpatialVec zero(Vec3(0), Vec3(0));
+    for (int b = 1; b < nb; ++b) w.z[b] = zero;
 
     // Inward: each body's residual force z, reduced to its parent across its free mobilities.
     for (int b = nb - 1; b >= 1; --b) {
         const Node &node = nodes_[b];
         const SpatialInertia66 &P = w.inertia[b];
         SpatialVec &z = w.z[b];
-        z += times(P, w.coriolis[b]) + w.gyroscopic[b] - body_forces[b];
+        if (velocity_terms)  // as one sum: the same rounding as ever
+            z += times(P, w.coriolis[b]) + w.gyroscopic[b] - body_forces[b];
+        else if (body_forces)
+            z -= body_forces[b];
         const int u0 = node.first_u, n = node.num_u;
+        if (node.prescribed) {  // known udot: the whole inertia moves with the parent
+            if (node.parent == 0) continue;
+            SpatialVec reduced = z;
+            if (velocity_terms)
+                for (int k = 0; k < n; ++k)
+                    reduced += times(P, w.H[u0 + k]) * w.prescribed_udot[u0 + k];
+            const Vec3 p = w.pose[b].p() - w.pose[node.parent].p();
+            w.z[node.parent] += SpatialVec(reduced[0] + p % reduced[1], reduced[1]);
+            continue;
+        }
         double *D = w.D.data() + node.first_d;
         for (int k = 0; k < n; ++k) {
             w.PH[u0 + k] = times(P, w.H[u0 + k]);
-            w.eps[u0 + k] = mobility_forces[u0 + k] - spatial_dot(w.H[u0 + k], z);
+            const double f = mobility_forces ? mobility_forces[u0 + k] : 0.0;
+            w.eps[u0 + k] = f - spatial_dot(w.H[u0 + k], z);
         }
-        for (int j = 0; j < n; ++j)
-            for (int k = 0; k < n; ++k) D[j * n + k] = spatial_dot(w.H[u0 + j], w.PH[u0 + k]);
-        if (!cholesky(D, n)) return b;
+        if (velocity_terms) {  // D depends on q alone: factored once, reused by responses
+            for (int j = 0; j < n; ++j)
+                for (int k = 0; k < n; ++k) D[j * n + k] = spatial_dot(w.H[u0 + j], w.PH[u0 + k]);
+            if (!cholesky(D, n)) return b;
+        }
         if (node.parent == 0) continue;  // Ground takes no force
         double *y = w.rhs.data() + u0;
         for (int k = 0; k < n; ++k) y[k] = w.eps[u0 + k];
@@ -482,18 +516,32 @@ int TreeDynamics::recursion(const SpatialVec *body_forces, const double *mobilit
     for (int b = 1; b < nb; ++b) {
         const Node &node = nodes_[b];
         const int u0 = node.first_u, n = node.num_u;
-        SpatialVec A(Vec3(0), Vec3(0));
+        SpatialVec A = zero;
         if (node.parent != 0) {
-            const SpatialVec &Ap = w.acceleration[node.parent];
+            const SpatialVec &Ap = accelerations[node.parent];
             A = SpatialVec(Ap[0], Ap[1] + Ap[0] % (w.pose[b].p() - w.pose[node.parent].p()));
         }
         double *x = udot + u0;
-        for (int k = 0; k < n; ++k) x[k] = w.eps[u0 + k] - spatial_dot(w.PH[u0 + k], A);
-        cholesky_solve(w.D.data() + node.first_d, n, x);
+        if (node.prescribed) {
+            for (int k = 0; k < n; ++k) x[k] = velocity_terms ? w.prescribed_udot[u0 + k] : 0.0;
+        } else {
+            for (int k = 0; k < n; ++k) x[k] = w.eps[u0 + k] - spatial_dot(w.PH[u0 + k], A);
+            cholesky_solve(w.D.data() + node.first_d, n, x);
+        }
         for (int k = 0; k < n; ++k) A += w.H[u0 + k] * x[k];
-        w.acceleration[b] = A + w.coriolis[b];
+        accelerations[b] = velocity_terms ? A + w.coriolis[b] : A;
     }
     return 0;
+}
+
+int TreeDynamics::common_ancestor(int a, int b) const {
+    while (a != b) {
+        if (a > b)
+            a = nodes_[a].parent;
+        else
+            b = nodes_[b].parent;
+    }
+    return a;
 }
 
 }  // namespace sinew

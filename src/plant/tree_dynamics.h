@@ -46,8 +46,11 @@ class TreeDynamics {
     };
     // Records the tree's shape (parents, mobilities, joint frames, mass properties) from a
     // State realized to Model stage.
+    // Mobilizers with a Motion (every mobility locked or prescribed) have a known udot, which
+    // the caller sets in Scratch::prescribed_udot before each evaluation.
     TreeDynamics(const SimTK::SimbodyMatterSubsystem &matter, const SimTK::State &model_state,
-                 const std::vector<FunctionJoint> &function_joints = {});
+                 const std::vector<FunctionJoint> &function_joints = {},
+                 const std::vector<SimTK::MobilizedBodyIndex> &prescribed_bodies = {});
 
     // True when every mobilizer is a Pin, Slider, Weld or a given function-based joint, so
     // kinematics() can stand in for Simbody's Position and Velocity stages.
@@ -63,6 +66,7 @@ class TreeDynamics {
         std::vector<SimTK::Vec3> mass_center;     // per body: from its origin, in G
         std::vector<SimTK::SpatialVec> H, PH;     // per mobility
         std::vector<double> eps, rhs;             // per mobility
+        std::vector<double> prescribed_udot;      // per mobility: the Motions' udot at t
         std::vector<double> D;                    // per body, dof x dof
         // Per body: its own spatial inertia about its origin, in G (inertia starts from it).
         std::vector<SpatialInertia66> rigid_inertia;
@@ -103,6 +107,17 @@ class TreeDynamics {
     int accelerations(const SimTK::SpatialVec *body_forces, const double *mobility_forces,
                       Scratch &w, double *udot) const;
 
+    // After accelerations() (either source): udot = M^-1 f and the body accelerations J udot
+    // for generalized forces f given as body forces and mobility forces (either may be null),
+    // without velocity terms and with the prescribed mobilities held (their udot 0): how the
+    // tree answers a constraint's force. Reuses the factored D of accelerations().
+    int response(const SimTK::SpatialVec *body_forces, const double *mobility_forces, Scratch &w,
+                 double *udot, SimTK::SpatialVec *accelerations) const;
+
+    // The tree's shape, for constraints: a body's parent and the nearest common ancestor.
+    int num_bodies() const { return static_cast<int>(nodes_.size()); }
+    int common_ancestor(int a, int b) const;
+
   private:
     enum class Joint { Other, Weld, Pin, Slider, Function };
     struct Node {
@@ -114,6 +129,7 @@ class TreeDynamics {
         Joint joint = Joint::Other;
         bool fixed = false;       // welded to Ground, directly or through welds
         int function_joint = -1;  // Joint::Function: its index in function_joints_
+        bool prescribed = false;  // a Motion gives its udot
         // The inboard frame F on the parent (X_PF) and the body frame on the outboard M (X_MB).
         double R_PF[3][3] = {}, p_PF[3] = {}, R_MB[3][3] = {}, p_MB[3] = {};
         double mass = 0;
@@ -135,6 +151,10 @@ class TreeDynamics {
     // The recursion on w's inertia, hinges, Coriolis accelerations and gyroscopic forces.
     int recursion(const SimTK::SpatialVec *body_forces, const double *mobility_forces, Scratch &w,
                   double *udot) const;
+    // The recursion itself: with velocity terms and prescribed udot (recursion, into
+    // w.acceleration, factoring D) or without (response, D as factored).
+    int pass(const SimTK::SpatialVec *body_forces, const double *mobility_forces,
+             bool velocity_terms, Scratch &w, double *udot, SimTK::SpatialVec *accelerations) const;
 
     const SimTK::SimbodyMatterSubsystem &matter_;
     std::vector<FunctionJointKinematics> function_joints_;
