@@ -44,13 +44,16 @@ std::vector<Case> cases() {
          "thelen=deprecated"},
         {"pendulum", source_path("models/pendulum.osim"), false, true, ""},
         {"double_pendulum", source_path("models/double_pendulum.osim"), false, true, ""},
-        {"arm26_pole", source_path("models/arm26_pole.osim"), true, false, ""},
+        // Constrained (own_constraints.h): the wrist on a line; the patella's couplers.
+        {"arm26_pole", source_path("models/arm26_pole.osim"), false, true, ""},
         {"Tug_of_War_Millard", reference_path("models/Tug_of_War_Millard.osim"), false, true, ""},
         // Function-based CustomJoints (knees, the pelvis' six coordinates) on own kinematics.
         {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), false, true, ""},
         {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), false, true,
          ""},
-        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true, false, ""},
+        {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), false, true, ""},
+        // Contact forces (and point-on-line constraints): Simbody's path.
+        {"bouncing_block", reference_path("models/bouncing_block.osim"), true, false, ""},
     };
 }
 
@@ -143,8 +146,8 @@ TEST(TreeDynamics, SingularMassMatrixNamesTheBody) {
     EXPECT_EQ(xdot[0], 7.0);  // untouched
 }
 
-// An acceleration output (NAME.acceleration) is the derivative's speed entry, bit for bit, on
-// either path (arm26: Sinew's pass; arm26_pole: Simbody's constrained dynamics).
+// An acceleration output (NAME.acceleration) is the derivative's speed entry, bit for bit (arm26:
+// Sinew's pass; arm26_pole: its constrained dynamics).
 TEST(TreeDynamics, AccelerationOutputsEqualTheDerivatives) {
     for (const char *model : {"models/arm26.osim", "models/arm26_pole.osim"}) {
         const ModelSpec spec = read_model_file(test::source_path(model));

@@ -321,6 +321,7 @@ Status Instance::project(double t, double *x, double position_tolerance,
             }
         if (plant_->num_constraints() == 0) return Status::Ok;
         load(t, x, u_clamped_.data(), SimTK::Stage::Time);
+        sync_state();     // own dynamics: a load to Time stage leaves the State behind
         loaded_ = false;  // the projection moves the state away from x (which it holds)
         plant_->system().projectQ(state_, position_tolerance);
         plant_->system().realize(state_, SimTK::Stage::Position);

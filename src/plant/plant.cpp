@@ -375,6 +375,9 @@ void Plant::build_coordinate_motions(
             SimTK::MobilizedBody &mobod = matter_.updMobilizedBody(body_mobod_[j.child_body]);
             SimTK::Motion::Custom(mobod, new CoordinateMotion(functions));
             num_constraints_ += static_cast<int>(j.coordinates.size());
+            motion_bodies_.push_back(mobod.getMobilizedBodyIndex());  // own dynamics
+            motion_coordinates_.insert(motion_coordinates_.end(), j.coordinates.begin(),
+                                       j.coordinates.end());
             continue;
         }
         for (int c : j.coordinates) {
@@ -615,8 +618,10 @@ void Plant::build_layout() {
     system_.realizeModel(default_state_);
     // Contact forces read the contact subsystem's Dynamics-stage cache: those plants take
     // Simbody's realize.
-    if (options_.direct_dynamics && num_constraints_ == 0 && !system_.hasContactSubsystem()) {
-        tree_ = std::make_unique<TreeDynamics>(matter_, default_state_, function_joints_);
+    if (options_.direct_dynamics && !system_.hasContactSubsystem() &&
+        (num_constraints_ == 0 || build_own_constraints())) {
+        tree_ = std::make_unique<TreeDynamics>(matter_, default_state_, function_joints_,
+                                               motion_bodies_);
         body_weight_.assign(matter_.getNumBodies(), Vec3(0));
         body_mass_center_.assign(matter_.getNumBodies(), Vec3(0));
         for (int b = 1; b < matter_.getNumBodies(); ++b) {
@@ -847,6 +852,7 @@ void Plant::make_direct_scratch(DirectScratch &w) const {
     w.q.assign(default_state_.getNQ(), 0.0);
     w.u.assign(nu, 0.0);
     tree_->make_scratch(w.tree);
+    if (own_constraints_) own_constraints_->make_scratch(*tree_, nu, w.constraints);
 }
 
 void Plant::throw_singular(int mobilized_body, double t) const {
@@ -890,8 +896,13 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
         for (int b = 0; b < nb; ++b) body[b] += body_one[b];
         for (int i = 0; i < nu; ++i) mobility[i] += mobility_one[i];
     }
+    set_prescribed_accelerations(s.getTime(), w);  // own dynamics: Motions, constraints
     const int singular = tree_->accelerations(s, body, mobility, w.tree, w.udot.data());
     if (singular) throw_singular(singular, s.getTime());
+    if (own_constraints_) {
+        tree_->load_velocities(s, w.tree);
+        constrain_accelerations(s.getTime(), &s.getQ()[0], &s.getU()[0], w);
+    }
     const int nq = s.getNQ();
     const SimTK::Vector &qdot_v = s.getQDot();
     const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
@@ -936,8 +947,10 @@ void Plant::own_derivatives(const SimTK::State &s, double t, const double *x, co
         muscle_force_->calc_force_given(s, args, w.tree.pose.data(), w.tree.velocity.data(),
                                         w.body_forces, w.mobility_forces);
     }
+    set_prescribed_accelerations(t, w);  // own dynamics: Motions, constraints
     if (const int singular = tree_->accelerations(body, mobility, w.tree, w.udot.data()))
         throw_singular(singular, t);
+    constrain_accelerations(t, w.q.data(), w.u.data(), w);
     for (int c = 0; c < nc; ++c) {
         xdot[c] = x[nc + c];
         xdot[nc + c] = w.udot[coordinate_u_[c]];

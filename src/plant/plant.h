@@ -19,6 +19,7 @@
 #include "muscle/muscle_model.h"
 #include "path/geometry_path.h"
 #include "plant/force_elements.h"
+#include "plant/own_constraints.h"
 #include "plant/tree_dynamics.h"
 
 namespace sinew {
@@ -188,6 +189,7 @@ class Plant {
         std::vector<double> udot;
         std::vector<double> q, u;  // Simbody's Q and U order (own kinematics from x)
         TreeDynamics::Scratch tree;
+        OwnConstraints::Scratch constraints;  // own dynamics of constrained models
     };
     void make_direct_scratch(DirectScratch &w) const;
     // xdot at s realized to Velocity (has_direct_dynamics()), on Simbody's kinematics; throws
@@ -255,6 +257,18 @@ class Plant {
     std::vector<SimTK::Vec3> body_mass_center_;
     // Own dynamics: the function-based joints, for tree_'s own kinematics.
     std::vector<TreeDynamics::FunctionJoint> function_joints_;
+    // Own dynamics of constrained models (plant_own_constraints.cpp): the mobilizers with a
+    // Motion and their coordinates, and the constraint equations (null: none, or not covered).
+    std::vector<SimTK::MobilizedBodyIndex> motion_bodies_;
+    std::vector<int> motion_coordinates_;
+    std::unique_ptr<OwnConstraints> own_constraints_;
+    // Fills own_constraints_ from the spec; false if a constraint is one it does not cover.
+    bool build_own_constraints();
+    // The Motions' udot at t, before the tree's accelerations.
+    void set_prescribed_accelerations(double t, DirectScratch &w) const;
+    // The constraints' correction of w.udot, after them (q and u in Simbody's order).
+    void constrain_accelerations(double t, const double *q, const double *u,
+                                 DirectScratch &w) const;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate

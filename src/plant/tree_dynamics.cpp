@@ -197,6 +197,11 @@ void TreeDynamics::load_poses(const SimTK::State &s, Scratch &w) const {
         w.pose[b] = matter_.getMobilizedBody(nodes_[b].index).getBodyTransform(s);
 }
 
+void TreeDynamics::load_velocities(const SimTK::State &s, Scratch &w) const {
+    for (size_t b = 1; b < nodes_.size(); ++b)
+        w.velocity[b] = matter_.getMobilizedBody(nodes_[b].index).getBodyVelocity(s);
+}
+
 int TreeDynamics::accelerations(const SimTK::State &s, const SpatialVec *body_forces,
                                 const double *mobility_forces, Scratch &w, double *udot) const {
     matter_.realizeArticulatedBodyInertias(s);  // once per q; kept in the State's cache

@@ -91,6 +91,8 @@ class TreeDynamics {
     // Simbody's source: each body's pose X_GB at s (realized to Position) into w.pose, for the
     // caller's forces and for accelerations(s, ...).
     void load_poses(const SimTK::State &s, Scratch &w) const;
+    // And their velocities V_GB (for constraints on Simbody's source).
+    void load_velocities(const SimTK::State &s, Scratch &w) const;
 
     // udot (one per mobility) from applied body forces (one per body, Ground first, at the body
     // origins, in Ground) and mobility forces, at s realized to Velocity, after load_poses(s, w).
