@@ -2,9 +2,12 @@
 // 1 and 2: src/plant/own_constraints.h, function_joint_kinematics.h) against Simbody's
 // realize(Acceleration) (dynamics=simbody), and on Simbody's kinematics (kinematics=simbody)
 // against the same: 100 states a model, positions scattered around the default pose and
-// projected onto the constraints (Simbody's projection), speeds random and left off the
-// velocity constraints, muscle states scattered. The speeds' derivatives and the muscle
-// states' derivatives must agree to 1e-10 of the largest of their kind at that state.
+// projected onto the constraints (Simbody's projection, where it converges), speeds random and
+// left off the velocity constraints, muscle states scattered. The speeds' derivatives and the
+// muscle states' derivatives must agree to 1e-10 of the largest of their kind at that state.
+// A second suite adds constraints the shipped models lack (a point, a distance and a moving
+// line between moving bodies, one locked coordinate of a six-coordinate joint, a redundant
+// point on a planar pendulum).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,6 +65,7 @@ std::vector<std::vector<double>> scattered_states(const std::shared_ptr<const Pl
     std::mt19937 random(23);
     std::normal_distribution<double> normal(0.0, 1.0);
     std::vector<std::vector<double>> states;
+    int unprojected = 0;
     for (int k = 0; k < count; ++k) {
         std::vector<double> x(x0);
         for (int i = 0; i < nc; ++i) {
@@ -69,15 +73,22 @@ std::vector<std::vector<double>> scattered_states(const std::shared_ptr<const Pl
             x[i] += 0.1 * size * normal(random);
         }
         const double t = 0.01 * k;
-        if (projector.project(t, x.data(), 1e-12, 1e-12) != Status::Ok) {
-            ADD_FAILURE() << projector.message();
-            continue;
-        }
+        // Simbody's projection stalls short of 1e-12 on some constraints (the distance between
+        // the feet, at 1e-5 to 1e-3): such a state is compared where it is, as the equations
+        // agree off the constraints too.
+        std::vector<double> projected(x);
+        if (projector.project(t, projected.data(), 1e-12, 1e-12) == Status::Ok)
+            x = projected;
+        else
+            ++unprojected;
         for (int i = nc; i < 2 * nc; ++i) x[i] = normal(random);
         for (int i = 2 * nc; i < nx; ++i)
             x[i] = std::max(x0[i] * (1.0 + 0.05 * normal(random)), 0.5 * std::fabs(x0[i]));
         states.push_back(x);
     }
+    if (unprojected > 0)
+        std::printf("(%d of %d states left where Simbody's projection stalled)\n", unprojected,
+                    count);
     return states;
 }
 
@@ -147,3 +158,105 @@ TEST_P(OwnConstrainedDynamics, AgreesWithSimbodyAtHundredStates) {
 
 INSTANTIATE_TEST_SUITE_P(Models, OwnConstrainedDynamics, ::testing::ValuesIn(cases()),
                          [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
+
+namespace {
+
+// A constraint added to a model: its kind and two bodies, the points placed where the
+// default pose already satisfies it (so that the projection lands near that pose).
+struct AddedConstraint {
+    const char *name;
+    std::string file;
+    ConstraintType type;
+    std::string body1, body2;  // body2 empty: a locked coordinate named by `coordinate`
+    std::string coordinate;
+};
+
+std::vector<AddedConstraint> added_constraints() {
+    using test::reference_path;
+    using test::source_path;
+    const std::string gait = reference_path("models/gait10dof18musc.osim");
+    return {
+        // Between moving bodies whose common ancestor (the pelvis) moves: Simbody's ancestor
+        // frame terms.
+        {"point_between_feet", gait, ConstraintType::Point, "calcn_r", "calcn_l", ""},
+        {"distance_between_feet", gait, ConstraintType::ConstantDistance, "calcn_r", "calcn_l", ""},
+        {"point_on_line_on_pelvis", gait, ConstraintType::PointOnLine, "pelvis", "calcn_r", ""},
+        {"locked_pelvis_tx", gait, ConstraintType::Weld, "", "", "pelvis_tx"},
+        // A planar pendulum's tip held at a point: three equations, one redundant (z).
+        {"pendulum_tip_held", source_path("models/double_pendulum.osim"), ConstraintType::Point,
+         "ground", "link2", ""},
+    };
+}
+
+int body_named(const ModelSpec &spec, const std::string &name) {
+    for (size_t b = 0; b < spec.bodies.size(); ++b)
+        if (spec.bodies[b].name == name) return static_cast<int>(b);
+    ADD_FAILURE() << "no body " << name;
+    return 0;
+}
+
+// The constraint placed at the default pose of the unconstrained model.
+ModelSpec with_constraint(const AddedConstraint &c) {
+    ModelSpec spec = read_model_file(c.file);
+    if (!c.coordinate.empty()) {
+        for (auto &coordinate : spec.coordinates)
+            if (coordinate.name == c.coordinate) coordinate.locked = true;
+        return spec;
+    }
+    const auto free = Plant::build(spec, parse_load_options(""));
+    SimTK::State s = free->default_state();
+    free->system().realize(s, SimTK::Stage::Position);
+    ConstraintSpec k;
+    k.name = c.name;
+    k.type = c.type;
+    k.body1 = body_named(spec, c.body1);
+    k.body2 = body_named(spec, c.body2);
+    auto pose = [&](int body) {
+        return free->matter().getMobilizedBody(free->body_mobod(body)).getBodyTransform(s);
+    };
+    const SimTK::Transform X1 = pose(k.body1), X2 = pose(k.body2);
+    const SimTK::Vec3 point2 = c.type == ConstraintType::ConstantDistance
+                                   ? SimTK::Vec3(0)
+                                   : SimTK::Vec3(0.05, -0.1, 0.02);  // off body 2's origin
+    const SimTK::Vec3 in_ground = X2 * point2;
+    const SimTK::Vec3 point1 =
+        c.type == ConstraintType::ConstantDistance ? SimTK::Vec3(0) : ~X1 * in_ground;
+    for (int i = 0; i < 3; ++i) {
+        k.point1[i] = point1[i];
+        k.point2[i] = point2[i];
+    }
+    k.distance = (X2.p() - X1.p()).norm();
+    k.line_direction = {0, 1, 0};
+    spec.constraints.push_back(k);
+    return spec;
+}
+
+class AddedConstraintCase : public ::testing::TestWithParam<AddedConstraint> {};
+
+}  // namespace
+
+TEST_P(AddedConstraintCase, AgreesWithSimbodyAtHundredStates) {
+    const AddedConstraint &c = GetParam();
+    SINEW_REQUIRE_REFERENCE(c.file);
+    const ModelSpec spec = with_constraint(c);
+    const auto own = Plant::build(spec, parse_load_options(""));
+    const auto simbody = Plant::build(spec, parse_load_options("dynamics=simbody"));
+    ASSERT_TRUE(own->has_direct_dynamics());
+    ASSERT_GT(own->num_constraints(), 0);
+    const auto states = scattered_states(simbody, 100);
+    ASSERT_EQ(states.size(), 100u);
+    const double tolerance = 1e-10;
+    const Agreement r = compare(own, simbody, states);
+    std::printf(
+        "%-24s %3d states (%d constraint equations): udot %.2e, muscle states %.2e "
+        "(relative; tolerance %.0e)\n",
+        c.name, r.compared, own->num_constraints(), r.speeds, r.muscles, tolerance);
+    EXPECT_GE(r.compared, 95);
+    EXPECT_LE(r.speeds, tolerance);
+    EXPECT_LE(r.muscles, tolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(Constraints, AddedConstraintCase, ::testing::ValuesIn(added_constraints()),
+                         [](const ::testing::TestParamInfo<AddedConstraint> &i) {
+                             return i.param.name;
+                         });

@@ -170,12 +170,14 @@ class Plant {
     void state_to_x(const SimTK::State &s, double *x) const;
     void ydot_to_xdot(const SimTK::State &s, double *xdot) const;
 
-    // Derivatives without Simbody's Dynamics and Acceleration stages (unconstrained trees,
-    // unless the load option dynamics=simbody): the forces summed here and TreeDynamics.
+    // Derivatives without Simbody's Dynamics and Acceleration stages (models without contact
+    // or Weld constraints, unless the load option dynamics=simbody): the forces summed here,
+    // TreeDynamics and OwnConstraints.
     bool has_direct_dynamics() const { return tree_ != nullptr; }
-    // Direct dynamics on Sinew's own kinematics too (a tree of pins, sliders and welds whose
-    // forces are gravity, muscles, coordinate actuators and external loads; unless the load
-    // option kinematics=simbody): the derivatives need the State loaded only, not realized.
+    // Direct dynamics on Sinew's own kinematics too (pins, sliders, welds and function-based
+    // CustomJoints, with gravity, muscles, coordinate actuators and external loads for forces;
+    // unless the load option kinematics=simbody): the derivatives need the State loaded only,
+    // not realized.
     bool has_own_kinematics() const { return own_kinematics_; }
     // The stage the direct evaluation needs the State realized to (own_derivatives: Instance;
     // direct_derivatives: Velocity).

@@ -1,6 +1,7 @@
-// Forward dynamics of an unconstrained tree without Simbody's Dynamics and Acceleration stages,
-// and, for trees of pins, sliders and welds, without its Position and Velocity stages too.
-// Internal to src/plant.
+// Forward dynamics of a tree without Simbody's Dynamics and Acceleration stages, and, for trees
+// of pins, sliders, welds and function-based CustomJoints, without its Position and Velocity
+// stages too. Constraints are OwnConstraints' (own_constraints.h), on response(). Internal to
+// src/plant.
 //
 // Simbody's realize() spends most of its time in its stage machinery (cache lookups, per-stage
 // bookkeeping), and its operators (multiplyByMInv and the like) allocate temporaries, which the
