@@ -260,3 +260,23 @@ INSTANTIATE_TEST_SUITE_P(Constraints, AddedConstraintCase, ::testing::ValuesIn(a
                          [](const ::testing::TestParamInfo<AddedConstraint> &i) {
                              return i.param.name;
                          });
+
+// A Weld constraint is not one of OwnConstraints': the plant keeps Simbody's realize, whose
+// derivatives it returns.
+TEST(OwnConstrainedDynamicsScope, WeldConstraintKeepsSimbodysPath) {
+    ModelSpec spec = read_model_file(test::source_path("models/double_pendulum.osim"));
+    ConstraintSpec weld;
+    weld.name = "tip_welded";
+    weld.type = ConstraintType::Weld;
+    weld.body1 = 0;
+    weld.body2 = body_named(spec, "link2");
+    spec.constraints.push_back(weld);
+    const auto plant = Plant::build(spec, parse_load_options(""));
+    EXPECT_FALSE(plant->has_direct_dynamics());
+    EXPECT_GT(plant->num_constraints(), 0);
+    Instance inst(plant);
+    std::vector<double> x(plant->num_states()), xdot(plant->num_states());
+    ASSERT_EQ(inst.initial_states(0.0, x.data()), Status::Ok);
+    EXPECT_LT(inst.derivatives(0.0, x.data(), nullptr, xdot.data()), Status::Discard)
+        << inst.message();
+}

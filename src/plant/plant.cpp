@@ -901,7 +901,9 @@ void Plant::direct_derivatives(const SimTK::State &s, DirectScratch &w, double *
     if (singular) throw_singular(singular, s.getTime());
     if (own_constraints_) {
         tree_->load_velocities(s, w.tree);
-        constrain_accelerations(s.getTime(), &s.getQ()[0], &s.getU()[0], w);
+        const double *q = s.getNQ() > 0 ? &s.getQ()[0] : nullptr;
+        const double *u = s.getNU() > 0 ? &s.getU()[0] : nullptr;
+        constrain_accelerations(s.getTime(), q, u, w);
     }
     const int nq = s.getNQ();
     const SimTK::Vector &qdot_v = s.getQDot();
