@@ -37,9 +37,8 @@ std::vector<Case> cases() {
     return {
         {"arm26_pole", source_path("models/arm26_pole.osim"), true, ""},
         {"leg6dof9musc", reference_path("models/leg6dof9musc.osim"), true, ""},
-        // Couplers and locked coordinates; its universal joints and point and torque actuators
-        // keep Simbody's kinematics.
-        {"Rajagopal2016", reference_path("models/Rajagopal2016.osim"), false, ""},
+        // Couplers and locked coordinates, universal joints, point and torque actuators.
+        {"Rajagopal2016", reference_path("models/Rajagopal2016.osim"), true, ""},
         {"gait10dof18musc", reference_path("models/gait10dof18musc.osim"), true, ""},
         {"gait2392_millard", reference_path("models/gait2392_millard2012muscle.osim"), true, ""},
         {"gait2354", reference_path("models/gait2354_simbody.osim"), true, ""},

@@ -124,7 +124,7 @@ class CoordinateActuatorModel : public Actuator {
         read_controls(fs, min_control_, max_control_);
         u_ = ctx.coordinate_u[coordinate_of(fs, ctx)];
     }
-    void apply(const SimTK::State &, double control, SimTK::Vector_<SimTK::SpatialVec> &,
+    void apply(const Transform *, double control, SimTK::Vector_<SimTK::SpatialVec> &,
                SimTK::Vector &mobility_forces) const override {
         mobility_forces[u_] += optimal_force_ * control;
     }
@@ -137,13 +137,14 @@ class CoordinateActuatorModel : public Actuator {
 // or fixed in ground and re-expressed in the body at every evaluation).
 class PointActuatorModel : public Actuator {
   public:
-    PointActuatorModel(const ForceSpec &fs, const ForceBuildContext &ctx) : matter_(ctx.matter) {
+    PointActuatorModel(const ForceSpec &fs, const ForceBuildContext &ctx) {
         name_ = fs.name;
         type_ = fs.type;
         optimal_force_ = finite_number(fs, "optimal_force", 1.0);
         read_controls(fs, min_control_, max_control_);
         const ForceAttachmentSpec &a = attachment(fs, "body");
-        body_ = ctx.body_mobod[a.body];
+        body_ = a.body;
+        mobod_ = ctx.body_mobod[a.body];
         const Transform X_BF = to_transform(a.placement);
         point_ = vec3(fs, "point", Vec3(0));
         direction_ = vec3(fs, "direction", Vec3(0));
@@ -155,19 +156,19 @@ class PointActuatorModel : public Actuator {
         if (!point_global_) point_ = X_BF * point_;
         if (!force_global_) direction_ = X_BF.R() * direction_;
     }
-    void apply(const SimTK::State &s, double control,
+    void apply(const Transform *X_GB, double control,
                SimTK::Vector_<SimTK::SpatialVec> &body_forces, SimTK::Vector &) const override {
-        const SimTK::MobilizedBody &b = matter_.getMobilizedBody(body_);
-        const Transform &X_GB = b.getBodyTransform(s);
+        const Transform &X = X_GB[body_];
         Vec3 force = optimal_force_ * control * direction_;
-        if (!force_global_) force = X_GB.R() * force;
-        const Vec3 station = point_global_ ? ~X_GB * point_ : point_;
-        b.applyForceToBodyPoint(s, station, force, body_forces);
+        if (!force_global_) force = X.R() * force;
+        const Vec3 station = point_global_ ? ~X * point_ : point_;
+        // As MobilizedBody::applyForceToBodyPoint: the force at the station, moved to B's origin.
+        body_forces[mobod_] += SimTK::SpatialVec((X.R() * station) % force, force);
     }
 
   private:
-    const SimTK::SimbodyMatterSubsystem &matter_;
-    SimTK::MobilizedBodyIndex body_;
+    int body_ = 0;  // ModelSpec body
+    SimTK::MobilizedBodyIndex mobod_;
     Vec3 point_, direction_;
     bool point_global_ = false, force_global_ = false;
 };
@@ -175,16 +176,17 @@ class PointActuatorModel : public Actuator {
 // A torque about a fixed axis (in ground, or in body A) on body A, and its opposite on B.
 class TorqueActuatorModel : public Actuator {
   public:
-    TorqueActuatorModel(const ForceSpec &fs, const ForceBuildContext &ctx) : matter_(ctx.matter) {
+    TorqueActuatorModel(const ForceSpec &fs, const ForceBuildContext &ctx) {
         name_ = fs.name;
         type_ = fs.type;
         optimal_force_ = finite_number(fs, "optimal_force", 1.0);
         read_controls(fs, min_control_, max_control_);
         const ForceAttachmentSpec &a = attachment(fs, "bodyA");
-        body_a_ = ctx.body_mobod[a.body];
+        body_a_ = a.body;
+        mobod_a_ = ctx.body_mobod[a.body];
         if (const ForceAttachmentSpec *b = find_attachment(fs, "bodyB")) {
             if (b->body < 0) throw Error(who(fs) + ": bodyB names no body");
-            body_b_ = ctx.body_mobod[b->body];
+            mobod_b_ = ctx.body_mobod[b->body];
         }
         axis_ = vec3(fs, "axis", Vec3(0, 0, 1));
         if (axis_.norm() == 0) throw Error(who(fs) + ": axis must be nonzero");
@@ -192,19 +194,17 @@ class TorqueActuatorModel : public Actuator {
         global_ = boolean(fs, "torque_is_global", true);
         if (!global_) axis_ = to_transform(a.placement).R() * axis_;
     }
-    void apply(const SimTK::State &s, double control,
+    void apply(const Transform *X_GB, double control,
                SimTK::Vector_<SimTK::SpatialVec> &body_forces, SimTK::Vector &) const override {
-        const SimTK::MobilizedBody &a = matter_.getMobilizedBody(body_a_);
         Vec3 torque = optimal_force_ * control * axis_;
-        if (!global_) torque = a.getBodyRotation(s) * torque;
-        a.applyBodyTorque(s, torque, body_forces);
-        if (body_b_.isValid())
-            matter_.getMobilizedBody(body_b_).applyBodyTorque(s, -torque, body_forces);
+        if (!global_) torque = X_GB[body_a_].R() * torque;
+        body_forces[mobod_a_][0] += torque;
+        if (mobod_b_.isValid()) body_forces[mobod_b_][0] -= torque;
     }
 
   private:
-    const SimTK::SimbodyMatterSubsystem &matter_;
-    SimTK::MobilizedBodyIndex body_a_, body_b_;
+    int body_a_ = 0;  // ModelSpec body
+    SimTK::MobilizedBodyIndex mobod_a_, mobod_b_;
     Vec3 axis_;
     bool global_ = true;
 };

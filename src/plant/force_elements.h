@@ -34,9 +34,9 @@ class Actuator {
     // OpenSim's min_control / max_control (informative: OpenSim's actuators do not clamp).
     double min_control() const { return min_control_; }
     double max_control() const { return max_control_; }
-    // Applies the actuator's load for `control` at s (realized to Position at least). Does not
-    // allocate.
-    virtual void apply(const SimTK::State &s, double control,
+    // Applies the actuator's load for `control` with the bodies at poses X_GB (by ModelSpec
+    // body: Simbody's, or Sinew's own kinematics). Does not allocate.
+    virtual void apply(const SimTK::Transform *X_GB, double control,
                        SimTK::Vector_<SimTK::SpatialVec> &body_forces,
                        SimTK::Vector &mobility_forces) const = 0;
 

@@ -164,7 +164,7 @@ void MuscleForceImpl::apply_forces(const SimTK::State &s, double t, const double
     }
     apply_path_forces(*this, plant_, s, t, ws, body_forces, mobility_forces);
     for (const auto &a : plant_.actuators())
-        a.model->apply(s, ws.excitation[a.input], body_forces, mobility_forces);
+        a.model->apply(ws.X_GB.data(), ws.excitation[a.input], body_forces, mobility_forces);
     apply_external_loads(ws, body_forces);
 }
 

@@ -199,6 +199,18 @@ FunctionJointKinematics function_joint_kinematics(const JointSpec &j,
     return FunctionJointKinematics(own, static_cast<int>(j.coordinates.size()));
 }
 
+// Simbody's Universal mobilizer as a function-based joint: rotations about x by q0 and about
+// the turned y by q1 (its H and HDot are the function-based ones for these two axes).
+FunctionJointKinematics universal_joint_kinematics() {
+    std::array<FunctionJointKinematics::Axis, 6> axes;
+    for (int i = 0; i < 6; ++i) axes[i].direction = Vec3(i % 3 == 0, i % 3 == 1, i % 3 == 2);
+    for (int i = 0; i < 2; ++i) {
+        axes[i].function = make_linear(1.0, 0.0);
+        axes[i].coordinate = i;
+    }
+    return FunctionJointKinematics(axes, 2);
+}
+
 }  // namespace
 
 void Plant::build_bodies_and_joints() {
@@ -261,6 +273,9 @@ void Plant::build_bodies_and_joints() {
                     break;
                 case JointType::Universal:
                     mobod = SimTK::MobilizedBody::Universal(parent, X_PF, body, X_BM);
+                    // Own dynamics: about F's x by q0, then the new y by q1.
+                    function_joints_.push_back(
+                        {mobod.getMobilizedBodyIndex(), universal_joint_kinematics()});
                     break;
                 case JointType::Gimbal:
                     mobod = SimTK::MobilizedBody::Gimbal(parent, X_PF, body, X_BM);
@@ -631,13 +646,10 @@ void Plant::build_layout() {
             body_mass_center_[b] = mp.getMassCenter();
         }
         // Own kinematics need every force to be one that takes poses and velocities from them:
-        // gravity, and the muscle force (external loads, coordinate actuators).
+        // gravity, and the muscle force (external loads, actuators).
         int own_forces = (gravity_index_ >= 0 ? 1 : 0) + (muscle_force_index_ >= 0 ? 1 : 0);
-        bool actuators_ok = true;
-        for (const auto &a : actuators_)
-            if (a.model->type() != "CoordinateActuator") actuators_ok = false;
         own_kinematics_ = options_.own_kinematics && tree_->own_kinematics() &&
-                          forces_.getNumForces() == own_forces && actuators_ok;
+                          forces_.getNumForces() == own_forces;
     }
     const int nq = default_state_.getNQ();
     const int nu = default_state_.getNU();

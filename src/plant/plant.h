@@ -174,8 +174,8 @@ class Plant {
     // or Weld constraints, unless the load option dynamics=simbody): the forces summed here,
     // TreeDynamics and OwnConstraints.
     bool has_direct_dynamics() const { return tree_ != nullptr; }
-    // Direct dynamics on Sinew's own kinematics too (pins, sliders, welds and function-based
-    // CustomJoints, with gravity, muscles, coordinate actuators and external loads for forces;
+    // Direct dynamics on Sinew's own kinematics too (pins, sliders, welds, universal joints and
+    // function-based CustomJoints, with gravity, muscles, actuators and external loads;
     // unless the load option kinematics=simbody): the derivatives need the State loaded only,
     // not realized.
     bool has_own_kinematics() const { return own_kinematics_; }
