@@ -80,6 +80,7 @@ struct Case {
     const char *file;
     const char *options;
     EvaluationStages::Kind kind;
+    bool in_reference = false;  // file is in the reference collection, not the project
 };
 
 const Case kCases[] = {
@@ -87,7 +88,14 @@ const Case kCases[] = {
     {"arm26_simbody_kinematics", "models/arm26.osim", "kinematics=simbody",
      EvaluationStages::Kind::TreeOnSimbodyKinematics},
     {"arm26_simbody", "models/arm26.osim", "dynamics=simbody", EvaluationStages::Kind::Simbody},
-    {"arm26_pole", "models/arm26_pole.osim", "", EvaluationStages::Kind::Simbody},
+    // Constrained (PointOnLine, a locked coordinate) on own dynamics, on both kinematics.
+    {"arm26_pole", "models/arm26_pole.osim", "", EvaluationStages::Kind::OwnTree},
+    {"arm26_pole_simbody_kinematics", "models/arm26_pole.osim", "kinematics=simbody",
+     EvaluationStages::Kind::TreeOnSimbodyKinematics},
+    {"arm26_pole_simbody", "models/arm26_pole.osim", "dynamics=simbody",
+     EvaluationStages::Kind::Simbody},
+    // Function-based CustomJoints on own kinematics.
+    {"gait10dof18musc", "models/gait10dof18musc.osim", "", EvaluationStages::Kind::OwnTree, true},
     {"pendulum", "models/pendulum.osim", "", EvaluationStages::Kind::OwnTree},
     {"double_pendulum_simbody", "models/double_pendulum.osim", "dynamics=simbody",
      EvaluationStages::Kind::Simbody},
@@ -96,7 +104,8 @@ const Case kCases[] = {
 // The plant with every output it offers selected (states, accelerations, muscle quantities,
 // excitations, markers).
 std::shared_ptr<const Plant> plant_with_every_output(const Case &c) {
-    const ModelSpec spec = read_model_file(test::source_path(c.file));
+    const ModelSpec spec =
+        read_model_file(c.in_reference ? test::reference_path(c.file) : test::source_path(c.file));
     const std::string options = *c.options ? std::string(c.options) + ";" : "";
     const auto plain = Plant::build(spec, parse_load_options(c.options));
     std::string outputs = "outputs=";
@@ -142,6 +151,7 @@ class PipelineCase : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PipelineCase, ReusedStagesEqualAFreshInstanceBitForBit) {
     const Case &c = GetParam();
+    if (c.in_reference) SINEW_REQUIRE_REFERENCE(c.file);
     const auto plant = plant_with_every_output(c);
     ASSERT_EQ(plant->stages().kind(), c.kind);
     const int nx = plant->num_states(), nu = plant->num_inputs(), nc = plant->num_coordinates();

@@ -1,11 +1,13 @@
 // The arithmetic of the evaluation pipeline's stages (evaluation.h), one implementation per
 // way of computing them, chosen when the plant is built (make_evaluation_stages):
 //  - SimbodyStages: Simbody's realize to Position, Velocity, Dynamics and Acceleration (any
-//    model: constraints, contact, function-based joints; or the load option dynamics=simbody);
+//    model: Weld constraints, contact; or the load option dynamics=simbody);
 //  - TreeStages (tree_stages.h): Simbody's kinematics, then the forces summed here and
-//    Sinew's articulated-body pass (TreeDynamics) for the accelerations (unconstrained trees);
-//  - OwnTreeStages (tree_stages.h): Sinew's kinematics too (trees of pins, sliders and welds
-//    whose forces are gravity and the muscle force), so the State is not realized at all.
+//    Sinew's articulated-body pass (TreeDynamics) with its constraint multipliers
+//    (OwnConstraints) for the accelerations (models without contact or Weld constraints);
+//  - OwnTreeStages (tree_stages.h): Sinew's kinematics too (pins, sliders, welds, universal and
+//    function-based joints, whose forces are gravity and the muscle force), so the State is
+//    not realized at all.
 // The implementations are immutable and shared by every instance of the plant; each
 // instance's data is a StageData. Internal to src/plant.
 #pragma once
@@ -14,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "plant/own_constraints.h"
 #include "plant/tree_dynamics.h"
 
 namespace sinew {
@@ -39,6 +42,7 @@ struct StageData {
     std::vector<double> udot;
     std::vector<double> q, u;  // Simbody's Q and U order (own kinematics from x)
     TreeDynamics::Scratch tree;
+    OwnConstraints::Scratch constraints;  // constrained models on the tree stages
 };
 
 class EvaluationStages {

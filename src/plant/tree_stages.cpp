@@ -11,12 +11,10 @@ namespace sinew {
 namespace {
 
 // Own kinematics need every force to be one that takes poses and velocities from them:
-// gravity, and the muscle force (with external loads and coordinate actuators only).
+// gravity, and the muscle force (with external loads and actuators).
 bool forces_take_own_kinematics(const Plant &plant) {
     const int own_forces =
         (plant.gravity_force_index() >= 0 ? 1 : 0) + (plant.muscle_force_index() >= 0 ? 1 : 0);
-    for (const auto &a : plant.actuators())
-        if (a.model->type() != "CoordinateActuator") return false;
     return plant.force_subsystem().getNumForces() == own_forces;
 }
 
@@ -25,22 +23,27 @@ bool forces_take_own_kinematics(const Plant &plant) {
 std::unique_ptr<const EvaluationStages> make_evaluation_stages(const Plant &plant,
                                                                const SimTK::State &model_state) {
     // Contact forces read the contact subsystem's Dynamics-stage cache: those plants take
-    // Simbody's realize, as constrained ones do.
+    // Simbody's realize, as those with a constraint the own equations do not cover do.
     const LoadOptions &options = plant.options();
-    if (!options.direct_dynamics || plant.num_constraints() > 0 ||
-        plant.system().hasContactSubsystem())
+    std::unique_ptr<const OwnConstraints> constraints;
+    if (!options.direct_dynamics || plant.system().hasContactSubsystem() ||
+        !make_own_constraints(plant, constraints))
         return std::make_unique<SimbodyStages>(plant);
-    auto tree = std::make_unique<TreeDynamics>(plant.matter(), model_state);
+    auto tree = std::make_unique<TreeDynamics>(plant.matter(), model_state, plant.function_joints(),
+                                               plant.motion_bodies());
     if (options.own_kinematics && tree->own_kinematics() && forces_take_own_kinematics(plant))
-        return std::make_unique<OwnTreeStages>(plant, std::move(tree), model_state);
-    return std::make_unique<TreeStages>(plant, std::move(tree), model_state);
+        return std::make_unique<OwnTreeStages>(plant, std::move(tree), std::move(constraints),
+                                               model_state);
+    return std::make_unique<TreeStages>(plant, std::move(tree), std::move(constraints),
+                                        model_state);
 }
 
 // ---- TreeStages -----------------------------------------------------------------------------
 
 TreeStages::TreeStages(const Plant &plant, std::unique_ptr<TreeDynamics> tree,
+                       std::unique_ptr<const OwnConstraints> constraints,
                        const SimTK::State &model_state)
-    : SimbodyStages(plant), tree_(std::move(tree)) {
+    : SimbodyStages(plant), tree_(std::move(tree)), constraints_(std::move(constraints)) {
     const auto &matter = plant.matter();
     body_weight_.assign(matter.getNumBodies(), SimTK::Vec3(0));
     body_mass_center_.assign(matter.getNumBodies(), SimTK::Vec3(0));
@@ -64,6 +67,7 @@ void TreeStages::make_data(StageData &d) const {
     d.q.assign(d.state.getNQ(), 0.0);
     d.u.assign(nu, 0.0);
     tree_->make_scratch(d.tree);
+    if (constraints_) constraints_->make_scratch(*tree_, nu, d.constraints);
 }
 
 // Contiguous data through pointers: each Vector element access is an out-of-line call.
@@ -126,8 +130,15 @@ void TreeStages::accelerations(const EvaluationCache &, StageData &d) const {
     const int nb = d.body_forces.size(), nu = d.mobility_forces.size();
     const SimTK::SpatialVec *body = nb > 0 ? &d.body_forces[0] : nullptr;
     const double *mobility = nu > 0 ? &d.mobility_forces[0] : nullptr;
+    prescribe_accelerations(s.getTime(), d);
     if (const int singular = tree_->accelerations(s, body, mobility, d.tree, d.udot.data()))
         throw_singular(singular, s.getTime());
+    if (constraints_) {
+        tree_->load_velocities(s, d.tree);
+        const double *q = s.getNQ() > 0 ? &s.getQ()[0] : nullptr;
+        const double *u = nu > 0 ? &s.getU()[0] : nullptr;
+        constrain_accelerations(s.getTime(), q, u, d);
+    }
     const int nq = s.getNQ();
     const SimTK::Vector &qdot_v = s.getQDot();
     const SimTK::Vector &zdot_v = s.updZDot();  // written by the muscle force
@@ -158,7 +169,7 @@ void OwnTreeStages::positions(const EvaluationCache &point, StageData &d) const 
 void OwnTreeStages::velocities(const EvaluationCache &point, StageData &d) const {
     const int nc = plant_.num_coordinates();
     for (int c = 0; c < nc; ++c) d.u[plant_.coordinate_u_index(c)] = point.x()[nc + c];
-    tree_->velocities(d.u.data(), d.tree);
+    tree_->velocities(d.q.data(), d.u.data(), d.tree);
 }
 
 // The plant's only forces (make_evaluation_stages allows own kinematics with no others);
@@ -186,8 +197,10 @@ void OwnTreeStages::accelerations(const EvaluationCache &point, StageData &d) co
     const int nb = d.body_forces.size(), nu = d.mobility_forces.size();
     const SimTK::SpatialVec *body = nb > 0 ? &d.body_forces[0] : nullptr;
     const double *mobility = nu > 0 ? &d.mobility_forces[0] : nullptr;
+    prescribe_accelerations(point.t(), d);
     if (const int singular = tree_->accelerations(body, mobility, d.tree, d.udot.data()))
         throw_singular(singular, point.t());
+    constrain_accelerations(point.t(), d.q.data(), d.u.data(), d);
     const int nc = plant_.num_coordinates();
     for (int c = 0; c < nc; ++c) {
         d.xdot[c] = point.x()[nc + c];
