@@ -234,92 +234,106 @@ void TreeDynamics::positions(const double *q, Scratch &w) const {
             w.inertia[b] = w.rigid_inertia[b];
             continue;
         }
-        const SimTK::Transform &X_GP = w.pose[node.parent];
-        const SimTK::Mat33 &R_GP = X_GP.R().asMat33();
-        const Vec3 &p_GP = X_GP.p();
-        double R_GF[3][3], p_GF[3];
-        for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c)
-                R_GF[r][c] = R_GP(r, 0) * node.R_PF[0][c] + R_GP(r, 1) * node.R_PF[1][c] +
-                             R_GP(r, 2) * node.R_PF[2][c];
-            p_GF[r] = p_GP[r] + R_GP(r, 0) * node.p_PF[0] + R_GP(r, 1) * node.p_PF[1] +
-                      R_GP(r, 2) * node.p_PF[2];
-        }
-        // The mobilizer: Pin turns about F's z by q, Slider moves along F's x by q.
-        double R_GM[3][3], p_GM[3];
-        for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) R_GM[r][c] = R_GF[r][c];
-            p_GM[r] = p_GF[r];
-        }
-        if (node.joint == Joint::Pin) {
-            const double cq = std::cos(q[node.first_q]), sq = std::sin(q[node.first_q]);
-            for (int r = 0; r < 3; ++r) {
-                R_GM[r][0] = R_GF[r][0] * cq + R_GF[r][1] * sq;
-                R_GM[r][1] = R_GF[r][1] * cq - R_GF[r][0] * sq;
-            }
-        } else if (node.joint == Joint::Slider) {
-            for (int r = 0; r < 3; ++r) p_GM[r] += R_GF[r][0] * q[node.first_q];
-        } else if (node.joint == Joint::Function) {
-            function_joint_positions(node, q, R_GF, p_GF, R_GM, p_GM, w);
-        }
-        double R_GB[3][3], p_GB[3];
-        for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c)
-                R_GB[r][c] = R_GM[r][0] * node.R_MB[0][c] + R_GM[r][1] * node.R_MB[1][c] +
-                             R_GM[r][2] * node.R_MB[2][c];
-            p_GB[r] = p_GM[r] + R_GM[r][0] * node.p_MB[0] + R_GM[r][1] * node.p_MB[1] +
-                      R_GM[r][2] * node.p_MB[2];
-        }
-        w.pose[b] = SimTK::Transform(
-            SimTK::Rotation(Mat33(R_GB[0][0], R_GB[0][1], R_GB[0][2], R_GB[1][0], R_GB[1][1],
-                                  R_GB[1][2], R_GB[2][0], R_GB[2][1], R_GB[2][2]),
-                            true),
-            Vec3(p_GB[0], p_GB[1], p_GB[2]));
-        if (node.joint == Joint::Pin) {
-            const Vec3 axis(R_GF[0][2], R_GF[1][2], R_GF[2][2]);
-            const Vec3 arm(p_GB[0] - p_GM[0], p_GB[1] - p_GM[1], p_GB[2] - p_GM[2]);
-            w.H[node.first_u] = SpatialVec(axis, axis % arm);
-        } else if (node.joint == Joint::Slider) {
-            w.H[node.first_u] = SpatialVec(Vec3(0), Vec3(R_GF[0][0], R_GF[1][0], R_GF[2][0]));
-        } else if (node.joint == Joint::Function) {
-            Scratch::FunctionJointState &f = w.function_joint[node.function_joint];
-            f.arm = Vec3(p_GB[0] - p_GM[0], p_GB[1] - p_GM[1], p_GB[2] - p_GM[2]);
-            for (int k = 0; k < node.num_u; ++k) {
-                const Vec3 angular = f.R_GF * f.H_FM[k][0];
-                w.H[node.first_u + k] =
-                    SpatialVec(angular, f.R_GF * f.H_FM[k][1] + angular % f.arm);
-            }
-        }
-        // The body's mass centre offset and inertia about its origin, in G: c = R com,
-        // I = R I_B R^T.
-        Vec3 &c = w.mass_center[b];
-        for (int r = 0; r < 3; ++r)
-            c[r] = R_GB[r][0] * node.mass_center[0] + R_GB[r][1] * node.mass_center[1] +
-                   R_GB[r][2] * node.mass_center[2];
-        double T[3][3];
-        for (int r = 0; r < 3; ++r)
-            for (int k = 0; k < 3; ++k)
-                T[r][k] = R_GB[r][0] * node.origin_inertia[0][k] +
-                          R_GB[r][1] * node.origin_inertia[1][k] +
-                          R_GB[r][2] * node.origin_inertia[2][k];
-        SpatialInertia66 &M = w.rigid_inertia[b];
-        for (int r = 0; r < 3; ++r)
-            for (int k = 0; k < 3; ++k) {
-                M.b[0][0][r][k] =
-                    T[r][0] * R_GB[k][0] + T[r][1] * R_GB[k][1] + T[r][2] * R_GB[k][2];
-                M.b[1][1][r][k] = r == k ? node.mass : 0.0;
-            }
-        // m [c]x and its negative.
-        const double mc[3] = {node.mass * c[0], node.mass * c[1], node.mass * c[2]};
-        const double cross[3][3] = {{0, -mc[2], mc[1]}, {mc[2], 0, -mc[0]}, {-mc[1], mc[0], 0}};
-        for (int r = 0; r < 3; ++r)
-            for (int k = 0; k < 3; ++k) {
-                M.b[0][1][r][k] = cross[r][k];
-                M.b[1][0][r][k] = -cross[r][k];
-            }
-        w.inertia[b] = M;  // the inward pass adds the children's to it
+        double R_GB[3][3];
+        body_pose(node, b, q, w, R_GB);
+        body_inertia(node, b, R_GB, w);
+        w.inertia[b] = w.rigid_inertia[b];  // the inward pass adds the children's to it
     }
     w.fixed_ready = true;
+    articulated_inertias(w);
+}
+
+void TreeDynamics::body_pose(const Node &node, int b, const double *q, Scratch &w,
+                             double R_GB[3][3]) const {
+    const SimTK::Transform &X_GP = w.pose[node.parent];
+    const SimTK::Mat33 &R_GP = X_GP.R().asMat33();
+    const Vec3 &p_GP = X_GP.p();
+    double R_GF[3][3], p_GF[3];
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            R_GF[r][c] = R_GP(r, 0) * node.R_PF[0][c] + R_GP(r, 1) * node.R_PF[1][c] +
+                         R_GP(r, 2) * node.R_PF[2][c];
+        p_GF[r] = p_GP[r] + R_GP(r, 0) * node.p_PF[0] + R_GP(r, 1) * node.p_PF[1] +
+                  R_GP(r, 2) * node.p_PF[2];
+    }
+    // The mobilizer: Pin turns about F's z by q, Slider moves along F's x by q.
+    double R_GM[3][3], p_GM[3];
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) R_GM[r][c] = R_GF[r][c];
+        p_GM[r] = p_GF[r];
+    }
+    if (node.joint == Joint::Pin) {
+        const double cq = std::cos(q[node.first_q]), sq = std::sin(q[node.first_q]);
+        for (int r = 0; r < 3; ++r) {
+            R_GM[r][0] = R_GF[r][0] * cq + R_GF[r][1] * sq;
+            R_GM[r][1] = R_GF[r][1] * cq - R_GF[r][0] * sq;
+        }
+    } else if (node.joint == Joint::Slider) {
+        for (int r = 0; r < 3; ++r) p_GM[r] += R_GF[r][0] * q[node.first_q];
+    } else if (node.joint == Joint::Function) {
+        function_joint_positions(node, q, R_GF, p_GF, R_GM, p_GM, w);
+    }
+    double p_GB[3];
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            R_GB[r][c] = R_GM[r][0] * node.R_MB[0][c] + R_GM[r][1] * node.R_MB[1][c] +
+                         R_GM[r][2] * node.R_MB[2][c];
+        p_GB[r] = p_GM[r] + R_GM[r][0] * node.p_MB[0] + R_GM[r][1] * node.p_MB[1] +
+                  R_GM[r][2] * node.p_MB[2];
+    }
+    w.pose[b] = SimTK::Transform(
+        SimTK::Rotation(Mat33(R_GB[0][0], R_GB[0][1], R_GB[0][2], R_GB[1][0], R_GB[1][1],
+                              R_GB[1][2], R_GB[2][0], R_GB[2][1], R_GB[2][2]),
+                        true),
+        Vec3(p_GB[0], p_GB[1], p_GB[2]));
+    if (node.joint == Joint::Pin) {
+        const Vec3 axis(R_GF[0][2], R_GF[1][2], R_GF[2][2]);
+        const Vec3 arm(p_GB[0] - p_GM[0], p_GB[1] - p_GM[1], p_GB[2] - p_GM[2]);
+        w.H[node.first_u] = SpatialVec(axis, axis % arm);
+    } else if (node.joint == Joint::Slider) {
+        w.H[node.first_u] = SpatialVec(Vec3(0), Vec3(R_GF[0][0], R_GF[1][0], R_GF[2][0]));
+    } else if (node.joint == Joint::Function) {
+        Scratch::FunctionJointState &f = w.function_joint[node.function_joint];
+        f.arm = Vec3(p_GB[0] - p_GM[0], p_GB[1] - p_GM[1], p_GB[2] - p_GM[2]);
+        for (int k = 0; k < node.num_u; ++k) {
+            const Vec3 angular = f.R_GF * f.H_FM[k][0];
+            w.H[node.first_u + k] = SpatialVec(angular, f.R_GF * f.H_FM[k][1] + angular % f.arm);
+        }
+    }
+}
+
+void TreeDynamics::body_inertia(const Node &node, int b, const double R_GB[3][3],
+                                Scratch &w) const {
+    // The body's mass centre offset and inertia about its origin, in G: c = R com,
+    // I = R I_B R^T.
+    Vec3 &c = w.mass_center[b];
+    for (int r = 0; r < 3; ++r)
+        c[r] = R_GB[r][0] * node.mass_center[0] + R_GB[r][1] * node.mass_center[1] +
+               R_GB[r][2] * node.mass_center[2];
+    double T[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k)
+            T[r][k] = R_GB[r][0] * node.origin_inertia[0][k] +
+                      R_GB[r][1] * node.origin_inertia[1][k] +
+                      R_GB[r][2] * node.origin_inertia[2][k];
+    SpatialInertia66 &M = w.rigid_inertia[b];
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) {
+            M.b[0][0][r][k] = T[r][0] * R_GB[k][0] + T[r][1] * R_GB[k][1] + T[r][2] * R_GB[k][2];
+            M.b[1][1][r][k] = r == k ? node.mass : 0.0;
+        }
+    // m [c]x and its negative.
+    const double mc[3] = {node.mass * c[0], node.mass * c[1], node.mass * c[2]};
+    const double cross[3][3] = {{0, -mc[2], mc[1]}, {mc[2], 0, -mc[0]}, {-mc[1], mc[0], 0}};
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) {
+            M.b[0][1][r][k] = cross[r][k];
+            M.b[1][0][r][k] = -cross[r][k];
+        }
+}
+
+void TreeDynamics::articulated_inertias(Scratch &w) const {
+    const int nb = static_cast<int>(nodes_.size());
     // Inward: each body's articulated inertia, less what its free mobility passes on, added to
     // its parent's (Pin and Slider have one mobility, Weld none).
     for (int b = nb - 1; b >= 1; --b) {

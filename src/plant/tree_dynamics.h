@@ -138,6 +138,12 @@ class TreeDynamics {
         double mass_center[3] = {};        // in B
         double origin_inertia[3][3] = {};  // about B's origin, in B
     };
+    // positions(), body by body outward: the pose X_GB (and its rotation into R_GB) and the
+    // hinges; then the body's own spatial inertia about its origin, in G (w.rigid_inertia).
+    void body_pose(const Node &node, int b, const double *q, Scratch &w, double R_GB[3][3]) const;
+    void body_inertia(const Node &node, int b, const double R_GB[3][3], Scratch &w) const;
+    // Then inward: each body's articulated inertia, added to its parent's.
+    void articulated_inertias(Scratch &w) const;
     // A function-based joint's part of positions(): X_GM from the parent's frame, and H.
     void function_joint_positions(const Node &node, const double *q, const double R_GF[3][3],
                                   const double p_GF[3], double R_GM[3][3], double p_GM[3],
