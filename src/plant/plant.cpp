@@ -1,6 +1,7 @@
 #include "plant/plant.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "model/error.h"
@@ -204,11 +205,39 @@ SimTK::MobilizedBody custom_pin(SimTK::MobilizedBody &parent, const Transform &X
                                      X_BM * Transform(R_axis, Vec3(0)));
 }
 
+// A function-based CustomJoint's functions and axes for TreeDynamics' own kinematics, as
+// build_bodies_and_joints gives them to Simbody (mobility indices, unit or zero axes).
+FunctionJointKinematics function_joint_kinematics(const JointSpec &j,
+                                                  const std::vector<std::vector<int>> &indices,
+                                                  const std::vector<Vec3> &axes) {
+    std::array<FunctionJointKinematics::Axis, 6> own;
+    for (int i = 0; i < 6; ++i) {
+        own[i].function = j.spatial_transform[i].function;
+        own[i].coordinate = indices[i].empty() ? -1 : indices[i][0];
+        own[i].direction = axes[i];
+    }
+    return FunctionJointKinematics(own, static_cast<int>(j.coordinates.size()));
+}
+
+// Simbody's Universal mobilizer as a function-based joint: rotations about x by q0 and about
+// the turned y by q1 (its H and HDot are the function-based ones for these two axes).
+FunctionJointKinematics universal_joint_kinematics() {
+    std::array<FunctionJointKinematics::Axis, 6> axes;
+    for (int i = 0; i < 6; ++i) axes[i].direction = Vec3(i % 3 == 0, i % 3 == 1, i % 3 == 2);
+    for (int i = 0; i < 2; ++i) {
+        axes[i].function = make_linear(1.0, 0.0);
+        axes[i].coordinate = i;
+    }
+    return FunctionJointKinematics(axes, 2);
+}
+
 // Any other CustomJoint: Simbody's function-based mobilizer, each TransformAxis a function of
-// at most one of the joint's own coordinates.
+// at most one of the joint's own coordinates; the same joint into own_joints for TreeDynamics'
+// own kinematics.
 SimTK::MobilizedBody function_based(const ModelSpec &spec, const JointSpec &j,
                                     SimTK::MobilizedBody &parent, const Transform &X_PF,
-                                    const SimTK::Body::Rigid &body, const Transform &X_BM) {
+                                    const SimTK::Body::Rigid &body, const Transform &X_BM,
+                                    std::vector<TreeDynamics::FunctionJoint> &own_joints) {
     check_transform_axes(j);
     std::vector<const SimTK::Function *> functions;
     std::vector<std::vector<int>> indices;
@@ -231,13 +260,18 @@ SimTK::MobilizedBody function_based(const ModelSpec &spec, const JointSpec &j,
         Vec3 a = to_vec3(axis.axis);
         axes.push_back(a.norm() > 0 ? a / a.norm() : a);
     }
-    return SimTK::MobilizedBody::FunctionBased(
+    const SimTK::MobilizedBody mobod = SimTK::MobilizedBody::FunctionBased(
         parent, X_PF, body, X_BM, static_cast<int>(j.coordinates.size()), functions, indices, axes);
+    own_joints.push_back(
+        {mobod.getMobilizedBodyIndex(), function_joint_kinematics(j, indices, axes)});
+    return mobod;
 }
 
-// The mobilizer of joint j, by its kind, between `parent` and the new `body`.
+// The mobilizer of joint j, by its kind, between `parent` and the new `body`; function-based
+// and universal joints also into own_joints.
 SimTK::MobilizedBody make_mobilizer(const ModelSpec &spec, const JointSpec &j,
-                                    SimTK::MobilizedBody &parent, const SimTK::Body::Rigid &body) {
+                                    SimTK::MobilizedBody &parent, const SimTK::Body::Rigid &body,
+                                    std::vector<TreeDynamics::FunctionJoint> &own_joints) {
     using MB = SimTK::MobilizedBody;
     const Transform X_PF = to_transform(j.parent_frame), X_BM = to_transform(j.child_frame);
     switch (j.type) {
@@ -253,15 +287,19 @@ SimTK::MobilizedBody make_mobilizer(const ModelSpec &spec, const JointSpec &j,
             return MB::Free(parent, X_PF, body, X_BM);
         case JointType::Planar:
             return MB::Planar(parent, X_PF, body, X_BM);
-        case JointType::Universal:
-            return MB::Universal(parent, X_PF, body, X_BM);
+        case JointType::Universal: {
+            // Own kinematics: about F's x by q0, then the new y by q1.
+            const MB mobod = MB::Universal(parent, X_PF, body, X_BM);
+            own_joints.push_back({mobod.getMobilizedBodyIndex(), universal_joint_kinematics()});
+            return mobod;
+        }
         case JointType::Gimbal:
             return MB::Gimbal(parent, X_PF, body, X_BM);
         case JointType::Custom: {
             Vec3 axis, translation(0);
             if (custom_joint_is_pin(j, axis, translation))
                 return custom_pin(parent, X_PF, body, X_BM, axis, translation);
-            return function_based(spec, j, parent, X_PF, body, X_BM);
+            return function_based(spec, j, parent, X_PF, body, X_BM, own_joints);
         }
     }
     throw Error(where_text(j.where) + "joint '" + j.name + "': unknown joint type");
@@ -313,8 +351,8 @@ void Plant::build_joints_in_tree_order(CoordinateMobility &coord_mobility) {
                             "': body '" + spec_.bodies[j.child_body].name +
                             "' already has a joint (closed loops need a constraint)");
             SimTK::MobilizedBody &parent = matter_.updMobilizedBody(body_mobod_[j.parent_body]);
-            const SimTK::MobilizedBody mobod =
-                make_mobilizer(spec_, j, parent, rigid_body(spec_.bodies[j.child_body]));
+            const SimTK::MobilizedBody mobod = make_mobilizer(
+                spec_, j, parent, rigid_body(spec_.bodies[j.child_body]), function_joints_);
             body_mobod_[j.child_body] = mobod.getMobilizedBodyIndex();
             for (size_t k = 0; k < j.coordinates.size(); ++k)
                 coord_mobility[j.coordinates[k]] = {mobod.getMobilizedBodyIndex(),
@@ -371,6 +409,9 @@ void Plant::build_coordinate_motions(const CoordinateMobility &coord_mobility) {
             SimTK::MobilizedBody &mobod = matter_.updMobilizedBody(body_mobod_[j.child_body]);
             SimTK::Motion::Custom(mobod, new CoordinateMotion(functions));
             num_constraints_ += static_cast<int>(j.coordinates.size());
+            motion_bodies_.push_back(mobod.getMobilizedBodyIndex());  // own dynamics
+            motion_coordinates_.insert(motion_coordinates_.end(), j.coordinates.begin(),
+                                       j.coordinates.end());
             continue;
         }
         for (int c : j.coordinates) {

@@ -23,6 +23,7 @@
 #include "plant/force_elements.h"
 #include "plant/output_selection.h"
 #include "plant/state_layout.h"
+#include "plant/tree_dynamics.h"
 
 namespace sinew {
 
@@ -145,9 +146,10 @@ class Plant {
 
     // How the evaluation's stages are computed (evaluation_stages.h), chosen at build: direct
     // dynamics are Sinew's articulated-body pass rather than Simbody's Dynamics and Acceleration
-    // stages (unconstrained trees without contact, unless the load option dynamics=simbody);
-    // own kinematics are Sinew's too (trees of pins, sliders and welds whose forces are
-    // gravity, muscles, coordinate actuators and external loads; unless kinematics=simbody).
+    // stages (models without contact or Weld constraints, unless the load option
+    // dynamics=simbody); own kinematics are Sinew's too (pins, sliders, welds, universal joints
+    // and function-based CustomJoints, with gravity, muscles, actuators and external loads;
+    // unless kinematics=simbody).
     const EvaluationStages &stages() const { return *stages_; }
     bool has_direct_dynamics() const;
     bool has_own_kinematics() const;
@@ -156,6 +158,14 @@ class Plant {
     const MuscleForceImpl *muscle_force() const { return muscle_force_; }  // null if none
     int muscle_force_index() const { return muscle_force_index_; }         // -1 if none
     int gravity_force_index() const { return gravity_index_; }             // -1 if none
+    // For the own stages: the function-based joints (and universal ones) with their own
+    // kinematics, and the mobilizers with a Motion (every mobility locked or prescribed) and
+    // their coordinates.
+    const std::vector<TreeDynamics::FunctionJoint> &function_joints() const {
+        return function_joints_;
+    }
+    const std::vector<SimTK::MobilizedBodyIndex> &motion_bodies() const { return motion_bodies_; }
+    const std::vector<int> &motion_coordinates() const { return motion_coordinates_; }
 
     // Inputs held in the state (a Dynamics-stage discrete variable).
     void set_excitations(SimTK::State &s, const double *u) const;
@@ -208,6 +218,11 @@ class Plant {
     int muscle_force_index_ = -1;              // its index in forces_
     int gravity_index_ = -1;                   // the UniformGravity's index in forces_
     std::unique_ptr<const EvaluationStages> stages_;
+    // Own dynamics: the function-based joints (for TreeDynamics' own kinematics), the
+    // mobilizers with a Motion and their coordinates.
+    std::vector<TreeDynamics::FunctionJoint> function_joints_;
+    std::vector<SimTK::MobilizedBodyIndex> motion_bodies_;
+    std::vector<int> motion_coordinates_;
 
     std::vector<SimTK::MobilizedBodyIndex> body_mobod_;  // by ModelSpec body
     std::vector<int> coordinate_q_, coordinate_u_;       // Simbody Q / U index by coordinate
