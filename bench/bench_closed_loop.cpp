@@ -34,33 +34,40 @@ double peak_memory_mib() {
     return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
-}  // namespace
+// The fewest derivative evaluations per simulated second over the completed runs.
+struct FewestEvaluations {
+    long per_second = -1;  // -1 : no run completed
+    std::string by;
 
-int main(int argc, char **argv) {
-    const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
-    PoleSetup setup;
-    prepare_pole_setup(setup, std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim", "");
-    std::printf("pole demo closed loop, median of %d runs (diagram build + run, one thread)\n",
-                runs);
+    void note(const PoleDemoResult &r, double duration, const std::string &who) {
+        const long n = static_cast<long>(r.run.stats.derivative_evals / duration + 0.5);
+        if (!r.stopped && (per_second < 0 || n < per_second)) {
+            per_second = n;
+            by = who;
+        }
+    }
+};
+
+// The demo's settings that every timed run shares.
+PoleDemoOptions timed_run_options(double duration, SolverKind kind) {
+    PoleDemoOptions o;
+    o.controller = PoleController::Pid;  // docs/closed_loop.md's speed figures are its
+    o.duration = duration;
+    o.solver.kind = kind;
+    o.sfunction = SINEW_STUB_SFUNCTION;
+    o.stop_angle_deg = 90;  // a fallen pole still gets timed, but not for long
+    return o;
+}
+
+// The variable-step solvers at the demo's reltol: median wall time of `runs`, and the fastest
+// 1 s run within kAgreementDeg of the reference.
+void time_variable_step(const PoleSetup &setup, int runs, double reference_deg,
+                        FewestEvaluations &fewest) {
+    constexpr double kAgreementDeg = 0.01;
     struct Case {
         double duration;
         SolverKind kind;
     };
-    long fewest_evals = -1;  // per simulated second, over the completed runs
-    std::string fewest_by;
-    auto note_evals = [&](const PoleDemoResult &r, double duration, const std::string &by) {
-        const long per_second = static_cast<long>(r.run.stats.derivative_evals / duration + 0.5);
-        if (!r.stopped && (fewest_evals < 0 || per_second < fewest_evals)) {
-            fewest_evals = per_second;
-            fewest_by = by;
-        }
-    };
-    PoleDemoOptions reference_options;
-    reference_options.solver.reltol = 1e-8;
-    reference_options.sfunction = SINEW_STUB_SFUNCTION;
-    const double reference_deg = run_pole_demo(reference_options, setup).max_pole_angle_deg;
-    std::printf("reference: ode45 reltol 1e-8, largest pole angle %.4f deg\n", reference_deg);
-    constexpr double kAgreementDeg = 0.01;
     double fastest = -1;
     std::string fastest_by;
     for (Case c : {Case{1, SolverKind::DormandPrince45}, Case{1, SolverKind::CvodeBdf},
@@ -69,13 +76,7 @@ int main(int argc, char **argv) {
         std::vector<double> wall;
         PoleDemoResult last;
         for (int i = 0; i < runs; ++i) {
-            PoleDemoOptions o;
-            o.controller = PoleController::Pid;  // docs/closed_loop.md's speed figures are its
-            o.duration = c.duration;
-            o.solver.kind = c.kind;
-            o.sfunction = SINEW_STUB_SFUNCTION;
-            o.stop_angle_deg = 90;  // a fallen pole still gets timed, but not for long
-            last = run_pole_demo(o, setup);
+            last = run_pole_demo(timed_run_options(c.duration, c.kind), setup);
             wall.push_back(last.wall_seconds);
         }
         std::sort(wall.begin(), wall.end());
@@ -89,7 +90,7 @@ int main(int argc, char **argv) {
             last.run.stats.steps, last.run.stats.derivative_evals,
             1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg, off,
             last.stopped ? " (fell, stopped)" : "", peak_memory_mib());
-        note_evals(last, c.duration, solver_kind_name(c.kind));
+        fewest.note(last, c.duration, solver_kind_name(c.kind));
         if (c.duration == 1 && !last.stopped && off <= kAgreementDeg &&
             (fastest < 0 || med < fastest)) {
             fastest = med;
@@ -101,17 +102,18 @@ int main(int argc, char **argv) {
             "fastest within %.2f deg of the reference at reltol 1e-3: %s, %.3f s (%.1fx "
             "real time)\n",
             kAgreementDeg, fastest_by.c_str(), fastest, 1.0 / fastest);
-    // ode4: four evaluations a step and no error control, so its stability alone bounds the step
-    // (the muscles' fast states, the controller's derivative filter). Steps that divide the
-    // pushes' 10 ms period, so that no push adds a step.
+}
+
+// ode4: four evaluations a step and no error control, so its stability alone bounds the step
+// (the muscles' fast states, the controller's derivative filter). Steps that divide the
+// pushes' 10 ms period, so that no push adds a step.
+void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
+                           FewestEvaluations &fewest) {
     for (int per_push = 2; per_push <= 10; ++per_push) {
         const double h = 0.01 / per_push;
-        PoleDemoOptions o;
-        o.controller = PoleController::Pid;
-        o.solver.kind = SolverKind::Rk4;
+        // With the stop angle, a failure ends the run and is reported, not thrown.
+        PoleDemoOptions o = timed_run_options(1.0, SolverKind::Rk4);
         o.solver.fixed_step = h;
-        o.sfunction = SINEW_STUB_SFUNCTION;
-        o.stop_angle_deg = 90;  // a failure ends the run and is reported, not thrown
         const PoleDemoResult r = run_pole_demo(o, setup);
         if (r.stopped) {
             std::printf("1 s ode4 h = %.3g ms: fails (%s)\n", 1e3 * h, r.message.c_str());
@@ -126,25 +128,47 @@ int main(int argc, char **argv) {
             peak_memory_mib());
         char by[32];
         std::snprintf(by, sizeof by, "ode4 h = %.3g ms", 1e3 * h);
-        note_evals(r, 1.0, by);
+        fewest.note(r, 1.0, by);
         break;  // the largest step that completes
     }
-    const std::string model = std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim";
+}
+
+// One derivative through the C ABI and the bare skeleton's realize, and the floor the latter
+// puts under any solver.
+void print_skeleton_floor(const std::string &model, const FewestEvaluations &fewest) {
     const bench::DerivativeTiming t = bench::time_derivative(model, nullptr, 11, 1000);
-    if (t.ok) {
-        std::printf(
-            "same run, for scale: one arm26_pole derivative %.1f us, its bare skeleton's "
-            "realize(Acceleration) %.1f us\n",
-            t.sinew_us, t.bare_us);
-        if (fewest_evals > 0) {
-            const double floor_ms = 1e-3 * fewest_evals * t.bare_us;
-            std::printf(
-                "floor: the fewest evaluations of any completed run, %ld per simulated second "
-                "(%s), times the bare skeleton's realize: %.1f ms per simulated second, at most "
-                "%.0fx real time with muscles, wrapping and host free\n",
-                fewest_evals, fewest_by.c_str(), floor_ms, 1e3 / floor_ms);
-        }
-    }
+    if (!t.ok) return;
+    std::printf(
+        "same run, for scale: one arm26_pole derivative %.1f us, its bare skeleton's "
+        "realize(Acceleration) %.1f us\n",
+        t.sinew_us, t.bare_us);
+    if (fewest.per_second <= 0) return;
+    const double floor_ms = 1e-3 * fewest.per_second * t.bare_us;
+    std::printf(
+        "floor: the fewest evaluations of any completed run, %ld per simulated second "
+        "(%s), times the bare skeleton's realize: %.1f ms per simulated second, at most "
+        "%.0fx real time with muscles, wrapping and host free\n",
+        fewest.per_second, fewest.by.c_str(), floor_ms, 1e3 / floor_ms);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
+    const std::string model = std::string(SINEW_SOURCE_DIR) + "/models/arm26_pole.osim";
+    PoleSetup setup;
+    prepare_pole_setup(setup, model, "");
+    std::printf("pole demo closed loop, median of %d runs (diagram build + run, one thread)\n",
+                runs);
+    PoleDemoOptions reference_options;
+    reference_options.solver.reltol = 1e-8;
+    reference_options.sfunction = SINEW_STUB_SFUNCTION;
+    const double reference_deg = run_pole_demo(reference_options, setup).max_pole_angle_deg;
+    std::printf("reference: ode45 reltol 1e-8, largest pole angle %.4f deg\n", reference_deg);
+    FewestEvaluations fewest;
+    time_variable_step(setup, runs, reference_deg, fewest);
+    time_largest_rk4_step(setup, reference_deg, fewest);
+    print_skeleton_floor(model, fewest);
     std::printf("target: 100x real time; the paper's run: 5.9 s\n");
     return 0;
 }

@@ -281,19 +281,22 @@ int work_precision(int runs, const std::vector<std::string> &solvers, const std:
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char **argv) {
+// The command line; see the usage at the top.
+struct BenchArgs {
     int runs = 7;
     std::string form_key = "both";
     std::vector<double> tols = {1e-3, 1e-5};
     std::vector<std::string> solvers = {"ode45", "ode15s", "ode113"};
-    bool table = false;
+    bool work_precision = false;
+};
+
+// 0, or the exit code 2 after a message on stderr.
+int parse_args(int argc, char **argv, BenchArgs &args) {
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--work-precision") {
-            table = true;
-            solvers = {"ode45", "ode15s", "ode113", "ode23s", "ode23tb"};
+            args.work_precision = true;
+            args.solvers = {"ode45", "ode15s", "ode113", "ode23s", "ode23tb"};
             continue;
         }
         if (i + 1 >= argc) {
@@ -302,14 +305,14 @@ int main(int argc, char **argv) {
         }
         std::string v = argv[++i];
         if (a == "--runs") {
-            runs = std::max(1, std::atoi(v.c_str()));
+            args.runs = std::max(1, std::atoi(v.c_str()));
         } else if (a == "--form") {
-            form_key = v;
+            args.form_key = v;
         } else if (a == "--tol") {
-            tols.clear();
-            for (const auto &s : split(v)) tols.push_back(std::atof(s.c_str()));
+            args.tols.clear();
+            for (const auto &s : split(v)) args.tols.push_back(std::atof(s.c_str()));
         } else if (a == "--solvers") {
-            solvers = split(v);
+            args.solvers = split(v);
         } else {
             std::fprintf(stderr,
                          "usage: bench_open_loop [--runs N] [--form 2x|3x|both] [--tol T,...] "
@@ -317,11 +320,106 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
+    return 0;
+}
+
+// The host solver with the least CPU time at one tolerance.
+struct BestHost {
+    std::string name;  // "" : every host run failed
+    double wall = 0, cpu = 0, integration = 0;
+};
+
+// The forward tool and the best host again in alternation, one run each per round, so that a
+// slow spell of the machine falls on both: the median of the rounds' ratios.
+void print_paired_rounds(const Form &form, double tol, int runs, const std::string &best_name,
+                         const std::string &start, const std::string &dir) {
+    std::vector<double> host_wall, fwd_wall, ratio, integration_ratio;
+    for (int i = 0; i < runs; ++i) {
+        Timing f = time_forward(form, tol, 1, dir);
+        Timing h = time_host(form, best_name, tol, 1, start, dir);
+        if (!f.ok || !h.ok) break;
+        fwd_wall.push_back(f.seconds);
+        host_wall.push_back(h.seconds);
+        ratio.push_back(f.seconds / h.seconds);
+        integration_ratio.push_back(f.integration / h.integration);
+    }
+    if (!ratio.empty())
+        std::printf(
+            "  paired, %zu alternating rounds: forward tool %.1f ms, best host "
+            "%.1f ms (medians); forward tool / best host %.2fx (median of the "
+            "rounds' ratios, %.2f-%.2fx), integration alone %.2fx\n",
+            ratio.size(), 1e3 * median(fwd_wall), 1e3 * median(host_wall), median(ratio),
+            *std::min_element(ratio.begin(), ratio.end()),
+            *std::max_element(ratio.begin(), ratio.end()), median(integration_ratio));
+}
+
+// How the forward tool compares with the best host at one tolerance.
+void print_comparison(const Timing &fwd, const BestHost &best) {
+    std::printf(
+        "  forward tool / best host (%s): wall %.1f ms / %.1f ms = %.2fx, "
+        "cpu %.1f ms / %.1f ms = %.2fx; best host %.1f ms (cpu %.1f ms) "
+        "per simulated second\n",
+        best.name.c_str(), 1e3 * fwd.seconds, 1e3 * best.wall, fwd.seconds / best.wall,
+        1e3 * fwd.cpu, 1e3 * best.cpu, fwd.cpu / best.cpu, 1e3 * best.wall, 1e3 * best.cpu);
+    if (best.integration > 0)
+        std::printf(
+            "  integration alone (no model loads, no files read, no start): "
+            "forward tool %.1f ms / best host %.1f ms = %.2fx\n",
+            1e3 * fwd.integration, 1e3 * best.integration, fwd.integration / best.integration);
+}
+
+// One tolerance's table: the forward tool and every host solver. fwd0 and host0: the start-up
+// runs, whose CPU time the last column leaves out.
+void bench_tolerance(const Form &form, double tol, const BenchArgs &args, const std::string &start,
+                     const std::string &dir, const Timing &fwd0, const Timing &host0) {
+    std::printf(
+        "tolerance %g (host: reltol %g, abstol auto; forward tool: accuracy "
+        "%g)\n",
+        tol, tol, tol);
+    std::printf("  %-22s %12s %12s %12s %8s %8s %8s %13s %13s %12s\n", "", "wall", "cpu",
+                "integration", "steps", "rejected", "evals", "wall/eval", "cpu/eval*",
+                "peak memory");
+    Timing fwd = time_forward(form, tol, args.runs, dir);
+    print_row("forward tool rk-merson", fwd, fwd0.cpu);
+    BestHost best;
+    for (const auto &s : args.solvers) {
+        Timing h = time_host(form, s, tol, args.runs, start, dir);
+        print_row(("host " + s).c_str(), h, host0.cpu);
+        if (h.ok && (best.name.empty() || h.cpu < best.cpu))
+            best = {s, h.seconds, h.cpu, h.integration};
+    }
+    if (best.name.empty() || !fwd.ok) return;
+    print_comparison(fwd, best);
+    print_paired_rounds(form, tol, args.runs, best.name, start, dir);
+}
+
+// One form's start-up costs and tolerance tables.
+void bench_form(const Form &form, const BenchArgs &args, const std::string &dir) {
+    std::printf("\n=== %s ===\n", form.label);
+    const std::string start = write_start_state(form, dir);
+    // Start-up cost (model loads, controls, the t = 0 row). The host's run has zero
+    // length: a run to 1 us would take 50 steps, Simulink's default largest step being
+    // a fiftieth of the span. The forward tool needs a span; 1 us is one or two steps.
+    Timing fwd0 = time_forward(form, 1e-5, args.runs, dir, 1e-6);
+    Timing host0 = time_host(form, "ode45", 1e-5, args.runs, start, dir, 0.0);
+    std::printf(
+        "start-up: forward tool (a run to t = 1 us, %ld evaluations) %.1f ms (cpu %.1f), "
+        "host (a run of zero length, %ld evaluations) %.1f ms (cpu %.1f)\n",
+        static_cast<long>(fwd0.evals), 1e3 * fwd0.seconds, 1e3 * fwd0.cpu,
+        static_cast<long>(host0.evals), 1e3 * host0.seconds, 1e3 * host0.cpu);
+    for (double tol : args.tols) bench_tolerance(form, tol, args, start, dir, fwd0, host0);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    BenchArgs args;
+    if (const int usage_error = parse_args(argc, argv, args)) return usage_error;
     const std::string dir =
         (std::filesystem::temp_directory_path() / "sinew_bench_open_loop").string();
     std::filesystem::create_directories(dir);
-    if (table) try {
-            return work_precision(runs, solvers, dir);
+    if (args.work_precision) try {
+            return work_precision(args.runs, args.solvers, dir);
         } catch (const std::exception &e) {
             std::fprintf(stderr, "bench_open_loop: %s\n", e.what());
             return 1;
@@ -331,83 +429,10 @@ int main(int argc, char **argv) {
         "wall and CPU time end to end\n(integration: the wall time of the integration loop "
         "alone, its rows included; cpu/eval*: CPU time per derivative evaluation without the "
         "start-up, (cpu - start-up cpu) / evals)\n",
-        runs);
+        args.runs);
     try {
-        for (const Form &form : kForms) {
-            if (form_key != "both" && form_key != form.key) continue;
-            std::printf("\n=== %s ===\n", form.label);
-            const std::string start = write_start_state(form, dir);
-            // Start-up cost (model loads, controls, the t = 0 row). The host's run has zero
-            // length: a run to 1 us would take 50 steps, Simulink's default largest step being
-            // a fiftieth of the span. The forward tool needs a span; 1 us is one or two steps.
-            Timing fwd0 = time_forward(form, 1e-5, runs, dir, 1e-6);
-            Timing host0 = time_host(form, "ode45", 1e-5, runs, start, dir, 0.0);
-            std::printf(
-                "start-up: forward tool (a run to t = 1 us, %ld evaluations) %.1f ms (cpu %.1f), "
-                "host (a run of zero length, %ld evaluations) %.1f ms (cpu %.1f)\n",
-                static_cast<long>(fwd0.evals), 1e3 * fwd0.seconds, 1e3 * fwd0.cpu,
-                static_cast<long>(host0.evals), 1e3 * host0.seconds, 1e3 * host0.cpu);
-            for (double tol : tols) {
-                std::printf(
-                    "tolerance %g (host: reltol %g, abstol auto; forward tool: accuracy "
-                    "%g)\n",
-                    tol, tol, tol);
-                std::printf("  %-22s %12s %12s %12s %8s %8s %8s %13s %13s %12s\n", "", "wall",
-                            "cpu", "integration", "steps", "rejected", "evals", "wall/eval",
-                            "cpu/eval*", "peak memory");
-                Timing fwd = time_forward(form, tol, runs, dir);
-                print_row("forward tool rk-merson", fwd, fwd0.cpu);
-                double best = 0, best_cpu = 0, best_integration = 0;
-                std::string best_name;
-                for (const auto &s : solvers) {
-                    Timing h = time_host(form, s, tol, runs, start, dir);
-                    print_row(("host " + s).c_str(), h, host0.cpu);
-                    if (h.ok && (best_name.empty() || h.cpu < best_cpu)) {
-                        best = h.seconds;
-                        best_cpu = h.cpu;
-                        best_integration = h.integration;
-                        best_name = s;
-                    }
-                }
-                if (!best_name.empty() && fwd.ok)
-                    std::printf(
-                        "  forward tool / best host (%s): wall %.1f ms / %.1f ms = %.2fx, "
-                        "cpu %.1f ms / %.1f ms = %.2fx; best host %.1f ms (cpu %.1f ms) "
-                        "per simulated second\n",
-                        best_name.c_str(), 1e3 * fwd.seconds, 1e3 * best, fwd.seconds / best,
-                        1e3 * fwd.cpu, 1e3 * best_cpu, fwd.cpu / best_cpu, 1e3 * best,
-                        1e3 * best_cpu);
-                if (!best_name.empty() && fwd.ok && best_integration > 0)
-                    std::printf(
-                        "  integration alone (no model loads, no files read, no start): "
-                        "forward tool %.1f ms / best host %.1f ms = %.2fx\n",
-                        1e3 * fwd.integration, 1e3 * best_integration,
-                        fwd.integration / best_integration);
-                if (!best_name.empty() && fwd.ok) {
-                    // The two again in alternation, one run each per round, so that a slow
-                    // spell of the machine falls on both: the median of the rounds' ratios.
-                    std::vector<double> host_wall, fwd_wall, ratio, integration_ratio;
-                    for (int i = 0; i < runs; ++i) {
-                        Timing f = time_forward(form, tol, 1, dir);
-                        Timing h = time_host(form, best_name, tol, 1, start, dir);
-                        if (!f.ok || !h.ok) break;
-                        fwd_wall.push_back(f.seconds);
-                        host_wall.push_back(h.seconds);
-                        ratio.push_back(f.seconds / h.seconds);
-                        integration_ratio.push_back(f.integration / h.integration);
-                    }
-                    if (!ratio.empty())
-                        std::printf(
-                            "  paired, %zu alternating rounds: forward tool %.1f ms, best host "
-                            "%.1f ms (medians); forward tool / best host %.2fx (median of the "
-                            "rounds' ratios, %.2f-%.2fx), integration alone %.2fx\n",
-                            ratio.size(), 1e3 * median(fwd_wall), 1e3 * median(host_wall),
-                            median(ratio), *std::min_element(ratio.begin(), ratio.end()),
-                            *std::max_element(ratio.begin(), ratio.end()),
-                            median(integration_ratio));
-                }
-            }
-        }
+        for (const Form &form : kForms)
+            if (args.form_key == "both" || args.form_key == form.key) bench_form(form, args, dir);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "bench_open_loop: %s\n", e.what());
         return 1;

@@ -9,10 +9,15 @@
 #include <vector>
 
 #include "blocks.h"
-#include "options/options.h"
 #include "host_error.h"
+#include "options/options.h"
 #include "sfunction_block.h"
 #include "stubhost.h"
+
+// The C entry point (stub_commands.h); the command itself is sinew::stub::simulate_main.
+extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
+    return sinew::stub::simulate_main(argc, argv);
+}
 
 namespace sinew::stub {
 
@@ -125,11 +130,10 @@ std::string preset_description(const std::string &preset, const PresetPaths &p) 
     return d;
 }
 
-}  // namespace sinew::stub
+namespace {
 
-extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
-    using namespace sinew::stub;
-    const sinew::cli::Command &command = simulate_command();
+// What the command line asks for, once the options are read.
+struct SimulateRequest {
     std::string description_path, preset, print_preset, trace_path;
     std::string module = default_sfunction_module();
     PresetPaths paths;
@@ -137,104 +141,140 @@ extern "C" int sinew_stub_simulate_main(int argc, char **argv) {
     std::string solver_name;
     double t0 = 0, tf = 0;
     bool have_t0 = false, have_tf = false;
+};
+
+// The options' values into the request; throws for a value that is not valid.
+SimulateRequest read_request(const sinew::cli::Args &args) {
+    SimulateRequest r;
+    if (!args.positional.empty()) r.description_path = args.positional[0];
+    for (const auto &[name, value] : args.values) {
+        const std::string arg = "--" + name;
+        if (name == "preset") {
+            r.preset = value;
+        } else if (name == "print-preset") {
+            r.print_preset = value;
+        } else if (name == "solver") {
+            r.solver_name = value;
+        } else if (name == "t0") {
+            r.t0 = finite_number(arg, value);
+            r.have_t0 = true;
+        } else if (name == "tf") {
+            r.tf = finite_number(arg, value);
+            r.have_tf = true;
+            r.paths.tf = r.tf;
+        } else if (name == "sfunction") {
+            r.module = value;
+        } else if (name == "trace") {
+            r.trace_path = value;
+        } else if (!take_preset_arg(r.paths, arg, value)) {
+            std::string key = name;  // a solver setting: reltol, max_step, ...
+            for (auto &c : key)
+                if (c == '-') c = '_';
+            r.solver_settings.emplace_back(key, value);
+        }
+    }
+    return r;
+}
+
+// The description file or preset, with the command line's solver and times.
+Description requested_description(const SimulateRequest &r) {
+    Description d = r.preset.empty() ? read_description(r.description_path)
+                                     : parse_description(preset_description(r.preset, r.paths),
+                                                         "preset " + r.preset, "");
+    if (!r.solver_name.empty()) d.solver.kind = parse_solver_kind(r.solver_name);
+    for (const auto &kv : r.solver_settings) apply_solver_setting(d.solver, kv.first, kv.second);
+    if (r.have_t0) d.t0 = r.t0;
+    if (r.have_tf) d.tf = r.tf;
+    return d;
+}
+
+// --trace: every S-function block's recorded calls, one a line.
+void write_trace(const Diagram &diagram, const std::string &path) {
+    std::ofstream f(path);
+    f << "block\tmethod\tt\tmajor\n";
+    for (const auto &b : diagram.blocks()) {
+        auto *s = dynamic_cast<SfunctionBlock *>(b.get());
+        if (s == nullptr) continue;
+        char t[40];
+        for (const auto &c : s->calls()) {
+            std::snprintf(t, sizeof t, "%.17g", c.t);
+            f << s->name() << '\t' << c.method << '\t' << t << '\t' << (c.major ? 1 : 0) << '\n';
+        }
+    }
+}
+
+// After a failed run: the failure, and the rows each logger kept.
+void report_failure(const Diagram &diagram, const std::string &failure) {
+    std::cerr << "sinew simulate: " << failure << "\n";
+    for (const auto &b : diagram.blocks())
+        if (auto *l = dynamic_cast<LoggerBlock *>(b.get()))
+            if (!l->partial_path().empty())
+                std::cerr << "sinew simulate: kept " << l->times().size() << " rows in "
+                          << l->partial_path() << "\n";
+}
+
+void print_summary(const Description &d, const Diagram &diagram, const RunResult &result) {
+    std::printf("%s: t = %g .. %g with %s: %ld steps, %ld rejected, %ld derivative evaluations\n",
+                d.name.c_str(), d.t0, result.t_end, solver_kind_name(d.solver.kind),
+                result.stats.steps, result.stats.rejected, result.stats.derivative_evals);
+    for (const auto &b : diagram.blocks())
+        if (auto *l = dynamic_cast<LoggerBlock *>(b.get()))
+            std::printf("  %s: %zu rows x %zu columns\n", l->name().c_str(), l->times().size(),
+                        l->labels().size());
+}
+
+// Builds and runs the diagram; the exit code (0 ran, 1 failed). The trace is written either way.
+int run_request(const SimulateRequest &r) {
+    const Description d = requested_description(r);
+    Diagram diagram(d.name);
+    BuildOptions options;
+    options.default_sfunction = r.module;
+    options.record_calls = !r.trace_path.empty();
+    build_diagram(d, diagram, options);
+    std::string failure;
+    RunResult result;
+    try {
+        result = diagram.run(d.t0, d.tf, d.solver);
+    } catch (const std::exception &e) {
+        failure = e.what();
+    }
+    if (!r.trace_path.empty()) write_trace(diagram, r.trace_path);
+    if (!failure.empty()) {
+        report_failure(diagram, failure);
+        return 1;
+    }
+    print_summary(d, diagram, result);
+    return 0;
+}
+
+}  // namespace
+
+int simulate_main(int argc, char **argv) {
+    const sinew::cli::Command &command = simulate_command();
+    SimulateRequest request;
     try {
         const sinew::cli::Args args = sinew::cli::parse(command, argc, argv, 1);
         if (args.help) {
             std::cout << sinew::cli::usage(command);
             return 0;
         }
-        if (!args.positional.empty()) description_path = args.positional[0];
-        for (const auto &[name, value] : args.values) {
-            const std::string arg = "--" + name;
-            if (name == "preset") {
-                preset = value;
-            } else if (name == "print-preset") {
-                print_preset = value;
-            } else if (name == "solver") {
-                solver_name = value;
-            } else if (name == "t0") {
-                t0 = finite_number(arg, value);
-                have_t0 = true;
-            } else if (name == "tf") {
-                tf = finite_number(arg, value);
-                have_tf = true;
-                paths.tf = tf;
-            } else if (name == "sfunction") {
-                module = value;
-            } else if (name == "trace") {
-                trace_path = value;
-            } else if (!take_preset_arg(paths, arg, value)) {
-                std::string key = name;  // a solver setting: reltol, max_step, ...
-                for (auto &c : key)
-                    if (c == '-') c = '_';
-                solver_settings.emplace_back(key, value);
-            }
-        }
-        if (!print_preset.empty()) {
-            std::cout << preset_description(print_preset, paths);
+        request = read_request(args);
+        if (!request.print_preset.empty()) {
+            std::cout << preset_description(request.print_preset, request.paths);
             return 0;
         }
-        if (description_path.empty() == preset.empty())
+        if (request.description_path.empty() == request.preset.empty())
             throw HostError("give one DESCRIPTION file or --preset NAME");
     } catch (const std::exception &e) {
         std::cerr << "sinew simulate: " << e.what() << "\n" << sinew::cli::usage(command);
         return 2;
     }
-
     try {
-        Description d = preset.empty() ? read_description(description_path)
-                                       : parse_description(preset_description(preset, paths),
-                                                           "preset " + preset, "");
-        if (!solver_name.empty()) d.solver.kind = parse_solver_kind(solver_name);
-        for (const auto &kv : solver_settings) apply_solver_setting(d.solver, kv.first, kv.second);
-        if (have_t0) d.t0 = t0;
-        if (have_tf) d.tf = tf;
-        Diagram diagram(d.name);
-        BuildOptions options;
-        options.default_sfunction = module;
-        options.record_calls = !trace_path.empty();
-        build_diagram(d, diagram, options);
-        std::string failure;
-        RunResult result;
-        try {
-            result = diagram.run(d.t0, d.tf, d.solver);
-        } catch (const std::exception &e) {
-            failure = e.what();
-        }
-        if (!trace_path.empty()) {
-            std::ofstream f(trace_path);
-            f << "block\tmethod\tt\tmajor\n";
-            for (const auto &b : diagram.blocks()) {
-                auto *s = dynamic_cast<SfunctionBlock *>(b.get());
-                if (s == nullptr) continue;
-                char t[40];
-                for (const auto &c : s->calls()) {
-                    std::snprintf(t, sizeof t, "%.17g", c.t);
-                    f << s->name() << '\t' << c.method << '\t' << t << '\t' << (c.major ? 1 : 0)
-                      << '\n';
-                }
-            }
-        }
-        if (!failure.empty()) {
-            std::cerr << "sinew simulate: " << failure << "\n";
-            for (const auto &b : diagram.blocks())
-                if (auto *l = dynamic_cast<LoggerBlock *>(b.get()))
-                    if (!l->partial_path().empty())
-                        std::cerr << "sinew simulate: kept " << l->times().size() << " rows in "
-                                  << l->partial_path() << "\n";
-            return 1;
-        }
-        std::printf(
-            "%s: t = %g .. %g with %s: %ld steps, %ld rejected, %ld derivative evaluations\n",
-            d.name.c_str(), d.t0, result.t_end, solver_kind_name(d.solver.kind), result.stats.steps,
-            result.stats.rejected, result.stats.derivative_evals);
-        for (const auto &b : diagram.blocks())
-            if (auto *l = dynamic_cast<LoggerBlock *>(b.get()))
-                std::printf("  %s: %zu rows x %zu columns\n", l->name().c_str(), l->times().size(),
-                            l->labels().size());
-        return 0;
+        return run_request(request);
     } catch (const std::exception &e) {
         std::cerr << "sinew simulate: " << e.what() << "\n";
         return 1;
     }
 }
+
+}  // namespace sinew::stub

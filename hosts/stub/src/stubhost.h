@@ -23,5 +23,7 @@ struct PresetPaths {
 };
 std::string preset_description(const std::string &preset, const PresetPaths &paths);
 
-}  // namespace sinew::stub
+// `sinew simulate`, as sinew_stub_simulate_main (stub_commands.h) describes it.
+int simulate_main(int argc, char **argv);
 
+}  // namespace sinew::stub
