@@ -182,36 +182,16 @@ PoleSetup::~PoleSetup() {
         std::remove(initial_states_file.c_str());
 }
 
-void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::string &dir,
-                        double baseline_floor) {
-    ModelSpec spec = read_model_file(model);
-    const int pole = spec.find_body("pole");
-    if (pole < 0) throw Error(model + ": the pole demo needs a body named 'pole'");
-    const int wrist = find_marker(spec, "wrist");
+namespace {
+
+// The enabled PointOnLineConstraint whose line is in ground (the last such), normalized.
+void set_pole_line(PoleSetup &setup, const ModelSpec &spec, const std::string &model) {
     const ConstraintSpec *line = nullptr;
     for (const auto &c : spec.constraints)
         if (c.enabled && c.type == ConstraintType::PointOnLine) line = &c;
     if (line == nullptr || line->body1 != 0)
         throw Error(model +
                     ": the pole demo needs a PointOnLineConstraint with its line in ground");
-
-    // The push acts at the pole's centre of mass, in ground axes.
-    const Vec3d &mc = spec.bodies[static_cast<size_t>(pole)].mass_center;
-    setup.model = model;
-    setup.model_options =
-        "external_force=pole@" + num(mc[0]) + "," + num(mc[1]) + "," + num(mc[2]) + "@ground";
-    auto plant = Plant::build(spec, parse_load_options(setup.model_options));
-    const int nc = plant->num_coordinates(), nm = plant->num_muscles();
-
-    std::vector<double> q(static_cast<size_t>(nc));
-    for (int c = 0; c < nc; ++c) q[static_cast<size_t>(c)] = spec.coordinates[c].default_value;
-    StaticOptimizationResult so = static_optimization(plant, q.data(), nullptr, baseline_floor);
-    setup.baseline = so.activations;
-    setup.x0 = so.x;
-    setup.residual = so.residual;
-    setup.max_residual = so.max_residual;
-    setup.state_names = plant->state_names();
-    setup.muscles.assign(plant->input_names().begin(), plant->input_names().begin() + nm);
     for (int k = 0; k < 3; ++k) {
         setup.line_point[k] = line->point1[static_cast<size_t>(k)];
         setup.line_direction[k] = line->line_direction[static_cast<size_t>(k)];
@@ -220,43 +200,38 @@ void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::s
                             setup.line_direction[1] * setup.line_direction[1] +
                             setup.line_direction[2] * setup.line_direction[2]);
     for (double &d : setup.line_direction) d /= norm;
+}
 
-    // The joint motion that slides the wrist along +x with y fixed: v = J^-1 (1, 0), J the
-    // wrist's x, y Jacobian over shoulder and elbow (central differences). The pole pin moves
-    // no muscle, so its share of the motion does not matter.
-    Instance inst(plant);
-    std::vector<double> u(static_cast<size_t>(plant->num_inputs()), 0.0);
-    for (int m = 0; m < nm; ++m) u[static_cast<size_t>(m)] = setup.baseline[static_cast<size_t>(m)];
-    inst.load(0.0, setup.x0.data(), u.data(), SimTK::Stage::Position);
-    SimTK::State s = inst.state();
-    plant->system().realize(s, SimTK::Stage::Position);
-    setup.hand_x0 = marker_in_ground(*plant, s, wrist)[0];
-    const int q_sh = plant->coordinate_q_index(0), q_el = plant->coordinate_q_index(1);
-    double J[2][2];
+// The wrist's x, y Jacobian over shoulder and elbow (central differences) at s.
+void wrist_jacobian(const Plant &plant, const SimTK::State &s, int wrist, double J[2][2]) {
+    const int q_sh = plant.coordinate_q_index(0), q_el = plant.coordinate_q_index(1);
     const double h = 1e-6;
     for (int j = 0; j < 2; ++j) {
         const int qi = j == 0 ? q_sh : q_el;
         SimTK::State sp = s, sm = s;
         sp.updQ()[qi] += h;
         sm.updQ()[qi] -= h;
-        plant->system().realize(sp, SimTK::Stage::Position);
-        plant->system().realize(sm, SimTK::Stage::Position);
+        plant.system().realize(sp, SimTK::Stage::Position);
+        plant.system().realize(sm, SimTK::Stage::Position);
         SimTK::Vec3 d =
-            (marker_in_ground(*plant, sp, wrist) - marker_in_ground(*plant, sm, wrist)) / (2 * h);
+            (marker_in_ground(plant, sp, wrist) - marker_in_ground(plant, sm, wrist)) / (2 * h);
         J[0][j] = d[0];
         J[1][j] = d[1];
     }
-    const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
-    if (!(std::fabs(det) > 1e-9)) throw Error(model + ": the wrist cannot slide along x here");
-    const double v[2] = {J[1][1] / det, -J[1][0] / det};
+}
 
+// Each muscle's drive along the joint motion v (its force at full activation moves the hand by
+// this much), and the gains that split a hand force over the muscles.
+void set_muscle_drive(PoleSetup &setup, const Plant &plant, const SimTK::State &s,
+                      const double v[2], const std::string &model) {
+    const int nc = plant.num_coordinates(), nm = plant.num_muscles();
     std::vector<double> arms(static_cast<size_t>(nc));
     setup.drive.assign(static_cast<size_t>(nm), 0.0);
     setup.max_isometric_force.assign(static_cast<size_t>(nm), 0.0);
     double push2 = 0, pull2 = 0;
     for (int m = 0; m < nm; ++m) {
-        const double fmax = plant->muscles()[m].model->max_isometric_force();
-        plant->moment_arms(s, m, arms.data());
+        const double fmax = plant.muscles()[m].model->max_isometric_force();
+        plant.moment_arms(s, m, arms.data());
         const double d = fmax * (arms[0] * v[0] + arms[1] * v[1]);
         setup.max_isometric_force[static_cast<size_t>(m)] = fmax;
         setup.drive[static_cast<size_t>(m)] = d;
@@ -274,10 +249,10 @@ void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::s
         else
             setup.gain_matrix[static_cast<size_t>(2 * m + 1)] = d / pull2;
     }
+}
 
-    set_reduced_map(setup, spec, J[0]);
-
-    // The initial states for the S-function.
+// The initial states for the S-function: in dir, or a temporary file the setup removes.
+void write_pole_initial_states(PoleSetup &setup, const ModelSpec &spec, const std::string &dir) {
     Storage st;
     st.name = spec.name + "_static_optimization_states";
     st.labels.push_back("time");
@@ -300,6 +275,55 @@ void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::s
         setup.owns_initial_states_file = true;
     }
     write_storage(setup.initial_states_file, st, kRoundTripPrecision);
+}
+
+}  // namespace
+
+void prepare_pole_setup(PoleSetup &setup, const std::string &model, const std::string &dir,
+                        double baseline_floor) {
+    ModelSpec spec = read_model_file(model);
+    const int pole = spec.find_body("pole");
+    if (pole < 0) throw Error(model + ": the pole demo needs a body named 'pole'");
+    const int wrist = find_marker(spec, "wrist");
+    set_pole_line(setup, spec, model);
+
+    // The push acts at the pole's centre of mass, in ground axes.
+    const Vec3d &mc = spec.bodies[static_cast<size_t>(pole)].mass_center;
+    setup.model = model;
+    setup.model_options =
+        "external_force=pole@" + num(mc[0]) + "," + num(mc[1]) + "," + num(mc[2]) + "@ground";
+    auto plant = Plant::build(spec, parse_load_options(setup.model_options));
+    const int nc = plant->num_coordinates(), nm = plant->num_muscles();
+
+    std::vector<double> q(static_cast<size_t>(nc));
+    for (int c = 0; c < nc; ++c) q[static_cast<size_t>(c)] = spec.coordinates[c].default_value;
+    StaticOptimizationResult so = static_optimization(plant, q.data(), nullptr, baseline_floor);
+    setup.baseline = so.activations;
+    setup.x0 = so.x;
+    setup.residual = so.residual;
+    setup.max_residual = so.max_residual;
+    setup.state_names = plant->state_names();
+    setup.muscles.assign(plant->input_names().begin(), plant->input_names().begin() + nm);
+
+    // The joint motion that slides the wrist along +x with y fixed: v = J^-1 (1, 0), J the
+    // wrist's x, y Jacobian over shoulder and elbow. The pole pin moves no muscle, so its share
+    // of the motion does not matter.
+    Instance inst(plant);
+    std::vector<double> u(static_cast<size_t>(plant->num_inputs()), 0.0);
+    for (int m = 0; m < nm; ++m) u[static_cast<size_t>(m)] = setup.baseline[static_cast<size_t>(m)];
+    inst.load(0.0, setup.x0.data(), u.data(), SimTK::Stage::Position);
+    SimTK::State s = inst.state();
+    plant->system().realize(s, SimTK::Stage::Position);
+    setup.hand_x0 = marker_in_ground(*plant, s, wrist)[0];
+    double J[2][2];
+    wrist_jacobian(*plant, s, wrist, J);
+    const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+    if (!(std::fabs(det) > 1e-9)) throw Error(model + ": the wrist cannot slide along x here");
+    const double v[2] = {J[1][1] / det, -J[1][0] / det};
+
+    set_muscle_drive(setup, *plant, s, v, model);
+    set_reduced_map(setup, spec, J[0]);
+    write_pole_initial_states(setup, spec, dir);
 }
 
 namespace {

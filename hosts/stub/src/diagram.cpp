@@ -73,47 +73,49 @@ int ref_width(const SignalRef &s, int port_width) {
 
 }  // namespace
 
-void Diagram::initialize(double t0, double tf) {
-    // Sizes: declared widths first (mdlInitializeSizes), then propagate through the wiring
-    // until every port has a width (Simulink's dimension propagation).
+// The width of every input port of b from its sources' output widths; false while a source's
+// width is not known yet.
+bool Diagram::input_widths(const Block &b, std::map<Block *, std::vector<int>> &widths,
+                           std::vector<int> &in_widths) const {
+    in_widths.assign(static_cast<size_t>(b.num_input_ports()), 0);
+    for (int p = 0; p < b.num_input_ports(); ++p) {
+        int total = 0;
+        for (const auto &s : sources_of(b.name(), p)) {
+            const std::vector<int> &src_widths = widths[find(s.block)];
+            if (s.port >= static_cast<int>(src_widths.size()))
+                throw HostError("connect: block '" + s.block + "' has " +
+                                std::to_string(src_widths.size()) + " output port(s), not port " +
+                                std::to_string(s.port + 1));
+            int w = src_widths[static_cast<size_t>(s.port)];
+            if (w < 0) return false;
+            int n = ref_width(s, w);
+            if (s.first < 0 || n < 0 || s.first + n > w)
+                throw HostError("connect: '" + s.block + "' output " + std::to_string(s.port + 1) +
+                                " has " + std::to_string(w) + " elements; elements " +
+                                std::to_string(s.first) + ".." + std::to_string(s.first + n - 1) +
+                                " do not exist");
+            total += n;
+        }
+        in_widths[static_cast<size_t>(p)] = total;
+    }
+    return true;
+}
+
+// Sizes: declared widths first (mdlInitializeSizes), then propagate through the wiring until
+// every port has a width (Simulink's dimension propagation). Returns each block's output widths.
+std::map<Block *, std::vector<int>> Diagram::propagate_widths() {
     std::map<Block *, std::vector<int>> widths;
     std::set<Block *> sized;
-    terminated_ = false;
     for (auto &b : blocks_) widths[b.get()] = b->declare();
     // References between blocks after the declarations (a ControlSet source orders its curves
     // by the inputs of the S-function it feeds, which has its model once it is sized).
     for (auto &b : blocks_) b->resolve(*this);
     bool progress = true;
+    std::vector<int> in_widths;
     while (sized.size() < blocks_.size() && progress) {
         progress = false;
         for (auto &b : blocks_) {
-            if (sized.count(b.get())) continue;
-            std::vector<int> in_widths(static_cast<size_t>(b->num_input_ports()), 0);
-            bool known = true;
-            for (int p = 0; p < b->num_input_ports() && known; ++p) {
-                int total = 0;
-                for (const auto &s : sources_of(b->name(), p)) {
-                    Block *src = find(s.block);
-                    if (s.port >= static_cast<int>(widths[src].size()))
-                        throw HostError("connect: block '" + s.block + "' has " +
-                                        std::to_string(widths[src].size()) +
-                                        " output port(s), not port " + std::to_string(s.port + 1));
-                    int w = widths[src][static_cast<size_t>(s.port)];
-                    if (w < 0) {
-                        known = false;
-                        break;
-                    }
-                    int n = ref_width(s, w);
-                    if (s.first < 0 || n < 0 || s.first + n > w)
-                        throw HostError("connect: '" + s.block + "' output " +
-                                        std::to_string(s.port + 1) + " has " + std::to_string(w) +
-                                        " elements; elements " + std::to_string(s.first) + ".." +
-                                        std::to_string(s.first + n - 1) + " do not exist");
-                    total += n;
-                }
-                in_widths[static_cast<size_t>(p)] = total;
-            }
-            if (!known) continue;
+            if (sized.count(b.get()) || !input_widths(*b, widths, in_widths)) continue;
             widths[b.get()] = b->set_input_widths(in_widths);
             sized.insert(b.get());
             progress = true;
@@ -126,10 +128,13 @@ void Diagram::initialize(double t0, double tf) {
         throw HostError("diagram: cannot determine the signal widths of: " + names +
                         " (a loop through blocks whose output width follows their input?)");
     }
+    return widths;
+}
 
-    // Buffers, then the input pointers into them.
+// Buffers, then the input pointers into them.
+void Diagram::allocate_signals(const std::map<Block *, std::vector<int>> &widths) {
     for (auto &b : blocks_) {
-        const auto &w = widths[b.get()];
+        const auto &w = widths.at(b.get());
         b->out.assign(w.size(), {});
         for (size_t p = 0; p < w.size(); ++p) b->out[p].assign(static_cast<size_t>(w[p]), 0.0);
     }
@@ -150,8 +155,10 @@ void Diagram::initialize(double t0, double tf) {
             }
         }
     }
+}
 
-    // Evaluation order: a feedthrough input's sources come first.
+// Evaluation order: a feedthrough input's sources come first.
+void Diagram::order_evaluation() {
     std::map<Block *, std::set<Block *>> deps;
     for (auto &b : blocks_) {
         for (int p = 0; p < b->num_input_ports(); ++p) {
@@ -183,7 +190,12 @@ void Diagram::initialize(double t0, double tf) {
                             " (every block in the loop has direct feedthrough)");
         }
     }
+}
 
+void Diagram::initialize(double t0, double tf) {
+    terminated_ = false;
+    allocate_signals(propagate_widths());
+    order_evaluation();
     // States.
     state_offset_.assign(blocks_.size(), 0);
     num_states_ = 0;
@@ -191,7 +203,6 @@ void Diagram::initialize(double t0, double tf) {
         state_offset_[i] = num_states_;
         num_states_ += blocks_[i]->num_states();
     }
-
     for (auto &b : blocks_) b->configure(t0, tf);
     for (auto &b : blocks_) b->start();
     x0_.assign(static_cast<size_t>(num_states_), 0.0);

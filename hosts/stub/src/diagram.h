@@ -135,6 +135,11 @@ class Diagram {
   private:
     class System;
     void initialize(double t0, double tf);
+    bool input_widths(const Block &b, std::map<Block *, std::vector<int>> &widths,
+                      std::vector<int> &in_widths) const;
+    std::map<Block *, std::vector<int>> propagate_widths();
+    void allocate_signals(const std::map<Block *, std::vector<int>> &widths);
+    void order_evaluation();
     void shutdown();
 
     std::string name_;

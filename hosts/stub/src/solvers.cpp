@@ -64,6 +64,56 @@ constexpr double A[7][6] = {
 constexpr double E[7] = {71.0 / 57600,      0,          -71.0 / 16695, 71.0 / 1920,
                          -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
 
+constexpr double kDopriExponent = 1.0 / 5.0;
+
+// The first step as MATLAB's ode45 chooses it: from the scaled size of f(t0, x0) = f0.
+double dopri_initial_step(const std::vector<double> &x, const std::vector<double> &f0,
+                          const Tolerances &tol, double hmax, double span, double hmin) {
+    double rh = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+        double scale = std::max(std::fabs(x[i]), tol.atol()[i] / tol.reltol());
+        rh = std::max(rh, std::fabs(f0[i]) / scale);
+    }
+    rh /= 0.8 * std::pow(tol.reltol(), kDopriExponent);
+    double h = std::min(hmax, span);
+    if (h * rh > 1) h = 1 / rh;
+    return std::max(h, hmin);
+}
+
+// Stages 2..7 of a step h from (t, x), k[0] given; stage 7's point, the 5th-order solution, goes
+// to ynew. False if the system discarded a stage.
+bool dopri_stages(OdeSystem &sys, double t, double h, const std::vector<double> &x,
+                  std::vector<std::vector<double>> &k, std::vector<double> &stage,
+                  std::vector<double> &ynew, SolveStats &stats) {
+    const size_t n = x.size();
+    for (int s = 1; s < 7; ++s) {
+        for (size_t i = 0; i < n; ++i) {
+            double sum = 0;
+            for (int j = 0; j < s; ++j) sum += A[s][j] * k[j][i];
+            stage[i] = x[i] + h * sum;
+        }
+        if (s == 6) ynew = stage;
+        ++stats.derivative_evals;
+        if (sys.derivatives(t + C[s] * h, stage.data(), k[s].data(), false) > 0) return false;
+    }
+    return true;
+}
+
+// The step's error, scaled by the tolerances (at most 1 passes).
+double dopri_error(double h, const std::vector<double> &x, const std::vector<double> &ynew,
+                   const std::vector<std::vector<double>> &k, const Tolerances &tol) {
+    double err = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+        double e = 0;
+        for (int j = 0; j < 7; ++j) e += E[j] * k[j][i];
+        e = std::fabs(h * e);
+        double scale =
+            std::max(tol.reltol() * std::max(std::fabs(x[i]), std::fabs(ynew[i])), tol.atol()[i]);
+        err = std::max(err, e / scale);
+    }
+    return err;
+}
+
 SolveStats solve_dopri(OdeSystem &sys, double t0, double tf, std::vector<double> &x,
                        const SolverOptions &o) {
     const size_t n = x.size();
@@ -77,7 +127,6 @@ SolveStats solve_dopri(OdeSystem &sys, double t0, double tf, std::vector<double>
     if (sys.major_step(t, x.data())) tol.observe(x.data());
     bool need_k1 = true;
     double h = o.initial_step > 0 ? std::min(o.initial_step, hmax) : 0;
-    const double pow_ = 1.0 / 5.0;
 
     while (t < tf) {
         if (need_k1) {
@@ -89,18 +138,7 @@ SolveStats solve_dopri(OdeSystem &sys, double t0, double tf, std::vector<double>
             need_k1 = false;
         }
         const double hmin = min_step_at(o, t);
-        if (h <= 0) {
-            // Initial step as MATLAB's ode45 chooses it: from the scaled size of f(t0, x0).
-            double rh = 0;
-            for (size_t i = 0; i < n; ++i) {
-                double scale = std::max(std::fabs(x[i]), tol.atol()[i] / tol.reltol());
-                rh = std::max(rh, std::fabs(k[0][i]) / scale);
-            }
-            rh /= 0.8 * std::pow(tol.reltol(), pow_);
-            h = std::min(hmax, tf - t0);
-            if (h * rh > 1) h = 1 / rh;
-            h = std::max(h, hmin);
-        }
+        if (h <= 0) h = dopri_initial_step(x, k[0], tol, hmax, tf - t0, hmin);
         h = std::min(h, hmax);
         const double bp = sys.next_breakpoint(t);
         const double tend = std::min(tf, bp);
@@ -112,31 +150,8 @@ SolveStats solve_dopri(OdeSystem &sys, double t0, double tf, std::vector<double>
 
         bool failed_this_step = false;
         for (;;) {
-            // Stages 2..7; stage 7's point is the 5th-order solution.
-            bool discarded = false;
-            for (int s = 1; s < 7 && !discarded; ++s) {
-                for (size_t i = 0; i < n; ++i) {
-                    double sum = 0;
-                    for (int j = 0; j < s; ++j) sum += A[s][j] * k[j][i];
-                    stage[i] = x[i] + h * sum;
-                }
-                if (s == 6) ynew = stage;
-                ++stats.derivative_evals;
-                if (sys.derivatives(t + C[s] * h, stage.data(), k[s].data(), false) > 0)
-                    discarded = true;
-            }
-            double err = 0;
-            if (!discarded) {
-                for (size_t i = 0; i < n; ++i) {
-                    double e = 0;
-                    for (int j = 0; j < 7; ++j) e += E[j] * k[j][i];
-                    e = std::fabs(h * e);
-                    double scale =
-                        std::max(tol.reltol() * std::max(std::fabs(x[i]), std::fabs(ynew[i])),
-                                 tol.atol()[i]);
-                    err = std::max(err, e / scale);
-                }
-            }
+            const bool discarded = !dopri_stages(sys, t, h, x, k, stage, ynew, stats);
+            const double err = discarded ? 0 : dopri_error(h, x, ynew, k, tol);
             if (!discarded && err <= 1.0) {
                 double tnew = hit ? tend : t + h;
                 x = ynew;
@@ -144,7 +159,7 @@ SolveStats solve_dopri(OdeSystem &sys, double t0, double tf, std::vector<double>
                 ++stats.steps;
                 const double taken = h;
                 if (!failed_this_step) {
-                    double grow = 1.25 * std::pow(err, pow_);
+                    double grow = 1.25 * std::pow(err, kDopriExponent);
                     h = grow > 0.2 ? taken / grow : 5.0 * taken;
                 }
                 t = tnew;
@@ -160,7 +175,7 @@ SolveStats solve_dopri(OdeSystem &sys, double t0, double tf, std::vector<double>
             if (discarded)
                 h *= 0.25;
             else if (!failed_this_step)
-                h *= std::max(0.1, 0.8 * std::pow(1.0 / err, pow_));
+                h *= std::max(0.1, 0.8 * std::pow(1.0 / err, kDopriExponent));
             else
                 h *= 0.5;
             failed_this_step = true;
