@@ -8,8 +8,9 @@
 // derivative of arm26_pole through the C ABI and a bare Simbody realize(Acceleration) of its
 // skeleton (bench_derivatives' timing). Then the floor that this skeleton's cost puts under any
 // of the host's solvers: fixed-step RK4 (ode4, the cheapest per step) at growing steps until it
-// can no longer integrate the run, and the fewest evaluations any solver needed, times the bare
-// skeleton's realize (muscles, wrapping and host counted as free). Nothing is asserted.
+// can no longer integrate the run, and the fewest evaluations any solver needed, times the
+// cheaper of one derivative and the bare skeleton's realize (what is left counted as free).
+// Nothing is asserted.
 // usage: bench_closed_loop [runs]   (default 5)
 #include <sys/resource.h>
 
@@ -26,13 +27,6 @@
 using namespace sinew::stub;
 
 namespace {
-
-// The process's peak resident memory so far (MiB).
-double peak_memory_mib() {
-    struct rusage usage {};
-    getrusage(RUSAGE_SELF, &usage);
-    return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
 
 // The fewest derivative evaluations per simulated second over the completed runs.
 struct FewestEvaluations {
@@ -81,15 +75,19 @@ void time_variable_step(const PoleSetup &setup, int runs, double reference_deg,
         }
         std::sort(wall.begin(), wall.end());
         const double med = wall[wall.size() / 2];
+        // The reference is a 1 s run: longer runs have no distance from it.
         const double off = std::fabs(last.max_pole_angle_deg - reference_deg);
+        char distance[64] = "";
+        if (c.duration == 1)
+            std::snprintf(distance, sizeof distance, ", %.4f from the reference", off);
         std::printf(
             "%g s %-11s wall %.3f s (min %.3f, max %.3f) | %.1fx real time | "
             "%ld steps, %ld derivative evaluations, %.1f us each | largest pole angle "
-            "%.4f deg, %.4f from the reference%s | peak memory %.1f MiB\n",
+            "%.4f deg%s%s | peak memory %.1f MiB\n",
             c.duration, solver_kind_name(c.kind), med, wall.front(), wall.back(), c.duration / med,
             last.run.stats.steps, last.run.stats.derivative_evals,
-            1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg, off,
-            last.stopped ? " (fell, stopped)" : "", peak_memory_mib());
+            1e6 * med / std::max(1L, last.run.stats.derivative_evals), last.max_pole_angle_deg,
+            distance, last.stopped ? " (fell, stopped)" : "", bench::peak_memory_mib());
         fewest.note(last, c.duration, solver_kind_name(c.kind));
         if (c.duration == 1 && !last.stopped && off <= kAgreementDeg &&
             (fastest < 0 || med < fastest)) {
@@ -125,7 +123,7 @@ void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
             "%.1f MiB\n",
             1e3 * h, r.wall_seconds, 1.0 / r.wall_seconds, r.run.stats.derivative_evals,
             r.max_pole_angle_deg, std::fabs(r.max_pole_angle_deg - reference_deg),
-            peak_memory_mib());
+            bench::peak_memory_mib());
         char by[32];
         std::snprintf(by, sizeof by, "ode4 h = %.3g ms", 1e3 * h);
         fewest.note(r, 1.0, by);
@@ -133,8 +131,8 @@ void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
     }
 }
 
-// One derivative through the C ABI and the bare skeleton's realize, and the floor the latter
-// puts under any solver.
+// One derivative through the C ABI and the bare skeleton's realize, and the floor the cheaper of
+// the two puts under any solver.
 void print_skeleton_floor(const std::string &model, const FewestEvaluations &fewest) {
     const bench::DerivativeTiming t = bench::time_derivative(model, nullptr, 11, 1000);
     if (!t.ok) return;
@@ -143,12 +141,14 @@ void print_skeleton_floor(const std::string &model, const FewestEvaluations &few
         "realize(Acceleration) %.1f us\n",
         t.sinew_us, t.bare_us);
     if (fewest.per_second <= 0) return;
-    const double floor_ms = 1e-3 * fewest.per_second * t.bare_us;
+    const bool own = t.sinew_us < t.bare_us;
+    const double floor_ms = 1e-3 * fewest.per_second * (own ? t.sinew_us : t.bare_us);
     std::printf(
         "floor: the fewest evaluations of any completed run, %ld per simulated second "
-        "(%s), times the bare skeleton's realize: %.1f ms per simulated second, at most "
-        "%.0fx real time with muscles, wrapping and host free\n",
-        fewest.per_second, fewest.by.c_str(), floor_ms, 1e3 / floor_ms);
+        "(%s), times %s: %.1f ms per simulated second, at most %.0fx real time with %s free\n",
+        fewest.per_second, fewest.by.c_str(),
+        own ? "one whole derivative" : "the bare skeleton's realize", floor_ms, 1e3 / floor_ms,
+        own ? "the host" : "muscles, wrapping and host");
 }
 
 }  // namespace
