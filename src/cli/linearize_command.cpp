@@ -29,17 +29,6 @@ namespace sinew::cli {
 
 namespace {
 
-Option option(const char *name, Kind kind, const char *placeholder, const char *help,
-              const char *default_text = "") {
-    Option o;
-    o.name = name;
-    o.kind = kind;
-    o.placeholder = placeholder;
-    o.help = help;
-    o.default_text = default_text;
-    return o;
-}
-
 const Command &linearize_command() {
     static const Command c = [] {
         Command c;

@@ -42,32 +42,15 @@ const double kInf = std::numeric_limits<double>::infinity();
 
 Option text(const char *name, const char *placeholder, const char *help,
             const char *default_text = "") {
-    Option o;
-    o.name = name;
-    o.kind = Kind::Text;
-    o.placeholder = placeholder;
-    o.help = help;
-    o.default_text = default_text;
-    return o;
+    return sinew::cli::option(name, Kind::Text, placeholder, help, default_text);
 }
 
 Option number(const char *name, const char *placeholder, const char *help, const char *default_text,
               double min, bool min_exclusive, double max = kInf, Kind kind = Kind::Number) {
-    Option o = text(name, placeholder, help, default_text);
-    o.kind = kind;
-    o.min = min;
-    o.min_exclusive = min_exclusive;
-    o.max = max;
-    return o;
+    return sinew::cli::option(name, kind, placeholder, help, default_text, min, min_exclusive, max);
 }
 
-Option choice(const char *name, std::vector<std::string> choices, const char *help,
-              const char *default_text) {
-    Option o = text(name, "", help, default_text);
-    o.kind = Kind::Choice;
-    o.choices = std::move(choices);
-    return o;
-}
+using sinew::cli::choice;
 
 // The option, also spelled -o.
 Option short_o(Option o) {
@@ -76,9 +59,7 @@ Option short_o(Option o) {
 }
 
 Option flag(const char *name, const char *help) {
-    Option o = text(name, "", help);
-    o.kind = Kind::Flag;
-    return o;
+    return sinew::cli::option(name, Kind::Flag, "", help);
 }
 
 const Option kLoadOptions = text("load-options", "OPTS",

@@ -121,6 +121,27 @@ int Args::integer(const std::string &name, int fallback) const {
     return v ? static_cast<int>(parsed_number(*v)) : fallback;
 }
 
+Option option(const char *name, Kind kind, const char *placeholder, const char *help,
+              const char *default_text, double min, bool min_exclusive, double max) {
+    Option o;
+    o.name = name;
+    o.kind = kind;
+    o.placeholder = placeholder;
+    o.help = help;
+    o.default_text = default_text;
+    o.min = min;
+    o.min_exclusive = min_exclusive;
+    o.max = max;
+    return o;
+}
+
+Option choice(const char *name, std::vector<std::string> choices, const char *help,
+              const char *default_text) {
+    Option o = option(name, Kind::Choice, "", help, default_text);
+    o.choices = std::move(choices);
+    return o;
+}
+
 Args parse(const Command &command, int argc, char **argv, int first) {
     Args args;
     for (int i = first; i < argc; ++i) {

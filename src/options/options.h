@@ -41,6 +41,14 @@ struct Command {
     std::string notes;  // extra text after the option list (may be empty)
 };
 
+// An option of the given kind; min/max bound a Number or Integer (min exclusive when asked).
+Option option(const char *name, Kind kind, const char *placeholder, const char *help,
+              const char *default_text = "", double min = -std::numeric_limits<double>::infinity(),
+              bool min_exclusive = false, double max = std::numeric_limits<double>::infinity());
+// A Choice option among `choices`.
+Option choice(const char *name, std::vector<std::string> choices, const char *help,
+              const char *default_text);
+
 class Args {
   public:
     std::vector<std::string> positional;

@@ -25,32 +25,11 @@ namespace sinew::stub {
 
 namespace {
 
+using cli::choice;
 using cli::Kind;
+using cli::option;
 using cli::Option;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-Option option(const char *name, Kind kind, const char *placeholder, const char *help,
-              const char *default_text = "", double min = -kInf, bool min_exclusive = false,
-              double max = kInf) {
-    Option o;
-    o.name = name;
-    o.kind = kind;
-    o.placeholder = placeholder;
-    o.help = help;
-    o.default_text = default_text;
-    o.min = min;
-    o.min_exclusive = min_exclusive;
-    o.max = max;
-    return o;
-}
-
-Option choice(const char *name, std::vector<std::string> choices, const char *help,
-              const char *default_text) {
-    Option o = option(name, Kind::Choice, "", help, default_text);
-    o.choices = std::move(choices);
-    return o;
-}
 
 std::string g6(const std::vector<double> &v) {
     std::string s;

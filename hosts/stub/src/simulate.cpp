@@ -27,13 +27,7 @@ namespace {
 // checks the arguments and writes the usage.
 sinew::cli::Option option(const char *name, const char *placeholder, const char *help,
                           const char *default_text = "") {
-    sinew::cli::Option o;
-    o.name = name;
-    o.kind = sinew::cli::Kind::Text;
-    o.placeholder = placeholder;
-    o.help = help;
-    o.default_text = default_text;
-    return o;
+    return sinew::cli::option(name, sinew::cli::Kind::Text, placeholder, help, default_text);
 }
 
 const sinew::cli::Command &simulate_command() {
