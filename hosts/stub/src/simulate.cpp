@@ -10,6 +10,7 @@
 
 #include "blocks.h"
 #include "host_error.h"
+#include "io/io_text.h"
 #include "options/options.h"
 #include "sfunction_block.h"
 #include "stubhost.h"
@@ -90,9 +91,8 @@ bool take_preset_arg(PresetPaths &p, const std::string &arg, const std::string &
 
 // A finite number for option `arg`, or HostError naming it.
 double finite_number(const std::string &arg, const std::string &text) {
-    char *end = nullptr;
-    const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || *end != '\0' || !std::isfinite(v))
+    double v = 0;  // independent of the process locale, as every reader
+    if (!iotext::parse_double(text, v) || !std::isfinite(v))
         throw HostError(arg + " " + text + ": must be a finite number");
     return v;
 }
