@@ -2,7 +2,8 @@
 """include/sinew/sinew.h documents every load option and output name the library accepts, and
 accepts every one it documents. The accepted names are read from the parsers' sources
 (src/plant/load_options.cpp: `key == "..."`; the output selection in src/plant: `item == "..."`
-for groups and `name + ".field"` for the per-muscle and per-coordinate outputs); the documented
+and `{"group", ".suffix"}` for groups, `name + ".field"` for the per-muscle and per-coordinate
+outputs); the documented
 ones from the comment above sinew_model_load_ex. Usage: check_abi_docs.py SOURCE_DIR."""
 import glob
 import os
@@ -31,6 +32,7 @@ def main():
 
     plant = "".join(read(p) for p in glob.glob(os.path.join(root, "src/plant/*.cpp")))
     groups = set(re.findall(r'item == "([a-z_]+)"', plant))
+    groups |= set(re.findall(r'\{"([a-z_]+)", "\.[a-z_]+"\}', plant))  # {group, ".suffix"}
     fields = set(re.findall(r'\+ "\.([a-z_]*[a-z])"', plant))
 
     problems = []
