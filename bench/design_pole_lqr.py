@@ -25,6 +25,11 @@ angle over 1 s, with 100 per m of the largest hand excursion over --duration s b
 samples (log10 spread --spread) of its 12 gains around the demo's defaults on the linear runs of
 --seeds; prints the samples not dominated in (1 s median angle, largest hand over --duration).
 
+--brake c,kp,kd,d,ab,kout,cmax: instead of the wall, a braking setpoint (the outer family of
+bench/pole_ideal_bound.py on the arm): theta_ref = clamp(clamp(kp x + kd v, -c, c) + kout (s -
+clamp(s, -d, d)), -cmax, cmax), s = x + v |v| / (2 ab), v the hand's speed; held over each 1 ms
+step of the linear runs. With --optimise: Nelder-Mead in the log of the seven, the weights fixed.
+
 usage: bench/design_pole_lqr.py --pid-pareto N [--spread 0.3] [--seeds 1-50]
        bench/design_pole_lqr.py --weights hand,angle,speed,int,force --wall d,kp,kd,n
        [--seeds 1-50] [--duration 10] [--optimise MAXFEV --hand-max 0.13]
@@ -129,6 +134,85 @@ class Sim:
         return one_s, np.degrees(angle), hand, fmax
 
 
+class BrakeSim:
+    """X = (z, int x); f = -K X + K_angle theta_ref, theta_ref the braking setpoint (--brake)
+    from the state at each step's start, held over the step; the column by the sign of f."""
+
+    def __init__(self, lin, K, dt=1e-3):
+        A = lin["A"]
+        nz = A.shape[0]
+        N = nz + 1
+        self.K, self.dt = K, dt
+        Ads, pushes, refs = [], [], []
+        for b in (lin["Bp"], lin["Bn"]):
+            E = np.zeros((N + 2, N + 2))
+            E[:nz, :nz] = A * dt
+            E[:nz, :N] -= np.outer(b, K) * dt
+            E[nz, 0] = dt
+            E[:nz, N] = lin["Bd"] * dt
+            E[:nz, N + 1] = b * K[1] * dt
+            E = sla.expm(E)
+            Ads.append(E[:N, :N])
+            pushes.append(E[:N, N])
+            refs.append(E[:N, N + 1])
+        self.Ads, self.pushes, self.refs = np.array(Ads), np.array(pushes), np.array(refs)
+
+    def run(self, seeds, duration, brake, period=0.01):
+        c, kp, kd, d, ab, kout, cmax = brake
+        P = np.array([lp.pushes(sd, int(round(duration / period)) + 1) for sd in seeds])
+        S, N = len(seeds), self.Ads.shape[1]
+        X = np.zeros((S, N))
+        angle, hand, fmax = np.zeros(S), np.zeros(S), np.zeros(S)
+        one_s = None
+        per = int(round(period / self.dt))
+        with np.errstate(all="ignore"):
+            for k in range(int(round(duration / self.dt))):
+                x, v = X[:, 0], X[:, 2]
+                s = x + v * np.abs(v) / (2 * ab)
+                ref = np.clip(np.clip(kp * x + kd * v, -c, c) + kout * (s - np.clip(s, -d, d)),
+                              -cmax, cmax)
+                f = -(X @ self.K) + self.K[1] * ref
+                m = np.where(f > 0, 0, 1)
+                X = (np.einsum("sij,sj->si", self.Ads[m], X) +
+                     self.pushes[m] * P[:, k // per][:, None] + self.refs[m] * ref[:, None])
+                angle = np.maximum(angle, np.abs(X[:, 1]))
+                hand = np.maximum(hand, np.abs(X[:, 0]))
+                fmax = np.maximum(fmax, np.abs(f))
+                if k + 1 == int(round(1.0 / self.dt)):
+                    one_s = np.degrees(angle.copy())
+        return one_s, np.degrees(angle), hand, fmax
+
+
+def brake_design(lin, w, brake, seeds, duration, hand_max, maxfev):
+    """Evaluates (and with maxfev > 0 optimises) the braking setpoint for the weights w."""
+    K = lqr(lin, w)
+    sim = BrakeSim(lin, K)
+    best = [math.inf, list(brake)]
+
+    def cost(p):
+        b = [math.exp(v) for v in p]
+        one, ang, hand, fmax = sim.run(seeds, duration, b)
+        if not np.all(np.isfinite(ang)) or ang.max() > 30:
+            return 500.0
+        c = np.median(one) + 0.5 * np.percentile(one, 95) + 100 * max(0, hand.max() - hand_max)
+        if c < best[0]:
+            best[:] = [c, b]
+        return c
+
+    if maxfev:
+        so.minimize(cost, [math.log(v) for v in brake], method="Nelder-Mead",
+                    options=dict(maxfev=maxfev, xatol=1e-3, fatol=1e-4, adaptive=True))
+    one, ang, hand, fmax = sim.run(seeds, duration, best[1])
+    nz = lin["A"].shape[0]
+    closed = np.zeros((nz + 1, nz + 1))  # the loop inside the saturation, mean column
+    closed[:nz, :nz] = lin["A"]
+    closed[:nz, :] -= np.outer(0.5 * (lin["Bp"] + lin["Bn"]), K)
+    closed[nz, 0] = 1
+    summary("weights %s brake %s" % (",".join("%.6g" % v for v in w),
+                                     ",".join("%.6g" % v for v in best[1])),
+            one, ang, hand, fmax, np.linalg.eigvals(closed).real.max())
+
+
 def full_gain(lin_info, K):
     """K over (z, int x) as a row over the model's full state (z = P (x - x0))."""
     nz = len(K) - 1
@@ -224,6 +308,7 @@ def main():
     p.add_argument("--hand-max", type=float, default=0.13)
     p.add_argument("--pid-pareto", type=int, default=0, metavar="N")
     p.add_argument("--spread", type=float, default=0.3)
+    p.add_argument("--brake", default="", metavar="c,kp,kd,d,ab,kout,cmax")
     a = p.parse_args()
     lins = lp.linearise(a.lib, 0.024, a.sinew)
     lin = lins["mean"]
@@ -232,6 +317,9 @@ def main():
     if a.pid_pareto:
         return pid_pareto(lins, a.pid_pareto, a.spread, seeds, a.duration)
     w = [float(v) for v in a.weights.split(",")]
+    if a.brake:
+        return brake_design(lin, w, [float(v) for v in a.brake.split(",")], seeds, a.duration,
+                            a.hand_max, a.optimise)
     wall = [float(v) for v in a.wall.split(",")]
     if a.optimise:
         w, wall = optimise(lin, w, wall, seeds, a.duration, a.hand_max, a.optimise)
