@@ -224,3 +224,27 @@ TEST_P(PipelineCase, ReusedStagesEqualAFreshInstanceBitForBit) {
 
 INSTANTIATE_TEST_SUITE_P(Models, PipelineCase, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
+
+// Markers on own kinematics come from Sinew's own body poses (no Simbody realize); they equal
+// Simbody's findStationLocationInGround (dynamics=simbody) to rounding at moved poses.
+TEST(EvaluationPipeline, OwnKinematicsMarkersEqualSimbodysToRounding) {
+    constexpr double kTolerance = 1e-14;  // m, a few ulps of the ~0.5 m positions
+    const ModelSpec spec = read_model_file(test::source_path("models/arm26_pole.osim"));
+    const std::string markers = "outputs=wrist.x,wrist.y,wrist.z";
+    const auto own = Plant::build(spec, parse_load_options(markers));
+    const auto simbody = Plant::build(spec, parse_load_options("dynamics=simbody;" + markers));
+    ASSERT_EQ(own->stages().kind(), EvaluationStages::Kind::OwnTree);
+    Instance a(own), b(simbody);
+    const int nx = own->num_states(), nc = own->num_coordinates();
+    std::vector<double> x0(nx), x(nx), u(own->num_inputs(), 0.1), ya(3), yb(3);
+    ASSERT_EQ(a.initial_states(0.0, x0.data()), Status::Ok);
+    int compared = 0;
+    for (int k = 0; k < 20; ++k) {
+        x = x0;
+        for (int i = 0; i < nc; ++i) x[i] += 0.3 * std::sin(1.7 * k + i);
+        ASSERT_LT(a.outputs(0.0, x.data(), u.data(), ya.data()), Status::Discard) << a.message();
+        ASSERT_LT(b.outputs(0.0, x.data(), u.data(), yb.data()), Status::Discard) << b.message();
+        for (int i = 0; i < 3; ++i, ++compared) EXPECT_NEAR(ya[i], yb[i], kTolerance) << k;
+    }
+    EXPECT_EQ(compared, 60);
+}

@@ -206,7 +206,12 @@ void EvaluationPipeline::reset(double t0) {
 
 double EvaluationPipeline::marker_coordinate(int marker, int axis) {
     const MarkerSpec &mk = plant_.spec().markers[marker];
-    const auto &mobod = plant_.matter().getMobilizedBody(plant_.body_mobod(mk.body));
+    const SimTK::MobilizedBodyIndex body = plant_.body_mobod(mk.body);
+    // Own kinematics: the Positions stage left every body's pose in the scratch, and Simbody's
+    // realize (most of an output evaluation's cost otherwise) is not needed.
+    if (stages_.kind() == EvaluationStages::Kind::OwnTree)
+        return (data_.tree.pose[body] * to_vec3(mk.location))[axis];
+    const auto &mobod = plant_.matter().getMobilizedBody(body);
     const SimTK::State &s = realized_state(SimTK::Stage::Position);
     return mobod.findStationLocationInGround(s, to_vec3(mk.location))[axis];
 }

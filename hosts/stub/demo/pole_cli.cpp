@@ -30,7 +30,6 @@ using cli::Kind;
 using cli::option;
 using cli::Option;
 
-
 std::string g6(const std::vector<double> &v) {
     std::string s;
     char buf[32];
@@ -50,6 +49,7 @@ std::vector<Option> pole_run_options() {
         option("solver", Kind::Text, "NAME",
                "ode45, ode15s (CVODE BDF), ode113, ode23s, ode23tb, ode4", "ode45"),
         option("reltol", Kind::Number, "R", "relative tolerance", "1e-3", 0, true, 1),
+        option("fixed-step", Kind::Number, "H", "ode4's step (s)", "duration / 50", 0, true),
         choice("controller", {"lqr", "pid", "off", "on"},
                "lqr: state feedback with the muscle states; pid: the paper's PID cascade; off: "
                "the static-optimisation excitations alone (the pole falls); on: the default",
@@ -102,6 +102,7 @@ void apply_pole_run_options(const cli::Args &a, PoleDemoOptions &o, std::string 
         }
     }
     o.solver.reltol = a.number("reltol", o.solver.reltol);
+    o.solver.fixed_step = a.number("fixed-step", o.solver.fixed_step);
     if (const std::string *c = a.text("controller"); c && *c != "on")
         o.controller = parse_pole_controller(*c);
     if (const std::string *h = a.text("hand-loop")) o.hand_loop = *h == "on";
