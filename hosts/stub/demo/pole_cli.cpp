@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -350,8 +351,11 @@ int demo(const sinew::cli::Args &a) {
     const std::string name = a.text("name") ? *a.text("name") : "pole";
     const bool print = a.has("print-diagram"), plots = !a.has("no-plots");
     model = resolve_pole_model(model);
-    if (!print && std::system(("mkdir -p \"" + out + "\"").c_str()) != 0)
-        throw HostError("cannot create " + out);
+    if (!print) {
+        std::error_code ec;  // in-process: a shell's mkdir -p cost the demo ~1 ms
+        std::filesystem::create_directories(out, ec);
+        if (ec) throw HostError("cannot create " + out + ": " + ec.message());
+    }
     PoleSetup setup;
     prepare_pole_setup(setup, model, print ? std::string() : out, o.baseline_floor);
     o.out_dir = print ? std::string() : out;
