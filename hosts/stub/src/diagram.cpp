@@ -214,29 +214,32 @@ void Diagram::initialize(double t0, double tf) {
 class Diagram::System : public OdeSystem {
   public:
     explicit System(Diagram &d) : d_(d) {
+        std::map<const Block *, int> offset;
         for (size_t i = 0; i < d.blocks_.size(); ++i)
-            offset_[d.blocks_[i].get()] = d.state_offset_[i];
+            offset[d.blocks_[i].get()] = d.state_offset_[i];
+        for (Block *b : d.order_) {
+            order_offset_.push_back(offset.at(b));
+            if (b->num_states() > 0) stateful_.push_back({b, offset.at(b)});
+        }
     }
     int size() const override { return d_.num_states_; }
 
     bool major_step(double t, double *x) override {
         bool reset = false;
-        for (Block *b : d_.order_) {
-            double *xb = x + offset_[b];
-            b->outputs(t, xb, true);
-            if (b->take_state_reset(xb)) reset = true;
+        for (size_t i = 0; i < d_.order_.size(); ++i) {
+            double *xb = x + order_offset_[i];
+            d_.order_[i]->outputs(t, xb, true);
+            if (d_.order_[i]->take_state_reset(xb)) reset = true;
         }
-        for (Block *b : d_.order_) b->update(t, x + offset_[b]);
+        for (size_t i = 0; i < d_.order_.size(); ++i) d_.order_[i]->update(t, x + order_offset_[i]);
         return reset;
     }
 
     int derivatives(double t, const double *x, double *dx, bool outputs_current) override {
         if (!outputs_current)
-            for (Block *b : d_.order_) b->outputs(t, x + offset_[b], false);
-        for (Block *b : d_.order_) {
-            if (b->num_states() == 0) continue;
-            b->derivatives(t, x + offset_[b], dx + offset_[b]);
-        }
+            for (size_t i = 0; i < d_.order_.size(); ++i)
+                d_.order_[i]->outputs(t, x + order_offset_[i], false);
+        for (const Stateful &s : stateful_) s.block->derivatives(t, x + s.offset, dx + s.offset);
         for (int i = 0; i < d_.num_states_; ++i)
             if (!std::isfinite(dx[i])) return 1;  // a DISCARD (or a fault): retry smaller
         return 0;
@@ -249,8 +252,14 @@ class Diagram::System : public OdeSystem {
     }
 
   private:
+    struct Stateful {
+        Block *block;
+        int offset;
+    };
     Diagram &d_;
-    std::map<Block *, int> offset_;
+    // Flat, in evaluation order: the hot path looks no block up.
+    std::vector<int> order_offset_;  // each block's first state in x
+    std::vector<Stateful> stateful_;
 };
 
 void Diagram::shutdown() {
