@@ -7,8 +7,9 @@
 // 5.9 s. Also, measured in the same run as a reference for this shared machine's speed: one
 // derivative of arm26_pole through the C ABI and a bare Simbody realize(Acceleration) of its
 // skeleton (bench_derivatives' timing). Then the floor that this skeleton's cost puts under any
-// of the host's solvers: fixed-step RK4 (ode4, the cheapest per step) at growing steps until it
-// can no longer integrate the run, and the fewest evaluations any solver needed, times the
+// of the host's solvers: fixed-step RK4 (ode4, the cheapest per step) from the largest step
+// that divides the push period down to the first that completes within 0.01 deg of the
+// reference, and the fewest evaluations any completed run needed, times the
 // cheaper of one derivative and the bare skeleton's realize (what is left counted as free).
 // Nothing is asserted.
 // usage: bench_closed_loop [runs]   (default 5)
@@ -102,11 +103,13 @@ void time_variable_step(const PoleSetup &setup, int runs, double reference_deg,
             kAgreementDeg, fastest_by.c_str(), fastest, 1.0 / fastest);
 }
 
-// ode4: four evaluations a step and no error control, so its stability alone bounds the step
-// (the muscles' fast states, the controller's derivative filter). Steps that divide the
-// pushes' 10 ms period, so that no push adds a step.
+// ode4: four evaluations a step and no error control, so its stability bounds the step (the
+// controller's derivative filter, eigenvalue -N = -997 1/s: h <= 2.8 ms), and its accuracy
+// after that. Steps that divide the pushes' 10 ms period, so that no push adds a step, from
+// the largest down to the first within kAgreementDeg of the reference.
 void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
                            FewestEvaluations &fewest) {
+    constexpr double kAgreementDeg = 0.01;
     for (int per_push = 2; per_push <= 10; ++per_push) {
         const double h = 0.01 / per_push;
         // With the stop angle, a failure ends the run and is reported, not thrown.
@@ -127,7 +130,11 @@ void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
         char by[32];
         std::snprintf(by, sizeof by, "ode4 h = %.3g ms", 1e3 * h);
         fewest.note(r, 1.0, by);
-        break;  // the largest step that completes
+        if (std::fabs(r.max_pole_angle_deg - reference_deg) <= kAgreementDeg) {
+            std::printf("largest ode4 step within %.2f deg of the reference: %.3g ms\n",
+                        kAgreementDeg, 1e3 * h);
+            break;
+        }
     }
 }
 
