@@ -9,7 +9,7 @@
 // skeleton (bench_derivatives' timing). Then the floor that this skeleton's cost puts under any
 // of the host's solvers: fixed-step RK4 (ode4, the cheapest per step) from the largest step
 // that divides the push period down to the first that completes within 0.01 deg of the
-// reference, and the fewest evaluations any completed run needed, times the
+// reference (and of seeds 2-5's), and the fewest evaluations any completed run needed, times the
 // cheaper of one derivative and the bare skeleton's realize (what is left counted as free).
 // Nothing is asserted.
 // usage: bench_closed_loop [runs]   (default 5)
@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -103,10 +104,26 @@ void time_variable_step(const PoleSetup &setup, int runs, double reference_deg,
             kAgreementDeg, fastest_by.c_str(), fastest, 1.0 / fastest);
 }
 
+// Whether the run o (seed 1) is also within `agreement` deg of the reference on seeds 2-5.
+bool within_on_other_seeds(const PoleSetup &setup, PoleDemoOptions o, double agreement) {
+    PoleDemoOptions reference = timed_run_options(1.0, SolverKind::DormandPrince45);
+    reference.solver.reltol = 1e-8;
+    for (std::uint64_t seed = 2; seed <= 5; ++seed) {
+        o.seed = reference.seed = seed;
+        const PoleDemoResult r = run_pole_demo(o, setup), ref = run_pole_demo(reference, setup);
+        const double off = std::fabs(r.max_pole_angle_deg - ref.max_pole_angle_deg);
+        if (r.stopped || off > agreement) {
+            std::printf("  seed %d: %.4f deg from its reference\n", static_cast<int>(seed), off);
+            return false;
+        }
+    }
+    return true;
+}
+
 // ode4: four evaluations a step and no error control, so its stability bounds the step (the
 // controller's derivative filter, eigenvalue -N = -997 1/s: h <= 2.8 ms), and its accuracy
 // after that. Steps that divide the pushes' 10 ms period, so that no push adds a step, from
-// the largest down to the first within kAgreementDeg of the reference.
+// the largest down to the first within kAgreementDeg of the reference on seeds 1-5.
 void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
                            FewestEvaluations &fewest) {
     constexpr double kAgreementDeg = 0.01;
@@ -130,9 +147,11 @@ void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
         char by[32];
         std::snprintf(by, sizeof by, "ode4 h = %.3g ms", 1e3 * h);
         fewest.note(r, 1.0, by);
-        if (std::fabs(r.max_pole_angle_deg - reference_deg) <= kAgreementDeg) {
-            std::printf("largest ode4 step within %.2f deg of the reference: %.3g ms\n",
-                        kAgreementDeg, 1e3 * h);
+        if (std::fabs(r.max_pole_angle_deg - reference_deg) <= kAgreementDeg &&
+            within_on_other_seeds(setup, o, kAgreementDeg)) {
+            std::printf(
+                "largest ode4 step within %.2f deg of the reference on seeds 1-5: %.3g ms\n",
+                kAgreementDeg, 1e3 * h);
             break;
         }
     }
