@@ -124,7 +124,7 @@ bool within_on_other_seeds(const PoleSetup &setup, PoleDemoOptions o, double agr
 // controller's derivative filter, eigenvalue -N = -997 1/s: h <= 2.8 ms), and its accuracy
 // after that. Steps that divide the pushes' 10 ms period, so that no push adds a step, from
 // the largest down to the first within kAgreementDeg of the reference on seeds 1-5.
-void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
+void time_largest_rk4_step(const PoleSetup &setup, int runs, double reference_deg,
                            FewestEvaluations &fewest) {
     constexpr double kAgreementDeg = 0.01;
     for (int per_push = 2; per_push <= 10; ++per_push) {
@@ -149,9 +149,14 @@ void time_largest_rk4_step(const PoleSetup &setup, double reference_deg,
         fewest.note(r, 1.0, by);
         if (std::fabs(r.max_pole_angle_deg - reference_deg) <= kAgreementDeg &&
             within_on_other_seeds(setup, o, kAgreementDeg)) {
+            std::vector<double> wall;
+            for (int i = 0; i < runs; ++i) wall.push_back(run_pole_demo(o, setup).wall_seconds);
+            std::sort(wall.begin(), wall.end());
+            const double med = wall[wall.size() / 2];
             std::printf(
-                "largest ode4 step within %.2f deg of the reference on seeds 1-5: %.3g ms\n",
-                kAgreementDeg, 1e3 * h);
+                "largest ode4 step within %.2f deg of the reference on seeds 1-5: %.3g ms, "
+                "median of %d runs %.3f s (%.1fx real time)\n",
+                kAgreementDeg, 1e3 * h, runs, med, 1.0 / med);
             break;
         }
     }
@@ -193,7 +198,7 @@ int main(int argc, char **argv) {
     std::printf("reference: ode45 reltol 1e-8, largest pole angle %.4f deg\n", reference_deg);
     FewestEvaluations fewest;
     time_variable_step(setup, runs, reference_deg, fewest);
-    time_largest_rk4_step(setup, reference_deg, fewest);
+    time_largest_rk4_step(setup, runs, reference_deg, fewest);
     print_skeleton_floor(model, fewest);
     std::printf("target: 100x real time; the paper's run: 5.9 s\n");
     return 0;

@@ -352,7 +352,7 @@ int demo(const sinew::cli::Args &a) {
     const bool print = a.has("print-diagram"), plots = !a.has("no-plots");
     model = resolve_pole_model(model);
     if (!print) {
-        std::error_code ec;  // in-process: a shell's mkdir -p cost the demo ~1 ms
+        std::error_code ec;  // in-process, without a shell
         std::filesystem::create_directories(out, ec);
         if (ec) throw HostError("cannot create " + out + ": " + ec.message());
     }
