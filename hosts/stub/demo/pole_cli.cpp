@@ -50,7 +50,8 @@ std::vector<Option> pole_run_options() {
         option("solver", Kind::Text, "NAME",
                "ode45, ode15s (CVODE BDF), ode113, ode23s, ode23tb, ode4", "ode45"),
         option("reltol", Kind::Number, "R", "relative tolerance", "1e-3", 0, true, 1),
-        option("fixed-step", Kind::Number, "H", "ode4's step (s)", "duration / 50", 0, true),
+        // At least 10 us: shorter steps would run for hours, not fail.
+        option("fixed-step", Kind::Number, "H", "ode4's step (s)", "duration / 50", 1e-5),
         choice("controller", {"lqr", "pid", "off", "on"},
                "lqr: state feedback with the muscle states; pid: the paper's PID cascade; off: "
                "the static-optimisation excitations alone (the pole falls); on: the default",
