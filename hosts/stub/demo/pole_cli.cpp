@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -30,7 +31,6 @@ using cli::Kind;
 using cli::option;
 using cli::Option;
 
-
 std::string g6(const std::vector<double> &v) {
     std::string s;
     char buf[32];
@@ -50,6 +50,8 @@ std::vector<Option> pole_run_options() {
         option("solver", Kind::Text, "NAME",
                "ode45, ode15s (CVODE BDF), ode113, ode23s, ode23tb, ode4", "ode45"),
         option("reltol", Kind::Number, "R", "relative tolerance", "1e-3", 0, true, 1),
+        // At least 10 us: shorter steps would run for hours, not fail.
+        option("fixed-step", Kind::Number, "H", "ode4's step (s)", "duration / 50", 1e-5),
         choice("controller", {"lqr", "pid", "off", "on"},
                "lqr: state feedback with the muscle states; pid: the paper's PID cascade; off: "
                "the static-optimisation excitations alone (the pole falls); on: the default",
@@ -102,6 +104,7 @@ void apply_pole_run_options(const cli::Args &a, PoleDemoOptions &o, std::string 
         }
     }
     o.solver.reltol = a.number("reltol", o.solver.reltol);
+    o.solver.fixed_step = a.number("fixed-step", o.solver.fixed_step);
     if (const std::string *c = a.text("controller"); c && *c != "on")
         o.controller = parse_pole_controller(*c);
     if (const std::string *h = a.text("hand-loop")) o.hand_loop = *h == "on";
@@ -349,8 +352,11 @@ int demo(const sinew::cli::Args &a) {
     const std::string name = a.text("name") ? *a.text("name") : "pole";
     const bool print = a.has("print-diagram"), plots = !a.has("no-plots");
     model = resolve_pole_model(model);
-    if (!print && std::system(("mkdir -p \"" + out + "\"").c_str()) != 0)
-        throw HostError("cannot create " + out);
+    if (!print) {
+        std::error_code ec;  // in-process, without a shell
+        std::filesystem::create_directories(out, ec);
+        if (ec) throw HostError("cannot create " + out + ": " + ec.message());
+    }
     PoleSetup setup;
     prepare_pole_setup(setup, model, print ? std::string() : out, o.baseline_floor);
     o.out_dir = print ? std::string() : out;
