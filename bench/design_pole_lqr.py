@@ -114,7 +114,7 @@ class Sim:
         return max(np.linalg.eigvals(M).real.max() for M in self.As)
 
     def run(self, seeds, duration, period=0.01):
-        P = np.array([lp.pushes(sd, int(round(duration / period)) + 1) for sd in seeds])
+        P = lp.seed_pushes(seeds, duration, period)
         S, N = len(seeds), self.Ads.shape[1]
         X = np.zeros((N, S))
         angle, hand, fmax = np.zeros(S), np.zeros(S), np.zeros(S)
@@ -159,7 +159,7 @@ class BrakeSim:
 
     def run(self, seeds, duration, brake, period=0.01):
         c, kp, kd, d, ab, kout, cmax = brake
-        P = np.array([lp.pushes(sd, int(round(duration / period)) + 1) for sd in seeds])
+        P = lp.seed_pushes(seeds, duration, period)
         S, N = len(seeds), self.Ads.shape[1]
         X = np.zeros((S, N))
         angle, hand, fmax = np.zeros(S), np.zeros(S), np.zeros(S)

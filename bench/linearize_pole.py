@@ -324,6 +324,11 @@ def pushes(seed, n, amplitude=30.0):
     return out
 
 
+def seed_pushes(seeds, duration, period=0.01):
+    """The pushes of every seed over duration s: (seeds, intervals + 1)."""
+    return np.array([pushes(sd, int(round(duration / period)) + 1) for sd in seeds])
+
+
 FORWARD_WEIGHT = [1.0]
 
 

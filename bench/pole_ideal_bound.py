@@ -31,26 +31,18 @@ usage: bench/pole_ideal_bound.py [--samples 600] [--sampling-seed 2012] [--tunin
 """
 import argparse
 import math
+import os
+import sys
 
 import numpy as np
 import scipy.linalg as sla
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import linearize_pole as lp  # noqa: E402  (the stub host's pushes)
+
 MASS, COM, INERTIA_COM, GRAVITY = 10.0, 0.15, 0.0765625, 9.80665
 J_PIN = INERTIA_COM + MASS * COM * COM
-DT, PERIOD, AMPLITUDE = 1e-3, 0.01, 30.0
-M64 = (1 << 64) - 1
-
-
-def pushes(seed, n, amplitude=AMPLITUDE):
-    """The stub host's random block: splitmix64 of (seed, interval), uniform in +-amplitude."""
-    out = np.zeros(n)
-    for k in range(n):
-        z = (seed + 0x9E3779B97F4A7C15 * (k * 1024 + 1)) & M64
-        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & M64
-        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & M64
-        z ^= z >> 31
-        out[k] = -amplitude + 2 * amplitude * ((z >> 11) * (1.0 / 9007199254740992.0))
-    return out
+DT, PERIOD = 1e-3, 0.01
 
 
 def plant():
@@ -111,7 +103,7 @@ class Runs:
     """All seeds and a batch of samples at once."""
 
     def __init__(self, seeds, duration=10.0):
-        self.P = np.array([pushes(s, int(round(duration / PERIOD)) + 1) for s in seeds])
+        self.P = lp.seed_pushes(seeds, duration, PERIOD)
         self.steps = int(round(duration / DT))
         self.one_second = int(round(1.0 / DT))
 
