@@ -22,6 +22,7 @@
 #include "io/model_reader.h"
 #include "model/error.h"
 #include "plant/instance.h"
+#include "tools/rk_merson.h"
 
 namespace sinew {
 
@@ -294,20 +295,24 @@ struct Run {
     }
 };
 
+// The projection tolerance: the option, or a tenth of the accuracy (as Simbody defaults it).
+double constraint_tolerance_of(const ForwardOptions &options) {
+    return options.constraint_tolerance > 0 ? options.constraint_tolerance : options.tolerance / 10;
+}
+
 void integrate_simbody(Run &run, SimTK::State &state) {
     const ForwardOptions &options = run.options;
     const Plant &plant = run.plant;
     const std::string &method = options.integrator;
     std::unique_ptr<SimTK::Integrator> integ;
-    if (method == "rk-merson")
+    if (method == "simbody-rk-merson")
         integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(plant.system());
     else if (method == "rk-feldberg")
         integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(plant.system());
     else
         integ = std::make_unique<SimTK::RungeKutta3Integrator>(plant.system());
     integ->setAccuracy(options.tolerance);
-    integ->setConstraintTolerance(options.constraint_tolerance > 0 ? options.constraint_tolerance
-                                                                   : options.tolerance / 10);
+    integ->setConstraintTolerance(constraint_tolerance_of(options));
     integ->setMaximumStepSize(options.max_step);
     integ->setMinimumStepSize(options.min_step);
     integ->setInternalStepLimit(options.max_steps);
@@ -353,6 +358,109 @@ void integrate_simbody(Run &run, SimTK::State &state) {
         run.fail(integ->getState().getTime(), e.what(), false);
     }
     run.result.derivative_evaluations = integ->getNumRealizations();
+}
+
+// The plant's derivative on Sinew's evaluation pipeline, with the controls at t, for the own
+// integrators; projection onto the constraints as the hosts' sinew_project does.
+class PipelineOde : public OdeFunction {
+  public:
+    PipelineOde(Instance &instance, const ControlExcitations *controls, double constraint_tolerance)
+        : instance_(instance),
+          controls_(controls),
+          u_(instance.plant().num_inputs(), 0.0),
+          constraint_tolerance_(constraint_tolerance),
+          constrained_(instance.plant().num_constraints() > 0) {}
+    bool derivatives(double t, const double *x, double *xdot) override {
+        if (controls_) controls_->excitations(t, u_.data());
+        return usable(instance_.derivatives(t, x, u_.data(), xdot));
+    }
+    bool project(double t, double *x) override {
+        return usable(instance_.project(t, x, constraint_tolerance_));
+    }
+    bool has_constraints() const override { return constrained_; }
+    const std::string &message() const override { return instance_.message(); }
+
+  private:
+    static bool usable(Status st) { return st == Status::Ok || st == Status::Warning; }
+    Instance &instance_;
+    const ControlExcitations *controls_;
+    std::vector<double> u_;
+    double constraint_tolerance_;
+    bool constrained_;
+};
+
+// Simbody's weighting of the plant's states: coordinates absolutely by their speed's unit
+// weight, speeds and muscle states relatively by theirs, one RMS group each.
+ErrorWeights simbody_error_weights(const Plant &plant) {
+    const SimTK::State &s = plant.default_state();
+    const SimTK::Vector &wu = s.getUWeights(), &wz = s.getZWeights();
+    const int n = plant.num_states(), nc = plant.num_coordinates(), nqu = s.getNQ() + s.getNU();
+    ErrorWeights w;
+    w.num_groups = 3;
+    for (int i = 0; i < n; ++i) {
+        double weight = 1;
+        int group = 2;
+        if (i < 2 * nc) {
+            weight = wu[plant.coordinate_u_index(i % nc)];
+            group = i < nc ? 0 : 1;
+        } else {
+            const int z = plant.layout().y_index(i) - nqu;
+            if (z >= 0 && z < wz.size()) weight = wz[z];
+        }
+        w.weight.push_back(weight);
+        w.relative.push_back(i >= nc ? 1 : 0);
+        w.group.push_back(group);
+    }
+    return w;
+}
+
+// The own RK-Merson on the pipeline: Simbody's method and step control without Simbody's
+// realize. Rows as integrate_simbody writes them (every step, or interpolated at the report
+// times).
+void integrate_pipeline(Run &run, Instance &instance, const ControlExcitations *controls,
+                        const std::vector<double> &x0) {
+    const ForwardOptions &options = run.options;
+    PipelineOde ode(instance, controls, constraint_tolerance_of(options));
+    RkMersonSettings settings;
+    settings.accuracy = options.tolerance;
+    settings.initial_step = run.plant.system().getDefaultTimeScale() / 10;
+    settings.min_step = options.min_step;
+    settings.max_step = options.max_step;
+    RkMerson rk(ode, simbody_error_weights(run.plant), settings);
+    std::vector<double> xs(run.plant.num_states());
+    const double tf = options.final_time;
+    bool ok = rk.initialize(options.initial_time, x0.data());
+    while (ok && rk.time() < tf) {
+        if (rk.steps() >= options.max_steps) {
+            run.fail(rk.time(),
+                     "reached maximum_number_of_integrator_steps (" +
+                         std::to_string(options.max_steps) + ")",
+                     true);
+            break;
+        }
+        ok = rk.step(tf);
+        run.result.steps = rk.steps();
+        if (!ok) break;
+        if (!run.fixed_interval()) {
+            run.record(rk.time(), rk.state().data());
+            continue;
+        }
+        for (double t = run.next_report_time(); t <= rk.time(); t = run.next_report_time()) {
+            if (!rk.interpolate(t, xs.data())) {
+                ok = false;
+                run.fail(
+                    t, "the interpolated state cannot be put on the constraints: " + ode.message(),
+                    false);
+                break;
+            }
+            ++run.report_index;
+            run.record(t, xs.data());
+            if (t >= tf) break;
+        }
+    }
+    if (!ok && run.result.message.empty()) run.fail(rk.time(), rk.failure(), false);
+    if (run.result.message.empty()) run.result.ok = true;
+    run.result.derivative_evaluations = rk.evaluations();
 }
 
 void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *controls,
@@ -437,8 +545,8 @@ void check_missing_controls(const ForwardOptions &options, const ControlExcitati
 }  // namespace
 
 const std::vector<std::string> &forward_integrators() {
-    static const std::vector<std::string> names{"rk-merson", "rk-feldberg", "rk3", "cvode-bdf",
-                                                "cvode-adams"};
+    static const std::vector<std::string> names{"rk-merson", "rk-feldberg", "rk3",
+                                                "cvode-bdf", "cvode-adams", "simbody-rk-merson"};
     return names;
 }
 
@@ -513,8 +621,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
     }
     // Like OpenSim's assembly at initSystem: start on the constraint manifold (a model's
     // default pose may miss its own constraints slightly; leg6dof9musc's coupler by 2e-8 rad).
-    const double constraint_tolerance =
-        options.constraint_tolerance > 0 ? options.constraint_tolerance : options.tolerance / 10;
+    const double constraint_tolerance = constraint_tolerance_of(options);
     if (plant->num_constraints() > 0 &&
         instance.project(t0, x.data(), std::min(constraint_tolerance, 1e-10)) != Status::Ok)
         throw Error("forward: the initial state cannot be put on the constraints: " +
@@ -547,6 +654,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
     const auto integration_start = Clock::now();
     if (options.integrator.rfind("cvode", 0) == 0)
         integrate_cvode(run, instance, controls.get(), x);
+    else if (options.integrator == "rk-merson")
+        integrate_pipeline(run, instance, controls.get(), x);
     else
         integrate_simbody(run, state);
     result.integration_seconds =
