@@ -34,7 +34,7 @@ expect 2 "--tolerance -1e-5: out of range (allowed: a number > 0 and <= 1)" "${f
 expect 2 "--tolerance nan: must be a finite number" "${fwd[@]}" --tolerance nan
 expect 2 "--tolerance inf: must be a finite number" "${fwd[@]}" --tolerance inf
 expect 2 "--final-time soon: not a number" "${fwd[@]}" --final-time soon
-expect 2 "--integrator euler: must be one of rk-merson, rk-feldberg, rk3, cvode-bdf, cvode-adams" \
+expect 2 "--integrator euler: must be one of rk-merson, rk-feldberg, rk3, cvode-bdf, cvode-adams, simbody-rk-merson" \
   "${fwd[@]}" --integrator euler
 expect 2 "unknown option --max-stp (did you mean --max-step?)" "${fwd[@]}" --max-stp 3
 expect 2 "unknown option --tolerence (did you mean --tolerance?)" "${fwd[@]}" --tolerence 1e-6

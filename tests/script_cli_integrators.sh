@@ -9,7 +9,7 @@ models=$SINEW_SOURCE_DIR/models
 fail() { echo "FAILED: $*"; exit 1; }
 tolerance_rad=$(awk 'BEGIN { printf "%.12g", 0.01 * 3.14159265358979 / 180 }')
 
-for integrator in rk-merson rk-feldberg rk3 cvode-bdf cvode-adams; do
+for integrator in rk-merson rk-feldberg rk3 cvode-bdf cvode-adams simbody-rk-merson; do
   "$SINEW_BIN" forward --model "$models/arm26.osim" --controls "$models/arm26_flexion_controls.xml" \
     --integrator "$integrator" --tolerance 1e-8 --results-dir "$out" --name "$integrator" --quiet
   [ -s "$out/${integrator}_states.sto" ] || fail "$integrator wrote no states"
@@ -19,7 +19,7 @@ done
 awk -v FS='\t' 'f && NF > 2 { last = $3 } /^time/ { f = 1 } END { exit !(last > 0.785) }' \
   "$out/rk-merson_states.sto" || fail "rk-merson: the elbow did not flex (controls ignored?)"
 
-for integrator in rk-feldberg rk3 cvode-bdf cvode-adams; do
+for integrator in rk-feldberg rk3 cvode-bdf cvode-adams simbody-rk-merson; do
   "$SINEW_BIN" compare "$out/rk-merson_states.sto" "$out/${integrator}_states.sto" > "$out/$integrator.txt"
   grep -q "rows compared" "$out/$integrator.txt" || fail "$integrator: nothing compared"
   for coordinate in r_shoulder_elev r_elbow_flex; do
@@ -30,4 +30,4 @@ for integrator in rk-feldberg rk3 cvode-bdf cvode-adams; do
       fail "$integrator: $coordinate rms $rms rad above 0.01 deg"
   done
 done
-echo "5 integrators agree"
+echo "6 integrators agree"

@@ -1,0 +1,130 @@
+// The forward tool's integrators: the own RK-Merson on the evaluation pipeline and CVODE against
+// a tight reference on OpenSim 4.1's arm26 setup (OpenSim's accuracy at its 1e-5 tolerance:
+// elbow RMS at most 1e-3 deg), the own RK-Merson against Simbody's on a constrained model, and
+// that every integrator name runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "io/compare.h"
+#include "test_support.h"
+#include "tools/forward_tool.h"
+
+using namespace sinew;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+const char *const kSetup = "opensim41/arm26_SO_tol1e-5.xml";
+
+ForwardOptions arm26_setup(const std::string &integrator, const std::string &name) {
+    ForwardOptions o = forward_options_from_setup(test::reference_path(kSetup));
+    o.results_directory = test::scratch_dir("forward_integrators");
+    o.name = name;
+    o.quiet = true;
+    o.integrator = integrator;
+    return o;
+}
+
+// The 1e-10 reference of the setup, on Simbody's own integrator (independent of the pipeline's
+// integrators under test), computed once.
+const Storage &arm26_reference() {
+    static const Storage reference = [] {
+        ForwardOptions o = arm26_setup("simbody-rk-merson", "reference");
+        o.tolerance = 1e-10;
+        o.max_step = 1e-4;
+        o.max_steps = 200000;
+        ForwardResult r = run_forward(o);
+        EXPECT_TRUE(r.ok) << r.message;
+        return r.states;
+    }();
+    return reference;
+}
+
+// Both coordinates within `rms_tolerance` (radians) RMS of the reference.
+void expect_coordinates_within(const ForwardResult &r, double rms_tolerance, const char *what) {
+    ASSERT_TRUE(r.ok) << what << ": " << r.message;
+    StorageComparison c = compare_storages(r.states, arm26_reference());
+    ASSERT_GT(c.rows, 50) << what << ": nothing compared";
+    int compared = 0;
+    for (const char *coordinate : {"r_shoulder_elev", "r_elbow_flex"}) {
+        const ColumnDifference *d = c.find(coordinate);
+        ASSERT_NE(d, nullptr) << what << ": " << coordinate << " not compared";
+        std::printf(
+            "%-18s %-16s rms %.3e rad (%.2e deg; tolerance %.2e rad), %d steps, %ld "
+            "evaluations\n",
+            what, coordinate, d->rms, d->rms / kDeg, rms_tolerance, r.steps,
+            r.derivative_evaluations);
+        EXPECT_LT(d->rms, rms_tolerance) << what << " " << coordinate;
+        ++compared;
+    }
+    EXPECT_EQ(compared, 2);
+}
+
+TEST(ForwardIntegrators, OwnRkMersonMeetsOpenSimAccuracyOnArm26) {
+    SINEW_REQUIRE_REFERENCE(kSetup, "arm26.osim",
+                            "opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
+    ForwardResult r = run_forward(arm26_setup("rk-merson", "own_rk_merson"));
+    expect_coordinates_within(r, 1e-3 * kDeg, "rk-merson");
+    // Simbody's step control, reproduced: as many steps as Simbody's own RK-Merson takes.
+    ForwardResult simbody = run_forward(arm26_setup("simbody-rk-merson", "simbody_rk_merson"));
+    ASSERT_TRUE(simbody.ok) << simbody.message;
+    EXPECT_NEAR(r.steps, simbody.steps, 0.05 * simbody.steps);
+}
+
+TEST(ForwardIntegrators, CvodeBdfMeetsOpenSimAccuracyOnArm26) {
+    SINEW_REQUIRE_REFERENCE(kSetup, "arm26.osim",
+                            "opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
+    expect_coordinates_within(run_forward(arm26_setup("cvode-bdf", "cvode_bdf")), 1e-3 * kDeg,
+                              "cvode-bdf");
+}
+
+// The pole's PointOnLineConstraint: the own integrator projects as Simbody's does, and both
+// reach the same motion at a tight tolerance.
+TEST(ForwardIntegrators, OwnRkMersonAgreesWithSimbodysOnAConstrainedModel) {
+    auto run = [](const std::string &integrator) {
+        ForwardOptions o;
+        o.model_file = test::source_path("models/arm26_pole.osim");
+        o.results_directory = test::scratch_dir("forward_integrators");
+        o.name = "pole_" + integrator;
+        o.quiet = true;
+        o.final_time = 0.3;
+        o.tolerance = 1e-8;
+        o.report_interval = 0.01;  // the same times in both: no interpolation in the comparison
+        o.integrator = integrator;
+        ForwardResult r = run_forward(o);
+        EXPECT_TRUE(r.ok) << integrator << ": " << r.message;
+        return r;
+    };
+    ForwardResult own = run("rk-merson"), simbody = run("simbody-rk-merson");
+    StorageComparison c = compare_storages(own.states, simbody.states);
+    ASSERT_GT(c.rows, 10) << "nothing compared";
+    ASSERT_FALSE(c.columns.empty());
+    const double tolerance = 1e-6;  // rad or m, RMS, per column
+    for (const auto &col : c.columns)
+        EXPECT_LT(col.rms, tolerance) << col.name << " rms " << col.rms;
+    std::printf("arm26_pole at 1e-8: %zu columns, %d rows within %.0e RMS of Simbody's\n",
+                c.columns.size(), c.rows, tolerance);
+}
+
+TEST(ForwardIntegrators, EveryIntegratorNameRunsWithReportInterval) {
+    for (const std::string &integrator : forward_integrators()) {
+        ForwardOptions o;
+        o.model_file = test::source_path("models/arm26.osim");
+        o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
+        o.results_directory = test::scratch_dir("forward_integrators");
+        o.name = "every_" + integrator;
+        o.quiet = true;
+        o.final_time = 0.2;
+        o.report_interval = 0.01;
+        o.integrator = integrator;
+        ForwardResult r = run_forward(o);
+        ASSERT_TRUE(r.ok) << integrator << ": " << r.message;
+        ASSERT_EQ(r.states.rows.size(), 21u) << integrator;
+        EXPECT_NEAR(r.states.rows.back()[0], 0.2, 1e-12) << integrator;
+        EXPECT_GT(r.derivative_evaluations, 0) << integrator;
+    }
+}
+
+}  // namespace
