@@ -217,12 +217,59 @@ void apply_states_file(const std::string &path, const Plant &plant, double t0, d
     for (const std::string &u : unknown) warn(result, u);
 }
 
+// Per-state absolute tolerances as the stub host's ode15s keeps them with abstol "auto"
+// (Simulink's rule): reltol * 1e-3 at first (1e-6 above reltol 1e-3), growing to reltol times
+// the largest |x_i| reached.
+class AutoTolerances {
+  public:
+    AutoTolerances(double reltol, const std::vector<double> &x0)
+        : reltol_(reltol), atol_(x0.size(), reltol <= 1e-3 ? reltol * 1e-3 : 1e-6) {
+        observe(x0.data());
+    }
+    void observe(const double *x) {
+        for (size_t i = 0; i < atol_.size(); ++i)
+            atol_[i] = std::max(atol_[i], reltol_ * std::fabs(x[i]));
+    }
+    double reltol() const { return reltol_; }
+    const std::vector<double> &atol() const { return atol_; }
+
+  private:
+    double reltol_;
+    std::vector<double> atol_;
+};
+
 struct CvodeData {
     Instance *instance;
     const ControlExcitations *controls;
     std::vector<double> u;  // the inputs at the current t (zeros without controls)
     std::string failure;
+    const AutoTolerances *tolerances = nullptr;
 };
+
+// CVODE's error weights from the live tolerances: sqrt(n) / (reltol |y_i| + atol_i). The
+// sqrt(n) turns CVODE's weighted RMS norm into the Euclidean norm of the scaled errors, so no
+// state may exceed its own tolerance (as the stub host's ode15s, hosts/stub/src/solvers.cpp);
+// a weight function because the auto tolerances grow between steps.
+int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
+    const auto &tol = *static_cast<CvodeData *>(user)->tolerances;
+    const double *yv = N_VGetArrayPointer(y);
+    double *w = N_VGetArrayPointer(ewt);
+    const auto &atol = tol.atol();
+    const double scale = std::sqrt(static_cast<double>(atol.size()));
+    for (size_t i = 0; i < atol.size(); ++i) {
+        const double denom = tol.reltol() * std::fabs(yv[i]) + atol[i];
+        if (!(denom > 0)) return -1;
+        w[i] = scale / denom;
+    }
+    return 0;
+}
+
+// Newton's corrector in CVODE BDF converges, by CVODE's default, until its error estimate is
+// below 0.1 of the local error tolerance; that error is not in CVODE's local error test and
+// builds up over the run. Converging to 3e-7 of the states (or the default's 0.1 of the
+// tolerance, when tighter) takes fewer steps and lands several times closer to a 1e-10
+// reference on arm26 from 1e-3 to 1e-6 (docs/design_notes.md).
+constexpr double kCorrectorRelativeError = 3e-7;
 
 int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     auto *d = static_cast<CvodeData *>(user);
@@ -476,12 +523,14 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
     void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
     CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
     data.failure.reserve(512);
+    AutoTolerances tolerances(options.tolerance, x);
+    data.tolerances = &tolerances;
     SUNMatrix A = nullptr;
     SUNLinearSolver LS = nullptr;
     SUNNonlinearSolver NLS = nullptr;
     CVodeInit(mem, cvode_rhs, t0, y);
-    CVodeSStolerances(mem, options.tolerance, options.tolerance);
     CVodeSetUserData(mem, &data);
+    CVodeWFtolerances(mem, cvode_error_weights);
     CVodeSetErrHandlerFn(mem, cvode_error, &data);
     CVodeSetMaxStep(mem, options.max_step);
     // CVODE fails outright when its error test fails at the minimum step, and its first steps
@@ -494,6 +543,7 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
         A = SUNDenseMatrix(n, n, ctx);
         LS = SUNLinSol_Dense(y, A, ctx);
         CVodeSetLinearSolver(mem, LS, A);
+        CVodeSetNonlinConvCoef(mem, std::min(0.1, kCorrectorRelativeError / options.tolerance));
     } else {
         NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
         CVodeSetNonlinearSolver(mem, NLS);
@@ -517,6 +567,7 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
         }
         if (run.fixed_interval()) ++run.report_index;
         run.record(t, N_VGetArrayPointer(y));
+        tolerances.observe(N_VGetArrayPointer(y));
     }
     long nfe = 0;
     CVodeGetNumRhsEvals(mem, &nfe);
