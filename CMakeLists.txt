@@ -99,13 +99,15 @@ endforeach()
 
 # The core, one static PIC library per module (a folder is one idea), in dependency order:
 # model <- io, muscle, path <- plant <- tools. sinew_core bundles them for tools and tests.
-set(SINEW_MODULES model io muscle path plant tools)
+# numerics (small-system SUNDIALS operations) stands alone: the tools and the stub host use it.
+set(SINEW_MODULES model io muscle path plant numerics tools)
 set(SINEW_DEPS_model "")
 set(SINEW_DEPS_io sinew_model)
 set(SINEW_DEPS_muscle sinew_model sinew_io)
 set(SINEW_DEPS_path sinew_model)
 set(SINEW_DEPS_plant sinew_model sinew_muscle sinew_path sinew_io)
-set(SINEW_DEPS_tools sinew_plant sinew_io)
+set(SINEW_DEPS_numerics "")
+set(SINEW_DEPS_tools sinew_plant sinew_io sinew_numerics)
 foreach(module ${SINEW_MODULES})
   file(GLOB module_sources CONFIGURE_DEPENDS src/${module}/*.cpp)
   if(NOT module_sources)
@@ -138,10 +140,11 @@ if(ZLIB_FOUND)
   target_link_libraries(sinew_io PUBLIC ZLIB::ZLIB)
   target_compile_definitions(sinew_io PUBLIC SINEW_HAVE_ZLIB)
 endif()
+target_link_libraries(sinew_numerics PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial)
 target_link_libraries(sinew_tools PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial)
 add_library(sinew_core INTERFACE)
-target_link_libraries(sinew_core INTERFACE sinew_tools sinew_plant sinew_io sinew_path
-  sinew_muscle sinew_model)
+target_link_libraries(sinew_core INTERFACE sinew_tools sinew_numerics sinew_plant sinew_io
+  sinew_path sinew_muscle sinew_model)
 
 # The public shared library: the flat C ABI of include/sinew/sinew.h over the core.
 file(GLOB SINEW_ABI_SOURCES CONFIGURE_DEPENDS src/abi/*.cpp)

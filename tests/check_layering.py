@@ -4,6 +4,9 @@ folders listed for it. The layers, lowest first:
 
   model <- io <- muscle, path <- plant <- tools, abi <- fmu, hosts, sfunction <- sweep <- cli
 
+(numerics, small-system SUNDIALS operations, includes nothing of Sinew: the tools and the stub
+host's solvers share it.)
+
 (options, the command-line parser, sits beside io: every command uses it, it uses io_text.)
 
 Pure-math folders (muscle, path) see no file format except the text layer io/io_text.h. Front
@@ -25,7 +28,8 @@ RULES = {
     "src/plant": ["model/", "io/", "muscle/", "path/"],
     "src/options": ["io/io_text.h"],
     "src/launcher": [],
-    "src/tools": ["model/", "io/", "muscle/", "path/", "plant/"],
+    "src/numerics": [],
+    "src/tools": ["model/", "io/", "muscle/", "path/", "plant/", "numerics/"],
     "src/abi": ["sinew/", "model/", "io/", "plant/"],
     "src/fmu": ["sinew/", "fmu/", "io/fmu_format.h", "fmi2"],
     "src/sweep": ["sinew/", "model/", "io/", "plant/", "tools/", "sweep/", "options/",
@@ -37,7 +41,8 @@ RULES = {
     # The stub host's source and sink blocks read and write files with io/, as Simulink's own
     # From File and To File blocks do without the model's library; the model itself is reached
     # through the S-function, which is a client of sinew.h.
-    "hosts/stub/src": ["sinew/", "io/", "model/error.h", "options/", "sinew_host_controls.h",
+    "hosts/stub/src": ["sinew/", "io/", "model/error.h", "options/", "numerics/",
+                       "sinew_host_controls.h",
                        "simstruc.h", "simulink.c", "cg_sfun.h"],
     # The pole demo and its tuning are commands, as src/cli's are: their controller design
     # (static optimisation at the start pose, moment arms, the muscle-gain matrix) uses the

@@ -32,6 +32,9 @@ target_include_directories(sinew_stubhost PUBLIC
   ${SINEW_STUB_ROOT}/include)
 target_include_directories(sinew_stubhost PRIVATE ${SINEW_STUB_ROOT}/src)
 target_link_libraries(sinew_stubhost PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial ${CMAKE_DL_LIBS})
+# Its CVODE's small-system vector, matrix and LU operations (src/numerics, shared with the
+# forward tool).
+target_link_libraries(sinew_stubhost PUBLIC sinew_numerics)
 # The controlset and table blocks read files with the readers the C ABI serves (src/io, linked
 # statically with hidden symbols: linking libsinew itself would put its C symbols in the
 # process's global scope, where the stand-in library's S-function would bind to them). PUBLIC:

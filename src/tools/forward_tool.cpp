@@ -3,7 +3,6 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <unistd.h>
@@ -21,6 +20,7 @@
 #include "io/io_text.h"
 #include "io/model_reader.h"
 #include "model/error.h"
+#include "numerics/small_cvode.h"
 #include "plant/instance.h"
 #include "tools/rk_merson.h"
 
@@ -518,6 +518,7 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
     SUNContext ctx = nullptr;
     SUNContext_Create(nullptr, &ctx);
     N_Vector y = N_VNew_Serial(n, ctx);
+    numerics::use_small_vector_ops(y);  // CVODE's vectors are clones of y: they inherit them
     for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
     const bool bdf = options.integrator == "cvode-bdf";
     void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
@@ -528,6 +529,8 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
     SUNMatrix A = nullptr;
     SUNLinearSolver LS = nullptr;
     SUNNonlinearSolver NLS = nullptr;
+    numerics::DenseLu lu;
+    const long calls_before = instance.num_derivative_calls();
     CVodeInit(mem, cvode_rhs, t0, y);
     CVodeSetUserData(mem, &data);
     CVodeWFtolerances(mem, cvode_error_weights);
@@ -541,7 +544,8 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
     CVodeSetStopTime(mem, tf);
     if (bdf) {
         A = SUNDenseMatrix(n, n, ctx);
-        LS = SUNLinSol_Dense(y, A, ctx);
+        numerics::use_small_matrix_ops(A);
+        LS = numerics::make_dense_lu_solver(lu, n, ctx);
         CVodeSetLinearSolver(mem, LS, A);
         CVodeSetNonlinConvCoef(mem, std::min(0.1, kCorrectorRelativeError / options.tolerance));
     } else {
@@ -569,9 +573,8 @@ void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *con
         run.record(t, N_VGetArrayPointer(y));
         tolerances.observe(N_VGetArrayPointer(y));
     }
-    long nfe = 0;
-    CVodeGetNumRhsEvals(mem, &nfe);
-    run.result.derivative_evaluations = nfe;
+    // All of them: CVODE's own count leaves out those of its difference-quotient Jacobian.
+    run.result.derivative_evaluations = instance.num_derivative_calls() - calls_before;
     CVodeFree(&mem);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
