@@ -49,6 +49,15 @@ void read_properties(const std::string &path, const XMLElement *e, const std::st
     setupxml::read_bool(path, e, "use_steps", owner, c.use_steps);
 }
 
+// A node's number; the owner's name is built only for the error.
+template <class OwnerName>
+double node_value(const std::string &path, const XMLElement *e, const OwnerName &owner) {
+    double x = 0;
+    const char *text = e->GetText();
+    if (text && iotext::parse_double(iotext::trim(text), x)) return x;
+    return setupxml::to_double(path, e, owner());
+}
+
 void read_nodes(const std::string &path, const XMLElement *list, const std::string &owner,
                 std::vector<ControlNode> &nodes) {
     nodes.clear();
@@ -59,25 +68,28 @@ void read_nodes(const std::string &path, const XMLElement *list, const std::stri
             throw Error(at(path, n) + "<" + n->Name() + "> in <" + list->Name() + "> of " + owner +
                         ": expected ControlLinearNode");
         }
-        std::string node_owner = "ControlLinearNode " + std::to_string(index) + " of " + owner;
+        // Named only for a message: hundreds of nodes per control are the rule.
+        auto node_owner = [&] {
+            return "ControlLinearNode " + std::to_string(index) + " of " + owner;
+        };
         const XMLElement *t = child(n, "t");
         const XMLElement *v = child(n, "value");
         if (!v) v = child(n, "x");  // the pre-2.0 name of the value
-        if (!t) throw Error(at(path, n) + node_owner + " has no <t>");
-        if (!v) throw Error(at(path, n) + node_owner + " has no <value>");
+        if (!t) throw Error(at(path, n) + node_owner() + " has no <t>");
+        if (!v) throw Error(at(path, n) + node_owner() + " has no <value>");
         ControlNode node;
-        node.t = setupxml::to_double(path, t, node_owner);
-        node.value = setupxml::to_double(path, v, node_owner);
+        node.t = node_value(path, t, node_owner);
+        node.value = node_value(path, v, node_owner);
         if (!std::isfinite(node.t)) {
-            throw Error(at(path, t) + "<t> of " + node_owner + " must be finite, got " +
+            throw Error(at(path, t) + "<t> of " + node_owner() + " must be finite, got " +
                         setupxml::text(t));
         }
         if (!std::isfinite(node.value)) {
-            throw Error(at(path, v) + "<" + v->Name() + "> of " + node_owner +
+            throw Error(at(path, v) + "<" + v->Name() + "> of " + node_owner() +
                         " must be finite, got " + setupxml::text(v));
         }
         if (!nodes.empty() && node.t < nodes.back().t) {
-            throw Error(at(path, t) + node_owner + ": time " + setupxml::text(t) +
+            throw Error(at(path, t) + node_owner() + ": time " + setupxml::text(t) +
                         " is before the previous node's; x_nodes must be in time order");
         }
         nodes.push_back(node);

@@ -62,7 +62,10 @@ bool to_bool(const std::string &path, const XMLElement *e, const std::string &ow
 
 double to_double(const std::string &path, const XMLElement *e, const std::string &owner) {
     double x = 0;
-    std::string v = text(e);
+    // Parsed in place: a ControlSet has thousands of numbers, each a string copy otherwise.
+    const char *t = e ? e->GetText() : nullptr;
+    if (t && iotext::parse_double(iotext::trim(t), x)) return x;
+    const std::string v = text(e);
     if (!iotext::parse_double(v, x)) {
         throw Error(at(path, e) + describe(e, owner) + " must be a number, got '" + v + "'");
     }
