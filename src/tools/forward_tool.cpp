@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <sstream>
 
@@ -37,32 +38,52 @@ std::string first_names(const std::vector<std::string> &names, size_t most) {
     return out;
 }
 
-// Excitations as functions of time, one per input, from a ControlSet XML or a controls table
-// (.sto/.mot, columns named after the inputs). Inputs without a control get 0. Excitations
-// outside [0, 1] are clamped; which inputs were clamped is remembered for one warning.
+// A controls file as read, before it is matched to a plant's inputs: a ControlSet XML, or a
+// controls table (.sto/.mot, columns named after the inputs). Needs no model, so run_forward
+// reads it while the model loads.
+struct ControlSource {
+    bool from_table = false;
+    ControlSet set;
+    Storage table;
+};
+
+ControlSource read_control_source(const std::string &path) {
+    ControlSource source;
+    const std::string ext = std::filesystem::path(path).extension().string();
+    source.from_table = ext == ".sto" || ext == ".mot";
+    if (!source.from_table) {
+        source.set = read_control_set(path);
+        return source;
+    }
+    Storage &table = source.table;
+    table = read_storage(path);
+    if (table.num_rows() == 0) throw Error(path + ": the controls table has no rows");
+    if (!times_nondecreasing(table))
+        throw Error(path + ": the controls table's times must not decrease");
+    for (const auto &row : table.rows)
+        for (double v : row)
+            if (!std::isfinite(v))
+                throw Error(path +
+                            ": the controls table has a value that is not "
+                            "finite at t = " +
+                            std::to_string(row[0]));
+    return source;
+}
+
+// Excitations as functions of time, one per input, from a controls file (ControlSource).
+// Inputs without a control get 0. Excitations outside [0, 1] are clamped; which inputs were
+// clamped is remembered for one warning.
 class ControlExcitations : public ExcitationProvider {
   public:
-    ControlExcitations(const std::string &path, const Plant &plant) {
-        const std::string ext = std::filesystem::path(path).extension().string();
-        from_table_ = ext == ".sto" || ext == ".mot";
+    ControlExcitations(const std::string &path, ControlSource source, const Plant &plant)
+        : from_table_(source.from_table),
+          set_(std::move(source.set)),
+          table_(std::move(source.table)) {
         std::vector<std::string> names;
-        if (from_table_) {
-            table_ = read_storage(path);
-            if (table_.num_rows() == 0) throw Error(path + ": the controls table has no rows");
-            if (!times_nondecreasing(table_))
-                throw Error(path + ": the controls table's times must not decrease");
-            for (const auto &row : table_.rows)
-                for (double v : row)
-                    if (!std::isfinite(v))
-                        throw Error(path +
-                                    ": the controls table has a value that is not "
-                                    "finite at t = " +
-                                    std::to_string(row[0]));
+        if (from_table_)
             for (int c = 1; c < table_.num_columns(); ++c) names.push_back(table_.labels[c]);
-        } else {
-            set_ = read_control_set(path);
+        else
             for (const auto &c : set_.controls) names.push_back(c.name);
-        }
         for (const auto &n : names)
             if (plant.input_index(target_name(n)) < 0)
                 throw Error(path + ": control '" + n + "' names no actuator of the model " +
@@ -648,6 +669,11 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (options.load.strict && !options.setup_warnings.empty())
         throw Error(options.setup_warnings.front() + " (strict: an error, not a warning)");
     for (const std::string &w : options.setup_warnings) warn(result, w);
+    // The controls file is read on a second thread while the model loads (it needs no model);
+    // its errors surface where it is used, after the model's.
+    std::future<ControlSource> control_source;
+    if (!options.controls_file.empty())
+        control_source = std::async(std::launch::async, read_control_source, options.controls_file);
     ModelSpec spec = read_model_file(options.model_file, options.load.strict);
     auto plant = Plant::build(spec, options.load);
     for (const std::string &w : plant->warnings()) warn(result, w);  // the reader's among them
@@ -662,8 +688,9 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (!massless.empty()) throw Error("forward: " + options.model_file + ": " + massless);
 
     std::unique_ptr<ControlExcitations> controls;
-    if (!options.controls_file.empty()) {
-        controls = std::make_unique<ControlExcitations>(options.controls_file, *plant);
+    if (control_source.valid()) {
+        controls = std::make_unique<ControlExcitations>(options.controls_file, control_source.get(),
+                                                        *plant);
         check_missing_controls(options, *controls, *plant, result.warnings);
     }
     std::vector<double> u(plant->num_inputs(), 0.0);
