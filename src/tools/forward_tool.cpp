@@ -617,6 +617,27 @@ void check_missing_controls(const ForwardOptions &options, const ControlExcitati
     warnings.push_back(text);
 }
 
+void warn_of_clamped_controls(const ForwardOptions &options, const ControlExcitations &controls,
+                              const Plant &plant, std::vector<std::string> &warnings) {
+    std::vector<std::string> clamped = controls.clamped(plant);
+    if (!clamped.empty())
+        warnings.push_back(options.controls_file + ": excitations outside [0, 1] " +
+                           "clamped for " + first_names(clamped, 6));
+}
+
+// The integrator the options name: CVODE and the own RK-Merson on the evaluation pipeline,
+// Simbody's on its realize (the state holds x and the controls).
+void integrate(Run &run, Instance &instance, const ControlExcitations *controls,
+               const std::vector<double> &x, SimTK::State &state) {
+    const std::string &method = run.options.integrator;
+    if (method.rfind("cvode", 0) == 0)
+        integrate_cvode(run, instance, controls, x);
+    else if (method == "rk-merson")
+        integrate_pipeline(run, instance, controls, x);
+    else
+        integrate_simbody(run, state);
+}
+
 }  // namespace
 
 const std::vector<std::string> &forward_integrators() {
@@ -733,12 +754,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
     run.record(t0, x.data());
 
     const auto integration_start = Clock::now();
-    if (options.integrator.rfind("cvode", 0) == 0)
-        integrate_cvode(run, instance, controls.get(), x);
-    else if (options.integrator == "rk-merson")
-        integrate_pipeline(run, instance, controls.get(), x);
-    else
-        integrate_simbody(run, state);
+    integrate(run, instance, controls.get(), x, state);
     result.integration_seconds =
         std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
@@ -748,12 +764,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
                       options.precision);
     }
     progress.finish();
-    if (controls) {
-        std::vector<std::string> clamped = controls->clamped(*plant);
-        if (!clamped.empty())
-            result.warnings.push_back(options.controls_file + ": excitations outside [0, 1] " +
-                                      "clamped for " + first_names(clamped, 6));
-    }
+    if (controls) warn_of_clamped_controls(options, *controls, *plant, result.warnings);
     if (result.ok) {
         std::error_code ec;
         std::filesystem::rename(result.partial_path, result.states_path, ec);
