@@ -1,6 +1,8 @@
-// The forward tool: integrates a model over time with Simbody's Runge-Kutta integrators
-// (RungeKuttaMerson, as OpenSim's Forward Dynamics Tool does) or SUNDIALS CVODE, and writes the
-// states at every internal step (or at a report interval) in OpenSim's storage format.
+// The forward tool: integrates a model over time, by default with Runge-Kutta-Merson (the
+// method of OpenSim's Forward Dynamics Tool, with Simbody's error control) on Sinew's
+// evaluation pipeline, or with SUNDIALS CVODE on the pipeline, or with Simbody's own
+// integrators over Simbody's realize, and writes the states at every internal step (or at a
+// report interval) in OpenSim's storage format.
 #pragma once
 #include <string>
 #include <vector>
