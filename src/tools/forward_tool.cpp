@@ -15,6 +15,7 @@
 #include <future>
 #include <memory>
 #include <sstream>
+#include <system_error>
 
 #include "io/control_set.h"
 #include "io/forward_setup.h"
@@ -68,6 +69,15 @@ ControlSource read_control_source(const std::string &path) {
                             "finite at t = " +
                             std::to_string(row[0]));
     return source;
+}
+
+// The controls file read on a second thread; in this thread, when used, if none can be started.
+std::future<ControlSource> read_in_background(const std::string &path) {
+    try {
+        return std::async(std::launch::async, read_control_source, path);
+    } catch (const std::system_error &) {
+        return std::async(std::launch::deferred, read_control_source, path);
+    }
 }
 
 // Excitations as functions of time, one per input, from a controls file (ControlSource).
@@ -693,8 +703,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
     // The controls file is read on a second thread while the model loads (it needs no model);
     // its errors surface where it is used, after the model's.
     std::future<ControlSource> control_source;
-    if (!options.controls_file.empty())
-        control_source = std::async(std::launch::async, read_control_source, options.controls_file);
+    if (!options.controls_file.empty()) control_source = read_in_background(options.controls_file);
     ModelSpec spec = read_model_file(options.model_file, options.load.strict);
     auto plant = Plant::build(spec, options.load);
     for (const std::string &w : plant->warnings()) warn(result, w);  // the reader's among them
