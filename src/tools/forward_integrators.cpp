@@ -1,0 +1,378 @@
+// The forward tool's integrators: the own RK-Merson and CVODE on the evaluation pipeline, and
+// Simbody's integrators over Simbody's realize; see forward_run.h.
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "model/error.h"
+#include "numerics/small_cvode.h"
+#include "tools/forward_run.h"
+#include "tools/rk_merson.h"
+
+namespace sinew::forward {
+
+namespace {
+
+// The few states that changed most (relative to their size) between the last two rows: where
+// to look when a run stalls.
+std::string fastest_states(const Plant &plant, const std::vector<std::vector<double>> &rows) {
+    if (rows.size() < 2) return "";
+    const auto &a = rows[rows.size() - 2], &b = rows.back();
+    const double dt = b[0] - a[0];
+    if (!(dt > 0)) return "";
+    std::vector<std::pair<double, int>> rate;
+    for (int i = 0; i < plant.num_states(); ++i)
+        rate.emplace_back(std::fabs(b[i + 1] - a[i + 1]) / dt / (1 + std::fabs(b[i + 1])), i);
+    std::sort(rate.rbegin(), rate.rend());
+    std::vector<std::string> names;
+    for (size_t k = 0; k < rate.size() && k < 3; ++k)
+        names.push_back(plant.state_names()[rate[k].second]);
+    return first_names(names, 3);
+}
+
+// Per-state absolute tolerances as the stub host's ode15s keeps them with abstol "auto"
+// (Simulink's rule): reltol * 1e-3 at first (1e-6 above reltol 1e-3), growing to reltol times
+// the largest |x_i| reached.
+class AutoTolerances {
+  public:
+    AutoTolerances(double reltol, const std::vector<double> &x0)
+        : reltol_(reltol), atol_(x0.size(), reltol <= 1e-3 ? reltol * 1e-3 : 1e-6) {
+        observe(x0.data());
+    }
+    void observe(const double *x) {
+        for (size_t i = 0; i < atol_.size(); ++i)
+            atol_[i] = std::max(atol_[i], reltol_ * std::fabs(x[i]));
+    }
+    double reltol() const { return reltol_; }
+    const std::vector<double> &atol() const { return atol_; }
+
+  private:
+    double reltol_;
+    std::vector<double> atol_;
+};
+
+struct CvodeData {
+    Instance *instance;
+    const ExcitationProvider *controls;
+    std::vector<double> u;  // the inputs at the current t (zeros without controls)
+    std::string failure;
+    const AutoTolerances *tolerances = nullptr;
+};
+
+// CVODE's error weights from the live tolerances: sqrt(n) / (reltol |y_i| + atol_i). The
+// sqrt(n) turns CVODE's weighted RMS norm into the Euclidean norm of the scaled errors, so no
+// state may exceed its own tolerance (as the stub host's ode15s, hosts/stub/src/solvers.cpp);
+// a weight function because the auto tolerances grow between steps.
+int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
+    const auto &tol = *static_cast<CvodeData *>(user)->tolerances;
+    const double *yv = N_VGetArrayPointer(y);
+    double *w = N_VGetArrayPointer(ewt);
+    const auto &atol = tol.atol();
+    const double scale = std::sqrt(static_cast<double>(atol.size()));
+    for (size_t i = 0; i < atol.size(); ++i) {
+        const double denom = tol.reltol() * std::fabs(yv[i]) + atol[i];
+        if (!(denom > 0)) return -1;
+        w[i] = scale / denom;
+    }
+    return 0;
+}
+
+// Newton's corrector in CVODE BDF converges, by CVODE's default, until its error estimate is
+// below 0.1 of the local error tolerance; that error is not in CVODE's local error test and
+// builds up over the run. Converging to 3e-7 of the states (or the default's 0.1 of the
+// tolerance, when tighter) takes fewer steps and lands several times closer to a 1e-10
+// reference on arm26 from 1e-3 to 1e-6 (docs/design_notes.md).
+constexpr double kCorrectorRelativeError = 3e-7;
+
+int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
+    auto *d = static_cast<CvodeData *>(user);
+    if (d->controls) d->controls->excitations(t, d->u.data());
+    Status st =
+        d->instance->derivatives(t, N_VGetArrayPointer(y), d->u.data(), N_VGetArrayPointer(ydot));
+    if (st == Status::Ok || st == Status::Warning) return 0;
+    d->failure = d->instance->message();
+    return st == Status::Discard ? 1 : -1;  // positive: CVODE retries with a smaller step
+}
+
+// CVODE's own messages go into the failure text rather than straight to stderr.
+void cvode_error(int, const char *, const char *, char *message, void *user) {
+    auto *d = static_cast<CvodeData *>(user);
+    if (d->failure.empty()) d->failure = message;
+}
+
+void integrate_simbody(Run &run, SimTK::State &state) {
+    const ForwardOptions &options = run.options;
+    const Plant &plant = run.plant;
+    const std::string &method = options.integrator;
+    std::unique_ptr<SimTK::Integrator> integ;
+    if (method == "simbody-rk-merson")
+        integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(plant.system());
+    else if (method == "rk-feldberg")
+        integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(plant.system());
+    else
+        integ = std::make_unique<SimTK::RungeKutta3Integrator>(plant.system());
+    integ->setAccuracy(options.tolerance);
+    integ->setConstraintTolerance(constraint_tolerance_of(options));
+    integ->setMaximumStepSize(options.max_step);
+    integ->setMinimumStepSize(options.min_step);
+    integ->setInternalStepLimit(options.max_steps);
+    integ->setReturnEveryInternalStep(!run.fixed_interval());
+    integ->setFinalTime(options.final_time);
+    const int n = plant.num_states();
+    std::vector<double> xs(n);
+    try {
+        integ->initialize(state);
+        while (true) {
+            double target = run.fixed_interval() ? run.next_report_time() : options.final_time;
+            auto status = integ->stepTo(target);
+            if (status == SimTK::Integrator::StartOfContinuousInterval) continue;
+            const SimTK::State &s = integ->getState();
+            plant.state_to_x(s, xs.data());
+            run.result.steps = integ->getNumStepsTaken();
+            // Simbody's error control accepts a step whose result is NaN (every comparison
+            // with NaN is false): stop there rather than write it.
+            for (int i = 0; i < n; ++i)
+                if (!std::isfinite(xs[i]))
+                    throw Error("the step to t = " + std::to_string(s.getTime()) +
+                                " gave a non-finite " + plant.state_names()[i] +
+                                " (singular mass matrix or NaN geometry?)");
+            if (run.fixed_interval()) {
+                if (s.getTime() < target) continue;  // an event or internal return
+                ++run.report_index;
+            }
+            run.record(s.getTime(), xs.data());
+            if (status == SimTK::Integrator::EndOfSimulation || s.getTime() >= options.final_time)
+                break;
+            if (run.result.steps >= options.max_steps) {
+                run.fail(s.getTime(),
+                         "reached maximum_number_of_integrator_steps (" +
+                             std::to_string(options.max_steps) + ")",
+                         true);
+                break;
+            }
+        }
+        if (run.result.message.empty()) run.result.ok = true;
+    } catch (const std::exception &e) {
+        // The last good state is the last row written (the integrator's current state may be
+        // the one that failed).
+        run.fail(integ->getState().getTime(), e.what(), false);
+    }
+    run.result.derivative_evaluations = integ->getNumRealizations();
+}
+
+// The plant's derivative on Sinew's evaluation pipeline, with the controls at t, for the own
+// integrators; projection onto the constraints as the hosts' sinew_project does.
+class PipelineOde : public OdeFunction {
+  public:
+    PipelineOde(Instance &instance, const ExcitationProvider *controls, double constraint_tolerance)
+        : instance_(instance),
+          controls_(controls),
+          u_(instance.plant().num_inputs(), 0.0),
+          constraint_tolerance_(constraint_tolerance),
+          constrained_(instance.plant().num_constraints() > 0) {}
+    bool derivatives(double t, const double *x, double *xdot) override {
+        if (controls_) controls_->excitations(t, u_.data());
+        return usable(instance_.derivatives(t, x, u_.data(), xdot));
+    }
+    bool project(double t, double *x) override {
+        return usable(instance_.project(t, x, constraint_tolerance_));
+    }
+    bool has_constraints() const override { return constrained_; }
+    const std::string &message() const override { return instance_.message(); }
+
+  private:
+    static bool usable(Status st) { return st == Status::Ok || st == Status::Warning; }
+    Instance &instance_;
+    const ExcitationProvider *controls_;
+    std::vector<double> u_;
+    double constraint_tolerance_;
+    bool constrained_;
+};
+
+// Simbody's weighting of the plant's states: coordinates absolutely by their speed's unit
+// weight, speeds and muscle states relatively by theirs, one RMS group each.
+ErrorWeights simbody_error_weights(const Plant &plant) {
+    const SimTK::State &s = plant.default_state();
+    const SimTK::Vector &wu = s.getUWeights(), &wz = s.getZWeights();
+    const int n = plant.num_states(), nc = plant.num_coordinates(), nqu = s.getNQ() + s.getNU();
+    ErrorWeights w;
+    w.num_groups = 3;
+    for (int i = 0; i < n; ++i) {
+        double weight = 1;
+        int group = 2;
+        if (i < 2 * nc) {
+            weight = wu[plant.coordinate_u_index(i % nc)];
+            group = i < nc ? 0 : 1;
+        } else {
+            const int z = plant.layout().y_index(i) - nqu;
+            if (z >= 0 && z < wz.size()) weight = wz[z];
+        }
+        w.weight.push_back(weight);
+        w.relative.push_back(i >= nc ? 1 : 0);
+        w.group.push_back(group);
+    }
+    return w;
+}
+
+// The own RK-Merson on the pipeline: Simbody's method and step control without Simbody's
+// realize. Rows as integrate_simbody writes them (every step, or interpolated at the report
+// times).
+void integrate_pipeline(Run &run, Instance &instance, const ExcitationProvider *controls,
+                        const std::vector<double> &x0) {
+    const ForwardOptions &options = run.options;
+    PipelineOde ode(instance, controls, constraint_tolerance_of(options));
+    RkMersonSettings settings;
+    settings.accuracy = options.tolerance;
+    settings.initial_step = run.plant.system().getDefaultTimeScale() / 10;
+    settings.min_step = options.min_step;
+    settings.max_step = options.max_step;
+    RkMerson rk(ode, simbody_error_weights(run.plant), settings);
+    std::vector<double> xs(run.plant.num_states());
+    const double tf = options.final_time;
+    bool ok = rk.initialize(options.initial_time, x0.data());
+    while (ok && rk.time() < tf) {
+        if (rk.steps() >= options.max_steps) {
+            run.fail(rk.time(),
+                     "reached maximum_number_of_integrator_steps (" +
+                         std::to_string(options.max_steps) + ")",
+                     true);
+            break;
+        }
+        ok = rk.step(tf);
+        run.result.steps = rk.steps();
+        if (!ok) break;
+        if (!run.fixed_interval()) {
+            run.record(rk.time(), rk.state().data());
+            continue;
+        }
+        for (double t = run.next_report_time(); t <= rk.time(); t = run.next_report_time()) {
+            if (!rk.interpolate(t, xs.data())) {
+                ok = false;
+                run.fail(
+                    t, "the interpolated state cannot be put on the constraints: " + ode.message(),
+                    false);
+                break;
+            }
+            ++run.report_index;
+            run.record(t, xs.data());
+            if (t >= tf) break;
+        }
+    }
+    if (!ok && run.result.message.empty()) run.fail(rk.time(), rk.failure(), false);
+    if (run.result.message.empty()) run.result.ok = true;
+    run.result.derivative_evaluations = rk.evaluations();
+}
+
+void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *controls,
+                     const std::vector<double> &x) {
+    const ForwardOptions &options = run.options;
+    const int n = run.plant.num_states();
+    const double t0 = options.initial_time, tf = options.final_time;
+    SUNContext ctx = nullptr;
+    SUNContext_Create(nullptr, &ctx);
+    N_Vector y = N_VNew_Serial(n, ctx);
+    numerics::use_small_vector_ops(y);  // CVODE's vectors are clones of y: they inherit them
+    for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
+    const bool bdf = options.integrator == "cvode-bdf";
+    void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
+    CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
+    data.failure.reserve(512);
+    AutoTolerances tolerances(options.tolerance, x);
+    data.tolerances = &tolerances;
+    SUNMatrix A = nullptr;
+    SUNLinearSolver LS = nullptr;
+    SUNNonlinearSolver NLS = nullptr;
+    numerics::DenseLu lu;
+    const long calls_before = instance.num_derivative_calls();
+    CVodeInit(mem, cvode_rhs, t0, y);
+    CVodeSetUserData(mem, &data);
+    CVodeWFtolerances(mem, cvode_error_weights);
+    CVodeSetErrHandlerFn(mem, cvode_error, &data);
+    CVodeSetMaxStep(mem, options.max_step);
+    // CVODE fails outright when its error test fails at the minimum step, and its first steps
+    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
+    // default is not imposed as a floor here; any other value is.
+    if (options.min_step != kDefaultMinStep) CVodeSetMinStep(mem, options.min_step);
+    CVodeSetMaxNumSteps(mem, options.max_steps);
+    CVodeSetStopTime(mem, tf);
+    if (bdf) {
+        A = SUNDenseMatrix(n, n, ctx);
+        numerics::use_small_matrix_ops(A);
+        LS = numerics::make_dense_lu_solver(lu, n, ctx);
+        CVodeSetLinearSolver(mem, LS, A);
+        CVodeSetNonlinConvCoef(mem, std::min(0.1, kCorrectorRelativeError / options.tolerance));
+    } else {
+        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
+        CVodeSetNonlinearSolver(mem, NLS);
+    }
+    double t = t0;
+    run.result.ok = true;
+    while (t < tf) {
+        double target = run.fixed_interval() ? run.next_report_time() : tf;
+        int flag = CVode(mem, target, y, &t, run.fixed_interval() ? CV_NORMAL : CV_ONE_STEP);
+        long steps = 0;
+        CVodeGetNumSteps(mem, &steps);
+        run.result.steps = static_cast<int>(steps);
+        if (flag < 0) {
+            const bool step_limit = flag == CV_TOO_MUCH_WORK;
+            std::string why = step_limit ? "reached maximum_number_of_integrator_steps (" +
+                                               std::to_string(options.max_steps) + ")"
+                                         : "CVODE flag " + std::to_string(flag);
+            if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
+            run.fail(t, why, step_limit);
+            break;
+        }
+        if (run.fixed_interval()) ++run.report_index;
+        run.record(t, N_VGetArrayPointer(y));
+        tolerances.observe(N_VGetArrayPointer(y));
+    }
+    // All of them: CVODE's own count leaves out those of its difference-quotient Jacobian.
+    run.result.derivative_evaluations = instance.num_derivative_calls() - calls_before;
+    CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (NLS) SUNNonlinSolFree(NLS);
+    N_VDestroy(y);
+    SUNContext_Free(&ctx);
+}
+
+}  // namespace
+
+void Run::fail(double t, const std::string &why, bool step_limit) {
+    result.ok = false;
+    char when[96];
+    std::snprintf(when, sizeof when, "at t = %.6g s (of %g s)", t, options.final_time);
+    char last[64];
+    std::snprintf(last, sizeof last, "%.6g", last_time());
+    result.message = "integration failed " + std::string(when) + ": " + why +
+                     "; last good state (t = " + last + ") kept with every row before it in " +
+                     result.partial_path;
+    std::string fastest = fastest_states(plant, result.states.rows);
+    if (!fastest.empty()) result.message += "; fastest-changing states: " + fastest;
+    if (step_limit)
+        result.message += std::string("; try ") +
+                          (options.equilibrate ? ""
+                                               : "--equilibrate on (muscle states far from "
+                                                 "equilibrium make the start stiff) or ") +
+                          "a larger --max-steps";
+}
+
+void integrate(Run &run, Instance &instance, const ExcitationProvider *controls,
+               const std::vector<double> &x, SimTK::State &state) {
+    const std::string &method = run.options.integrator;
+    if (method.rfind("cvode", 0) == 0)
+        integrate_cvode(run, instance, controls, x);
+    else if (method == "rk-merson")
+        integrate_pipeline(run, instance, controls, x);
+    else
+        integrate_simbody(run, state);
+}
+
+}  // namespace sinew::forward
