@@ -1,20 +1,14 @@
 #include "tools/forward_tool.h"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <sstream>
+#include <system_error>
 
 #include "io/control_set.h"
 #include "io/forward_setup.h"
@@ -22,46 +16,72 @@
 #include "io/model_reader.h"
 #include "model/error.h"
 #include "plant/instance.h"
+#include "tools/forward_run.h"
 
 namespace sinew {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using forward::Clock;
+using forward::first_names;
+using forward::Progress;
+using forward::Run;
 
-std::string first_names(const std::vector<std::string> &names, size_t most) {
-    std::string out;
-    for (size_t i = 0; i < names.size() && i < most; ++i) out += (i ? ", " : "") + names[i];
-    if (names.size() > most) out += ", ... (" + std::to_string(names.size()) + " in all)";
-    return out;
+// A controls file as read, before it is matched to a plant's inputs: a ControlSet XML, or a
+// controls table (.sto/.mot, columns named after the inputs). Needs no model, so run_forward
+// reads it while the model loads.
+struct ControlSource {
+    bool from_table = false;
+    ControlSet set;
+    Storage table;
+};
+
+ControlSource read_control_source(const std::string &path) {
+    ControlSource source;
+    const std::string ext = std::filesystem::path(path).extension().string();
+    source.from_table = ext == ".sto" || ext == ".mot";
+    if (!source.from_table) {
+        source.set = read_control_set(path);
+        return source;
+    }
+    Storage &table = source.table;
+    table = read_storage(path);
+    if (table.num_rows() == 0) throw Error(path + ": the controls table has no rows");
+    if (!times_nondecreasing(table))
+        throw Error(path + ": the controls table's times must not decrease");
+    for (const auto &row : table.rows)
+        for (double v : row)
+            if (!std::isfinite(v))
+                throw Error(path +
+                            ": the controls table has a value that is not "
+                            "finite at t = " +
+                            std::to_string(row[0]));
+    return source;
 }
 
-// Excitations as functions of time, one per input, from a ControlSet XML or a controls table
-// (.sto/.mot, columns named after the inputs). Inputs without a control get 0. Excitations
-// outside [0, 1] are clamped; which inputs were clamped is remembered for one warning.
+// The controls file read on a second thread; in this thread, when used, if none can be started.
+std::future<ControlSource> read_in_background(const std::string &path) {
+    try {
+        return std::async(std::launch::async, read_control_source, path);
+    } catch (const std::system_error &) {
+        return std::async(std::launch::deferred, read_control_source, path);
+    }
+}
+
+// Excitations as functions of time, one per input, from a controls file (ControlSource).
+// Inputs without a control get 0. Excitations outside [0, 1] are clamped; which inputs were
+// clamped is remembered for one warning.
 class ControlExcitations : public ExcitationProvider {
   public:
-    ControlExcitations(const std::string &path, const Plant &plant) {
-        const std::string ext = std::filesystem::path(path).extension().string();
-        from_table_ = ext == ".sto" || ext == ".mot";
+    ControlExcitations(const std::string &path, ControlSource source, const Plant &plant)
+        : from_table_(source.from_table),
+          set_(std::move(source.set)),
+          table_(std::move(source.table)) {
         std::vector<std::string> names;
-        if (from_table_) {
-            table_ = read_storage(path);
-            if (table_.num_rows() == 0) throw Error(path + ": the controls table has no rows");
-            if (!times_nondecreasing(table_))
-                throw Error(path + ": the controls table's times must not decrease");
-            for (const auto &row : table_.rows)
-                for (double v : row)
-                    if (!std::isfinite(v))
-                        throw Error(path +
-                                    ": the controls table has a value that is not "
-                                    "finite at t = " +
-                                    std::to_string(row[0]));
+        if (from_table_)
             for (int c = 1; c < table_.num_columns(); ++c) names.push_back(table_.labels[c]);
-        } else {
-            set_ = read_control_set(path);
+        else
             for (const auto &c : set_.controls) names.push_back(c.name);
-        }
         for (const auto &n : names)
             if (plant.input_index(target_name(n)) < 0)
                 throw Error(path + ": control '" + n + "' names no actuator of the model " +
@@ -124,57 +144,6 @@ class ControlExcitations : public ExcitationProvider {
     mutable std::vector<char> clamped_;
 };
 
-// After 2 s of wall time, shows simulated time, rate and time left on a terminal, at most four
-// times a second.
-class Progress {
-  public:
-    Progress(bool enabled, double t0, double tf)
-        : enabled_(enabled && isatty(fileno(stderr))),
-          t0_(t0),
-          tf_(tf),
-          start_(Clock::now()),
-          last_(start_) {}
-    void update(double t) {
-        if (!enabled_) return;
-        auto now = Clock::now();
-        const double wall = std::chrono::duration<double>(now - start_).count();
-        if (wall < 2.0 || std::chrono::duration<double>(now - last_).count() < 0.25) return;
-        last_ = now;
-        shown_ = true;
-        const double rate = (t - t0_) / wall;  // simulated seconds per wall second
-        const double left = rate > 0 ? (tf_ - t) / rate : 0.0;
-        std::fprintf(stderr, "\r  t = %.4f of %.4g s (%3.0f%%)  %.3g s/s  %.0f s left   ", t, tf_,
-                     100 * (t - t0_) / (tf_ - t0_), rate, left);
-        std::fflush(stderr);
-    }
-    void finish() {
-        if (shown_) std::fprintf(stderr, "\n");
-    }
-
-  private:
-    bool enabled_;
-    bool shown_ = false;
-    double t0_, tf_;
-    Clock::time_point start_, last_;
-};
-
-// The few states that changed most (relative to their size) between the last two rows: where
-// to look when a run stalls.
-std::string fastest_states(const Plant &plant, const std::vector<std::vector<double>> &rows) {
-    if (rows.size() < 2) return "";
-    const auto &a = rows[rows.size() - 2], &b = rows.back();
-    const double dt = b[0] - a[0];
-    if (!(dt > 0)) return "";
-    std::vector<std::pair<double, int>> rate;
-    for (int i = 0; i < plant.num_states(); ++i)
-        rate.emplace_back(std::fabs(b[i + 1] - a[i + 1]) / dt / (1 + std::fabs(b[i + 1])), i);
-    std::sort(rate.rbegin(), rate.rend());
-    std::vector<std::string> names;
-    for (size_t k = 0; k < rate.size() && k < 3; ++k)
-        names.push_back(plant.state_names()[rate[k].second]);
-    return first_names(names, 3);
-}
-
 // Keeps a warning in the result (the caller reports them).
 void warn(ForwardResult &result, const std::string &text) {
     result.warnings.push_back(text);
@@ -216,209 +185,10 @@ void apply_states_file(const std::string &path, const Plant &plant, double t0, d
     for (const std::string &u : unknown) warn(result, u);
 }
 
-struct CvodeData {
-    Instance *instance;
-    const ControlExcitations *controls;
-    std::vector<double> u;  // the inputs at the current t (zeros without controls)
-    std::string failure;
-};
-
-int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
-    auto *d = static_cast<CvodeData *>(user);
-    if (d->controls) d->controls->excitations(t, d->u.data());
-    Status st =
-        d->instance->derivatives(t, N_VGetArrayPointer(y), d->u.data(), N_VGetArrayPointer(ydot));
-    if (st == Status::Ok || st == Status::Warning) return 0;
-    d->failure = d->instance->message();
-    return st == Status::Discard ? 1 : -1;  // positive: CVODE retries with a smaller step
-}
-
-// CVODE's own messages go into the failure text rather than straight to stderr.
-void cvode_error(int, const char *, const char *, char *message, void *user) {
-    auto *d = static_cast<CvodeData *>(user);
-    if (d->failure.empty()) d->failure = message;
-}
-
 std::string range_error(const char *property, const char *flag, double value, const char *rule) {
     std::ostringstream o;
     o << property << " (" << flag << ") = " << value << ": must be " << rule;
     return o.str();
-}
-
-// What the integrator loops share: the plant, the rows written, the reporting schedule.
-struct Run {
-    const ForwardOptions &options;
-    const Plant &plant;
-    ForwardResult &result;
-    StorageWriter &writer;
-    Progress &progress;
-    std::vector<double> row;
-    int report_index = 0;
-
-    bool fixed_interval() const { return options.report_interval > 0; }
-    // Rows go out at every internal step, or with report_interval > 0 at t0 + k * interval
-    // (the integrators interpolate there) and at the final time.
-    double next_report_time() const {
-        const double tf = options.final_time;
-        double t = options.initial_time + (report_index + 1) * options.report_interval;
-        return t > tf - 1e-12 * (1 + std::fabs(tf)) ? tf : t;
-    }
-    void record(double t, const double *xs) {
-        const int n = plant.num_states();
-        row[0] = t;
-        for (int i = 0; i < n; ++i) row[i + 1] = xs[i];
-        writer.write_row(row.data());
-        result.states.rows.push_back(row);
-        progress.update(t);
-    }
-    double last_time() const { return result.states.rows.back()[0]; }
-    // A short failure message: where, why, where the rows are, the states to look at, and
-    // what to try.
-    void fail(double t, const std::string &why, bool step_limit) {
-        result.ok = false;
-        char when[96];
-        std::snprintf(when, sizeof when, "at t = %.6g s (of %g s)", t, options.final_time);
-        char last[64];
-        std::snprintf(last, sizeof last, "%.6g", last_time());
-        result.message = "integration failed " + std::string(when) + ": " + why +
-                         "; last good state (t = " + last + ") kept with every row before it in " +
-                         result.partial_path;
-        std::string fastest = fastest_states(plant, result.states.rows);
-        if (!fastest.empty()) result.message += "; fastest-changing states: " + fastest;
-        if (step_limit)
-            result.message += std::string("; try ") +
-                              (options.equilibrate ? ""
-                                                   : "--equilibrate on (muscle states far from "
-                                                     "equilibrium make the start stiff) or ") +
-                              "a larger --max-steps";
-    }
-};
-
-void integrate_simbody(Run &run, SimTK::State &state) {
-    const ForwardOptions &options = run.options;
-    const Plant &plant = run.plant;
-    const std::string &method = options.integrator;
-    std::unique_ptr<SimTK::Integrator> integ;
-    if (method == "rk-merson")
-        integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(plant.system());
-    else if (method == "rk-feldberg")
-        integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(plant.system());
-    else
-        integ = std::make_unique<SimTK::RungeKutta3Integrator>(plant.system());
-    integ->setAccuracy(options.tolerance);
-    integ->setConstraintTolerance(options.constraint_tolerance > 0 ? options.constraint_tolerance
-                                                                   : options.tolerance / 10);
-    integ->setMaximumStepSize(options.max_step);
-    integ->setMinimumStepSize(options.min_step);
-    integ->setInternalStepLimit(options.max_steps);
-    integ->setReturnEveryInternalStep(!run.fixed_interval());
-    integ->setFinalTime(options.final_time);
-    const int n = plant.num_states();
-    std::vector<double> xs(n);
-    try {
-        integ->initialize(state);
-        while (true) {
-            double target = run.fixed_interval() ? run.next_report_time() : options.final_time;
-            auto status = integ->stepTo(target);
-            if (status == SimTK::Integrator::StartOfContinuousInterval) continue;
-            const SimTK::State &s = integ->getState();
-            plant.state_to_x(s, xs.data());
-            run.result.steps = integ->getNumStepsTaken();
-            // Simbody's error control accepts a step whose result is NaN (every comparison
-            // with NaN is false): stop there rather than write it.
-            for (int i = 0; i < n; ++i)
-                if (!std::isfinite(xs[i]))
-                    throw Error("the step to t = " + std::to_string(s.getTime()) +
-                                " gave a non-finite " + plant.state_names()[i] +
-                                " (singular mass matrix or NaN geometry?)");
-            if (run.fixed_interval()) {
-                if (s.getTime() < target) continue;  // an event or internal return
-                ++run.report_index;
-            }
-            run.record(s.getTime(), xs.data());
-            if (status == SimTK::Integrator::EndOfSimulation || s.getTime() >= options.final_time)
-                break;
-            if (run.result.steps >= options.max_steps) {
-                run.fail(s.getTime(),
-                         "reached maximum_number_of_integrator_steps (" +
-                             std::to_string(options.max_steps) + ")",
-                         true);
-                break;
-            }
-        }
-        if (run.result.message.empty()) run.result.ok = true;
-    } catch (const std::exception &e) {
-        // The last good state is the last row written (the integrator's current state may be
-        // the one that failed).
-        run.fail(integ->getState().getTime(), e.what(), false);
-    }
-    run.result.derivative_evaluations = integ->getNumRealizations();
-}
-
-void integrate_cvode(Run &run, Instance &instance, const ControlExcitations *controls,
-                     const std::vector<double> &x) {
-    const ForwardOptions &options = run.options;
-    const int n = run.plant.num_states();
-    const double t0 = options.initial_time, tf = options.final_time;
-    SUNContext ctx = nullptr;
-    SUNContext_Create(nullptr, &ctx);
-    N_Vector y = N_VNew_Serial(n, ctx);
-    for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
-    const bool bdf = options.integrator == "cvode-bdf";
-    void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
-    CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
-    data.failure.reserve(512);
-    SUNMatrix A = nullptr;
-    SUNLinearSolver LS = nullptr;
-    SUNNonlinearSolver NLS = nullptr;
-    CVodeInit(mem, cvode_rhs, t0, y);
-    CVodeSStolerances(mem, options.tolerance, options.tolerance);
-    CVodeSetUserData(mem, &data);
-    CVodeSetErrHandlerFn(mem, cvode_error, &data);
-    CVodeSetMaxStep(mem, options.max_step);
-    // CVODE fails outright when its error test fails at the minimum step, and its first steps
-    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
-    // default is not imposed as a floor here; any other value is.
-    if (options.min_step != kDefaultMinStep) CVodeSetMinStep(mem, options.min_step);
-    CVodeSetMaxNumSteps(mem, options.max_steps);
-    CVodeSetStopTime(mem, tf);
-    if (bdf) {
-        A = SUNDenseMatrix(n, n, ctx);
-        LS = SUNLinSol_Dense(y, A, ctx);
-        CVodeSetLinearSolver(mem, LS, A);
-    } else {
-        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-        CVodeSetNonlinearSolver(mem, NLS);
-    }
-    double t = t0;
-    run.result.ok = true;
-    while (t < tf) {
-        double target = run.fixed_interval() ? run.next_report_time() : tf;
-        int flag = CVode(mem, target, y, &t, run.fixed_interval() ? CV_NORMAL : CV_ONE_STEP);
-        long steps = 0;
-        CVodeGetNumSteps(mem, &steps);
-        run.result.steps = static_cast<int>(steps);
-        if (flag < 0) {
-            const bool step_limit = flag == CV_TOO_MUCH_WORK;
-            std::string why = step_limit ? "reached maximum_number_of_integrator_steps (" +
-                                               std::to_string(options.max_steps) + ")"
-                                         : "CVODE flag " + std::to_string(flag);
-            if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
-            run.fail(t, why, step_limit);
-            break;
-        }
-        if (run.fixed_interval()) ++run.report_index;
-        run.record(t, N_VGetArrayPointer(y));
-    }
-    long nfe = 0;
-    CVodeGetNumRhsEvals(mem, &nfe);
-    run.result.derivative_evaluations = nfe;
-    CVodeFree(&mem);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (NLS) SUNNonlinSolFree(NLS);
-    N_VDestroy(y);
-    SUNContext_Free(&ctx);
 }
 
 // Warnings about the controls, one per kind, naming the inputs; --strict turns the missing
@@ -434,11 +204,19 @@ void check_missing_controls(const ForwardOptions &options, const ControlExcitati
     warnings.push_back(text);
 }
 
+void warn_of_clamped_controls(const ForwardOptions &options, const ControlExcitations &controls,
+                              const Plant &plant, std::vector<std::string> &warnings) {
+    std::vector<std::string> clamped = controls.clamped(plant);
+    if (!clamped.empty())
+        warnings.push_back(options.controls_file + ": excitations outside [0, 1] " +
+                           "clamped for " + first_names(clamped, 6));
+}
+
 }  // namespace
 
 const std::vector<std::string> &forward_integrators() {
-    static const std::vector<std::string> names{"rk-merson", "rk-feldberg", "rk3", "cvode-bdf",
-                                                "cvode-adams"};
+    static const std::vector<std::string> names{"rk-merson", "rk-feldberg", "rk3",
+                                                "cvode-bdf", "cvode-adams", "simbody-rk-merson"};
     return names;
 }
 
@@ -486,6 +264,10 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (options.load.strict && !options.setup_warnings.empty())
         throw Error(options.setup_warnings.front() + " (strict: an error, not a warning)");
     for (const std::string &w : options.setup_warnings) warn(result, w);
+    // The controls file is read on a second thread while the model loads (it needs no model);
+    // its errors surface where it is used, after the model's.
+    std::future<ControlSource> control_source;
+    if (!options.controls_file.empty()) control_source = read_in_background(options.controls_file);
     ModelSpec spec = read_model_file(options.model_file, options.load.strict);
     auto plant = Plant::build(spec, options.load);
     for (const std::string &w : plant->warnings()) warn(result, w);  // the reader's among them
@@ -500,8 +282,9 @@ ForwardResult run_forward(const ForwardOptions &options) {
     if (!massless.empty()) throw Error("forward: " + options.model_file + ": " + massless);
 
     std::unique_ptr<ControlExcitations> controls;
-    if (!options.controls_file.empty()) {
-        controls = std::make_unique<ControlExcitations>(options.controls_file, *plant);
+    if (control_source.valid()) {
+        controls = std::make_unique<ControlExcitations>(options.controls_file, control_source.get(),
+                                                        *plant);
         check_missing_controls(options, *controls, *plant, result.warnings);
     }
     std::vector<double> u(plant->num_inputs(), 0.0);
@@ -513,8 +296,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
     }
     // Like OpenSim's assembly at initSystem: start on the constraint manifold (a model's
     // default pose may miss its own constraints slightly; leg6dof9musc's coupler by 2e-8 rad).
-    const double constraint_tolerance =
-        options.constraint_tolerance > 0 ? options.constraint_tolerance : options.tolerance / 10;
+    const double constraint_tolerance = forward::constraint_tolerance_of(options);
     if (plant->num_constraints() > 0 &&
         instance.project(t0, x.data(), std::min(constraint_tolerance, 1e-10)) != Status::Ok)
         throw Error("forward: the initial state cannot be put on the constraints: " +
@@ -545,10 +327,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
     run.record(t0, x.data());
 
     const auto integration_start = Clock::now();
-    if (options.integrator.rfind("cvode", 0) == 0)
-        integrate_cvode(run, instance, controls.get(), x);
-    else
-        integrate_simbody(run, state);
+    forward::integrate(run, instance, controls.get(), x, state);
     result.integration_seconds =
         std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
@@ -558,12 +337,7 @@ ForwardResult run_forward(const ForwardOptions &options) {
                       options.precision);
     }
     progress.finish();
-    if (controls) {
-        std::vector<std::string> clamped = controls->clamped(*plant);
-        if (!clamped.empty())
-            result.warnings.push_back(options.controls_file + ": excitations outside [0, 1] " +
-                                      "clamped for " + first_names(clamped, 6));
-    }
+    if (controls) warn_of_clamped_controls(options, *controls, *plant, result.warnings);
     if (result.ok) {
         std::error_code ec;
         std::filesystem::rename(result.partial_path, result.states_path, ec);
