@@ -170,7 +170,10 @@ target_compile_options(sinew_cli_options PRIVATE ${SINEW_WARNINGS})
 set_target_properties(sinew_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(sinew_commands MODULE ${SINEW_CLI_SOURCES})
 set_target_properties(sinew_commands PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} INSTALL_RPATH "$ORIGIN/..")
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+  # It needs only system libraries, so no runpath: CMake pads an empty build-tree runpath with
+  # colons for the install's, and an empty entry makes the loader search the working directory.
+  SKIP_BUILD_RPATH ON)
 target_link_libraries(sinew_commands PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial sinew_core
   sinew_cli_options)
 target_compile_options(sinew_commands PRIVATE ${SINEW_WARNINGS})
