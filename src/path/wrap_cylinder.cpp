@@ -25,6 +25,22 @@ const Vec3 kAxisDir(0, 0, 1);
 // fixed; so the horizontal parts of both angles' vectors, and where the line p-w passes the
 // generator, are computed once per piece count and only the heights move. The arithmetic is
 // the same, operation for operation, as evaluating the full vectors every step.
+// OpenSim's test |acos a - acos b| <= 0.1 degree, for cosines a and b. The arc cosine's slope
+// is at least 1, and at most 1 / sqrt(1 - m^2) between a and b (m the larger of |a|, |b|), so
+// |a - b| decides the test where it exceeds the threshold, and |a - b| / sqrt(1 - m^2) where it
+// stays below the threshold by far more than the arc cosines' rounding; only the cases in
+// between take the arc cosines.
+bool within_threshold_angle(double a, double b) {
+    constexpr double threshold = 0.1 * kPi / 180.0;
+    const double m = std::max(std::fabs(a), std::fabs(b));
+    if (m <= 1.0) {
+        const double gap = std::fabs(a - b);
+        if (gap > threshold) return false;
+        if (m < 1.0 && gap < threshold * (1.0 - 1e-9) * std::sqrt(1.0 - m * m)) return true;
+    }
+    return !(std::fabs(std::acos(a) - std::acos(b)) > threshold);
+}
+
 struct RefinedTangent {
     Vec3 p;
     double rx = 0, ry = 0;
@@ -54,12 +70,7 @@ struct RefinedTangent {
         const double z_out = wz - rz;
         const double mag_out = std::sqrt(h_out + z_out * z_out);
         const double cos_out = mag_out == 0.0 ? 0.0 : z_out / mag_out;
-        const double threshold = 0.1 * kPi / 180.0;
-        // |acos a - acos b| >= |a - b|: the arc cosines are needed only near the threshold.
-        const bool clearly_off = std::fabs(cos_in) <= 1.0 && std::fabs(cos_out) <= 1.0 &&
-                                 std::fabs(cos_in - cos_out) > threshold;
-        if (!clearly_off && !(std::fabs(std::acos(cos_in) - std::acos(cos_out)) > threshold))
-            return false;
+        if (within_threshold_angle(cos_in, cos_out)) return false;
         // The generator's point nearest the line p-w: where the line's horizontal projection
         // passes closest to the generator's foot.
         const double dz = wz - p[2];
