@@ -78,11 +78,6 @@ double closest_point_start(const Vec3 &ax, const Vec3 &p) {
     return std::max(ax[0], std::max(ax[1], ax[2])) * p.norm();
 }
 
-bool on_a_coordinate_plane(const Vec3 &p) {
-    return std::fabs(p[0]) <= kRoundoff || std::fabs(p[1]) <= kRoundoff ||
-           std::fabs(p[2]) <= kRoundoff;
-}
-
 Vec3 nearest_on_ellipsoid(const Vec3 &ax, const Vec3 &p, int plane) {
     if (plane < 0) {
         double narrowest = kInf;
@@ -115,28 +110,6 @@ Vec3 nearest_on_ellipsoid(const Vec3 &ax, const Vec3 &p, int plane) {
         return q;
     }
     return nearest_off_planes(ax, p);
-}
-
-bool closest_normal(const double a2[3], const Vec3 &p, double &t, Vec3 &normal) {
-    const double a2u2 = a2[0] * p[0] * p[0], b2v2 = a2[1] * p[1] * p[1], c2w2 = a2[2] * p[2] * p[2];
-    const double least = std::min(a2[0], std::min(a2[1], a2[2]));
-    bool converged = false;
-    double previous = 0.0;  // the last step's size
-    for (int i = 0; i < 40 && !converged; ++i) {
-        const MultiplierPolynomial poly(a2, t);
-        const double fp = poly.slope_of(a2u2, b2v2, c2w2);
-        if (fp == 0.0) return false;
-        const double step = poly.f_of(a2u2, b2v2, c2w2) / fp;
-        t -= step;
-        const double size = std::fabs(step), scale = std::fabs(t) + least;
-        converged =
-            size <= 1e-9 * scale ||
-            (size <= 1e-3 * previous && size * size * size <= 1e-16 * scale * previous * previous);
-        previous = size;
-    }
-    if (!converged || !(t + least > 0.0)) return false;
-    const double P = t + a2[0], Q = t + a2[1], R = t + a2[2];
-    return unit_or_zero(Vec3(p[0] * Q * R, p[1] * P * R, p[2] * P * Q), normal) > 0.0;
 }
 
 }  // namespace sinew::path::internal

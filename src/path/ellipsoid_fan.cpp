@@ -103,8 +103,9 @@ template <int n>
 struct FanNodeSet {
     double node[n + 1];  // positions on the chord, 0..1
     double sum[n + 1];   // the 298 samples' sum of each node's Lagrange basis polynomial
-    // The Chebyshev coefficients of degree n - 3 .. n from the node values: c = tail . g.
-    double tail[kFanTailTerms][n + 1];
+    // The Chebyshev coefficients of degree n - 3 .. n from the node values: c_r = sum_i
+    // tail[i][r] g_i (node-major, so that one pass over the nodes serves all four).
+    double tail[n + 1][kFanTailTerms];
 };
 
 struct FanQuadrature {
@@ -155,7 +156,7 @@ void make_node_set(FanNodeSet<n> &set) {
     for (int r = 0; r < kFanTailTerms; ++r) {
         const int k = n - kFanTailTerms + 1 + r;
         for (int i = 0; i <= n; ++i)
-            set.tail[r][i] = (2.0 / n) * ((i == 0 || i == n) ? 0.5 : 1.0) *
+            set.tail[i][r] = (2.0 / n) * ((i == 0 || i == n) ? 0.5 : 1.0) *
                              std::cos(kPi * static_cast<double>(k) * i / n);
     }
 }
@@ -188,12 +189,17 @@ const FanQuadrature &fan_quadrature() {
 // g[stride * i]).
 template <int n>
 double fan_tail(const FanNodeSet<n> &set, const Vec3 *g, int stride) {
-    double largest = 0.0;
-    for (int r = 0; r < kFanTailTerms; ++r) {
-        Vec3 c(0, 0, 0);
-        for (int i = 0; i <= n; ++i) c += set.tail[r][i] * g[stride * i];
-        largest = std::max(largest, c.norm());
+    // Each coefficient's sum runs over the nodes in order, as one dot product per coefficient
+    // would; the four are accumulated side by side, each node's direction loaded once.
+    double c[3][kFanTailTerms] = {};
+    for (int i = 0; i <= n; ++i) {
+        const Vec3 &gi = g[stride * i];
+        for (int k = 0; k < 3; ++k)
+            for (int r = 0; r < kFanTailTerms; ++r) c[k][r] += set.tail[i][r] * gi[k];
     }
+    double largest = 0.0;
+    for (int r = 0; r < kFanTailTerms; ++r)
+        largest = std::max(largest, Vec3(c[0][r], c[1][r], c[2][r]).norm());
     return largest;
 }
 

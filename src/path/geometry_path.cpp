@@ -286,11 +286,16 @@ bool GeometryPath::best_wrapped_segment(int w, int start, int end, bool recall, 
     const Transform &X_WG = out.wrap_from_ground_[w];
     bool found = false;
     double least_increase = std::numeric_limits<double>::infinity();
+    // Each node in the wrap's frame once: a segment's second end is the next one's first.
+    Vec3 last_pb(0, 0, 0);
+    int last_pb_node = -1;
     for (int a = start; a < end; ++a) {
         const PathNode &na = nodes[a], &nb = nodes[a + 1];
         if (same_wrap_object(na, nb)) continue;  // an arc of another wrap on this object
-        const Vec3 pa = X_WG * na.position;
+        const Vec3 pa = last_pb_node == a ? last_pb : X_WG * na.position;
         const Vec3 pb = X_WG * nb.position;
+        last_pb = pb;
+        last_pb_node = a + 1;
         WrapSegmentResult r;
         const WrapStatus st = wrap_recalled(w, pa, pb, recall, out, r);
         status = static_cast<int>(st);
