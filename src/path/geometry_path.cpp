@@ -421,7 +421,7 @@ void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &o
         if (!is_active(p, q)) continue;
         PathNode n;
         n.body = p.body;
-        n.location_in_body = point_location(i, q);
+        n.location_in_body = p.type == PathPointType::Moving ? point_location(i, q) : p.location;
         n.position = X_GB[p.body] * n.location_in_body;
         n.path_point = i;
         nodes.push_back(n);
