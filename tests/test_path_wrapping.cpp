@@ -844,3 +844,44 @@ TEST(PathWrapping, CylinderEarlyDecisionsMatchTheFullComputation) {
 }
 
 }  // namespace
+
+// The cylinder refinement's tangency test decides without arc cosines where a bound settles it;
+// it must answer as OpenSim's test as written before (the cosines' difference where it exceeds
+// 0.1 degree, else the arc cosines' difference), for cosine pairs spread over [-1, 1] with
+// gaps around the threshold, near +-1, just outside [-1, 1], and NaN.
+TEST(PathWrapping, CylinderTangencyTestMatchesTheArcCosines) {
+    const double threshold = 0.1 * M_PI / 180.0;
+    auto reference = [&](double a, double b) {
+        const bool clearly_off =
+            std::fabs(a) <= 1.0 && std::fabs(b) <= 1.0 && std::fabs(a - b) > threshold;
+        return !clearly_off && !(std::fabs(std::acos(a) - std::acos(b)) > threshold);
+    };
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    int compared = 0, within = 0, near_threshold = 0;
+    for (int k = 0; k < 400000; ++k) {
+        double a = 2.0 * unit(rng) - 1.0;
+        if (k % 4 == 1) a = std::copysign(1.0 - std::pow(10.0, -12.0 * unit(rng)), a);
+        // b at an angle from a's of 0 to 2 thresholds (a fifth of them within 1e-6 of it).
+        const double scale = k % 5 == 0 ? 1.0 + 1e-6 * (2.0 * unit(rng) - 1.0) : 2.0 * unit(rng);
+        const double angle = std::acos(a) + (k % 2 ? 1.0 : -1.0) * scale * threshold;
+        double b = std::cos(angle);
+        if (k % 97 == 0) b = std::copysign(1.0 + 1e-15 * unit(rng), b);
+        if (k % 1009 == 0) b = std::numeric_limits<double>::quiet_NaN();
+        const bool expected = reference(a, b);
+        ASSERT_EQ(sinew::path::detail::cylinder_tangency_within(a, b), expected)
+            << "cosines " << a << " " << b;
+        ASSERT_EQ(sinew::path::detail::cylinder_tangency_within(b, a), reference(b, a))
+            << "cosines " << b << " " << a;
+        compared += 2;
+        within += expected;
+        if (std::fabs(std::fabs(std::acos(a) - std::acos(b)) - threshold) < 1e-9) ++near_threshold;
+    }
+    std::printf(
+        "cylinder tangency test: %d pairs compared, %d within, %d within 1e-9 rad of the "
+        "threshold\n",
+        compared, within, near_threshold);
+    EXPECT_GT(within, compared / 10);
+    EXPECT_LT(within, compared * 9 / 10);
+    EXPECT_GT(near_threshold, 100);
+}

@@ -6,6 +6,28 @@
 #include "path/wrap_kinds.h"
 #include "path/wrap_math.h"
 
+namespace sinew::path {
+namespace detail {
+
+// OpenSim's test |acos a - acos b| <= 0.1 degree, for cosines a and b. The arc cosine's slope
+// is at least 1, and at most 1 / sqrt(1 - m^2) between a and b (m the larger of |a|, |b|), so
+// |a - b| decides the test where it exceeds the threshold, and |a - b| / sqrt(1 - m^2) where it
+// stays below the threshold by far more than the arc cosines' rounding; only the cases in
+// between take the arc cosines.
+bool cylinder_tangency_within(double a, double b) {
+    constexpr double threshold = 0.1 * kPi / 180.0;
+    const double m = std::max(std::fabs(a), std::fabs(b));
+    if (m <= 1.0) {
+        const double gap = std::fabs(a - b);
+        if (gap > threshold) return false;
+        if (m < 1.0 && gap < threshold * (1.0 - 1e-9) * std::sqrt(1.0 - m * m)) return true;
+    }
+    return !(std::fabs(std::acos(a) - std::acos(b)) > threshold);
+}
+
+}  // namespace detail
+}  // namespace sinew::path
+
 namespace sinew::path::internal {
 
 namespace {
@@ -25,22 +47,6 @@ const Vec3 kAxisDir(0, 0, 1);
 // fixed; so the horizontal parts of both angles' vectors, and where the line p-w passes the
 // generator, are computed once per piece count and only the heights move. The arithmetic is
 // the same, operation for operation, as evaluating the full vectors every step.
-// OpenSim's test |acos a - acos b| <= 0.1 degree, for cosines a and b. The arc cosine's slope
-// is at least 1, and at most 1 / sqrt(1 - m^2) between a and b (m the larger of |a|, |b|), so
-// |a - b| decides the test where it exceeds the threshold, and |a - b| / sqrt(1 - m^2) where it
-// stays below the threshold by far more than the arc cosines' rounding; only the cases in
-// between take the arc cosines.
-bool within_threshold_angle(double a, double b) {
-    constexpr double threshold = 0.1 * kPi / 180.0;
-    const double m = std::max(std::fabs(a), std::fabs(b));
-    if (m <= 1.0) {
-        const double gap = std::fabs(a - b);
-        if (gap > threshold) return false;
-        if (m < 1.0 && gap < threshold * (1.0 - 1e-9) * std::sqrt(1.0 - m * m)) return true;
-    }
-    return !(std::fabs(std::acos(a) - std::acos(b)) > threshold);
-}
-
 struct RefinedTangent {
     Vec3 p;
     double rx = 0, ry = 0;
@@ -70,7 +76,7 @@ struct RefinedTangent {
         const double z_out = wz - rz;
         const double mag_out = std::sqrt(h_out + z_out * z_out);
         const double cos_out = mag_out == 0.0 ? 0.0 : z_out / mag_out;
-        if (within_threshold_angle(cos_in, cos_out)) return false;
+        if (detail::cylinder_tangency_within(cos_in, cos_out)) return false;
         // The generator's point nearest the line p-w: where the line's horizontal projection
         // passes closest to the generator's foot.
         const double dz = wz - p[2];

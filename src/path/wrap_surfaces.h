@@ -75,6 +75,13 @@ WrapStatus wrap_cylinder_unscreened(const WrapSurface &cylinder, const SimTK::Ve
                                     const SimTK::Vec3 &p2, bool refine, bool exact_geodesic,
                                     WrapSegmentResult &out);
 
+// OpenSim's test that the cylinder's refined path meets its surface tangentially: the angles
+// whose cosines are a and b (the segment to the tangent point and the helix's first piece,
+// against the axis) within 0.1 degree, |acos a - acos b| <= 0.1 deg, decided without arc cosines
+// where a bound settles it and with them otherwise; the same answer as the arc cosines' for
+// every a and b. Exposed for tests.
+bool cylinder_tangency_within(double a, double b);
+
 // The sum, over the 298 samples r1 + (j / 300) r12 (j = 1..298) of a chord inside the
 // ellipsoid with these semi-axes (centred at the origin), of the unit vectors to the samples'
 // closest surface points: the ellipsoid "hybrid" method's fan, by interpolation. Returns false
