@@ -333,8 +333,8 @@ void GeometryPath::insert_tangent_points(int w, const WrapSegmentResult &best, i
     t1.wrap = t2.wrap = w;
     t1.arc_to_next = true;
     t1.arc_length = best.arc_length;
-    out.nodes.insert(out.nodes.begin() + at, t2);
-    out.nodes.insert(out.nodes.begin() + at, t1);
+    const PathNode pair[2] = {t1, t2};  // one shift of the nodes after them (within capacity)
+    out.nodes.insert(out.nodes.begin() + at, pair, pair + 2);
 }
 
 namespace {
@@ -398,9 +398,13 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     double last_length = std::numeric_limits<double>::infinity();
     for (int pass = 0; pass < max_passes; ++pass) {
         if (!wrap_pass(order, recall, out)) return;
-        const double length = path_length(out.nodes);
-        if (std::fabs(length - last_length) < options_.pass_tolerance) break;
-        last_length = length;
+        // The length only decides whether another pass follows (the first pass never stops
+        // here: the last length is infinite), so the last pass allowed does not need it.
+        if (pass + 1 < max_passes) {
+            const double length = path_length(out.nodes);
+            if (std::fabs(length - last_length) < options_.pass_tolerance) break;
+            last_length = length;
+        }
 
         // If the first wrap did not wrap and the second failed because an end was inside
         // it, OpenSim swaps the first two and tries again.
