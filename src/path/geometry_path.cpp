@@ -286,11 +286,16 @@ bool GeometryPath::best_wrapped_segment(int w, int start, int end, bool recall, 
     const Transform &X_WG = out.wrap_from_ground_[w];
     bool found = false;
     double least_increase = std::numeric_limits<double>::infinity();
+    // Each node in the wrap's frame once: a segment's second end is the next one's first.
+    Vec3 last_pb(0, 0, 0);
+    int last_pb_node = -1;
     for (int a = start; a < end; ++a) {
         const PathNode &na = nodes[a], &nb = nodes[a + 1];
         if (same_wrap_object(na, nb)) continue;  // an arc of another wrap on this object
-        const Vec3 pa = X_WG * na.position;
+        const Vec3 pa = last_pb_node == a ? last_pb : X_WG * na.position;
         const Vec3 pb = X_WG * nb.position;
+        last_pb = pb;
+        last_pb_node = a + 1;
         WrapSegmentResult r;
         const WrapStatus st = wrap_recalled(w, pa, pb, recall, out, r);
         status = static_cast<int>(st);
@@ -328,8 +333,8 @@ void GeometryPath::insert_tangent_points(int w, const WrapSegmentResult &best, i
     t1.wrap = t2.wrap = w;
     t1.arc_to_next = true;
     t1.arc_length = best.arc_length;
-    out.nodes.insert(out.nodes.begin() + at, t2);
-    out.nodes.insert(out.nodes.begin() + at, t1);
+    const PathNode pair[2] = {t1, t2};  // one shift of the nodes after them (within capacity)
+    out.nodes.insert(out.nodes.begin() + at, pair, pair + 2);
 }
 
 namespace {
@@ -393,9 +398,13 @@ void GeometryPath::apply_wraps(const Transform *X_GB, PathResult &out) const {
     double last_length = std::numeric_limits<double>::infinity();
     for (int pass = 0; pass < max_passes; ++pass) {
         if (!wrap_pass(order, recall, out)) return;
-        const double length = path_length(out.nodes);
-        if (std::fabs(length - last_length) < options_.pass_tolerance) break;
-        last_length = length;
+        // The length only decides whether another pass follows (the first pass never stops
+        // here: the last length is infinite), so the last pass allowed does not need it.
+        if (pass + 1 < max_passes) {
+            const double length = path_length(out.nodes);
+            if (std::fabs(length - last_length) < options_.pass_tolerance) break;
+            last_length = length;
+        }
 
         // If the first wrap did not wrap and the second failed because an end was inside
         // it, OpenSim swaps the first two and tries again.
@@ -416,7 +425,7 @@ void GeometryPath::compute(const Transform *X_GB, const double *q, PathResult &o
         if (!is_active(p, q)) continue;
         PathNode n;
         n.body = p.body;
-        n.location_in_body = point_location(i, q);
+        n.location_in_body = p.type == PathPointType::Moving ? point_location(i, q) : p.location;
         n.position = X_GB[p.body] * n.location_in_body;
         n.path_point = i;
         nodes.push_back(n);
