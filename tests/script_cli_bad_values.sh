@@ -54,8 +54,26 @@ expect 2 "sinew demo: unknown option --bogus" demo pole --bogus
 # Values that pass each flag's own range but not together: exit 1, named.
 expect 1 "final_time (--final-time) = 0.5: must be after initial_time (1" \
   "${fwd[@]}" --initial-time 1 --final-time 0.5
-expect 1 "minimum_integrator_step_size (--min-step) = 0.5: must be > 0 and at most the maximum" \
+expect 1 "minimum_integrator_step_size (--min-step) = 0.5 is above maximum_integrator_step_size (--max-step) = 0.1" \
   "${fwd[@]}" --max-step 0.1 --min-step 0.5
+expect 1 "report interval (--report-interval) = 1e-09: must be 0 (every step) or at least 1e-06 (at most 1e+06 rows)" \
+  "${fwd[@]}" --report-interval 1e-9
+expect 2 "--fixed-step: only with --solver ode4" demo pole --fixed-step 0.002 --no-plots --out "$out"
+# A model that fails to load is reported at once, whatever the controls path is (here a pipe
+# nobody writes to: it is not read beside the model, as a regular file is).
+mkfifo "$out/pipe.xml"
+printf '<bad' > "$out/bad.osim"
+if timeout 30 "$SINEW_BIN" forward --model "$out/bad.osim" --controls "$out/pipe.xml" --quiet \
+    > /dev/null 2> "$out/stderr.txt" || [ $? -ne 124 ]; then
+  if grep -qF "bad.osim:1: not a readable XML document" "$out/stderr.txt"; then
+    passed=$((passed + 1))
+  else
+    echo "FAILED: a bad model with a pipe for controls:"; sed 's/^/    /' "$out/stderr.txt"
+    failed=$((failed + 1))
+  fi
+else
+  echo "FAILED: a bad model with a pipe for controls waited for the pipe"; failed=$((failed + 1))
+fi
 expect 2 "--pose needs 2 values (coordinates in model order), got 3" static-opt "$model" --pose 1,2,3
 expect 2 "--pose: 'x' is not a finite number" static-opt "$model" --pose 1,x
 # A misspelled column in an initial states file: one warning naming it, the run goes on.

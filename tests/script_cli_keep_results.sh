@@ -29,6 +29,15 @@ rows=$(awk '/^time/ { f = 1; next } f' "$out/arm_states.partial.sto" | wc -l)
 # A good run afterwards takes the name again and leaves no partial file behind.
 "$SINEW_BIN" forward --model "$models/arm26.osim" --final-time 0.05 --results-dir "$out" --name arm --quiet
 [ ! -e "$out/arm_states.partial.sto" ] || fail "forward: a good run left the partial file"
+# The same with --mot: the failed run's motion is its own partial file.
+"$SINEW_BIN" forward --model "$models/arm26.osim" --final-time 0.2 --results-dir "$out" --name arm --mot --quiet
+cp "$out/arm_coordinates.mot" "$out/good.mot"
+must_fail "$SINEW_BIN" forward --model "$models/arm26.osim" --final-time 0.2 --max-steps 5 \
+  --results-dir "$out" --name arm --mot --quiet
+cmp "$out/arm_coordinates.mot" "$out/good.mot" || fail "forward: a failed run replaced the good .mot"
+[ -s "$out/arm_coordinates.partial.mot" ] || fail "forward: no partial .mot"
+"$SINEW_BIN" forward --model "$models/arm26.osim" --final-time 0.05 --results-dir "$out" --name arm --mot --quiet
+[ ! -e "$out/arm_coordinates.partial.mot" ] || fail "forward: a good run left the partial .mot"
 
 # simulate: a good run, then one whose minimum step the model cannot meet.
 preset=(--preset arm26-open-loop --model "$models/arm26.osim" --controls "$models/arm26_flexion_controls.xml" --tf 0.2)

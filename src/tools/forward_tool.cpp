@@ -27,6 +27,9 @@ using forward::first_names;
 using forward::Progress;
 using forward::Run;
 
+// The most rows a --report-interval may ask for (every row is kept in memory for the result).
+constexpr double kMaxReportRows = 1e6;
+
 // A controls file as read, before it is matched to a plant's inputs: a ControlSet XML, or a
 // controls table (.sto/.mot, columns named after the inputs). Needs no model, so run_forward
 // reads it while the model loads.
@@ -59,13 +62,18 @@ ControlSource read_control_source(const std::string &path) {
     return source;
 }
 
-// The controls file read on a second thread; in this thread, when used, if none can be started.
+// The controls file read on a second thread. Anything but a regular file (a missing path, a
+// pipe) is read in this thread when used, as it is when no thread can be started: a failing
+// model load then never waits for that read to end.
 std::future<ControlSource> read_in_background(const std::string &path) {
-    try {
-        return std::async(std::launch::async, read_control_source, path);
-    } catch (const std::system_error &) {
-        return std::async(std::launch::deferred, read_control_source, path);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(path, ec)) {
+        try {
+            return std::async(std::launch::async, read_control_source, path);
+        } catch (const std::system_error &) {
+        }
     }
+    return std::async(std::launch::deferred, read_control_source, path);
 }
 
 // Excitations as functions of time, one per input, from a controls file (ControlSource).
@@ -234,16 +242,27 @@ void validate_forward_options(const ForwardOptions &o) {
     if (!std::isfinite(o.max_step) || !(o.max_step > 0))
         fail(range_error("maximum_integrator_step_size", "--max-step", o.max_step,
                          "> 0 and finite"));
-    if (!std::isfinite(o.min_step) || !(o.min_step > 0) || o.min_step > o.max_step)
-        fail(range_error("minimum_integrator_step_size", "--min-step", o.min_step,
-                         "> 0 and at most the maximum step size"));
+    if (!std::isfinite(o.min_step) || !(o.min_step > 0))
+        fail(range_error("minimum_integrator_step_size", "--min-step", o.min_step, "> 0"));
+    if (o.min_step > o.max_step)
+        fail("minimum_integrator_step_size (--min-step) = " + iotext::format_general(o.min_step, 6) +
+             " is above maximum_integrator_step_size (--max-step) = " +
+             iotext::format_general(o.max_step, 6));
     if (o.max_steps < 1)
         fail(range_error("maximum_number_of_integrator_steps", "--max-steps", o.max_steps, ">= 1"));
     if (o.precision != kRoundTripPrecision && (o.precision < 1 || o.precision > 20))
         fail(range_error("output_precision", "--precision", o.precision, "from 1 to 20"));
-    if (!std::isfinite(o.report_interval) || o.report_interval < 0)
+    // At most kMaxReportRows rows, each well above the spacing of doubles at these times.
+    const double shortest_interval =
+        std::max((o.final_time - o.initial_time) / kMaxReportRows,
+                 1e-12 * std::max(std::abs(o.initial_time), std::abs(o.final_time)));
+    if (!std::isfinite(o.report_interval) || o.report_interval < 0 ||
+        (o.report_interval > 0 && o.report_interval < shortest_interval))
         fail(range_error("report interval", "--report-interval", o.report_interval,
-                         ">= 0 (0: every step)"));
+                         ("0 (every step) or at least " +
+                          iotext::format_general(shortest_interval, 6) + " (at most " +
+                          iotext::format_general(kMaxReportRows, 6) + " rows)")
+                             .c_str()));
     const auto &known = forward_integrators();
     if (std::find(known.begin(), known.end(), o.integrator) == known.end()) {
         std::string list;
@@ -332,7 +351,14 @@ ForwardResult run_forward(const ForwardOptions &options) {
         std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
     if (options.write_mot) {
-        result.mot_path = options.results_directory + "/" + name + "_coordinates.mot";
+        // A failed run's motion goes beside its partial states, sparing an earlier .mot; a
+        // good run removes a failed one's.
+        const std::string stem = options.results_directory + "/" + name + "_coordinates";
+        result.mot_path = stem + (result.ok ? ".mot" : ".partial.mot");
+        if (result.ok) {
+            std::error_code ignored;
+            std::filesystem::remove(stem + ".partial.mot", ignored);
+        }
         write_storage(result.mot_path, coordinates_motion(*plant, result.states),
                       options.precision);
     }

@@ -50,8 +50,9 @@ std::vector<Option> pole_run_options() {
         option("solver", Kind::Text, "NAME",
                "ode45, ode15s (CVODE BDF), ode113, ode23s, ode23tb, ode4", "ode45"),
         option("reltol", Kind::Number, "R", "relative tolerance", "1e-3", 0, true, 1),
-        // At least 10 us: shorter steps would run for hours, not fail.
-        option("fixed-step", Kind::Number, "H", "ode4's step (s)", "duration / 50", 1e-5),
+        // At least 10 us: that is already 1e5 steps a simulated second, seconds of CPU each.
+        option("fixed-step", Kind::Number, "H", "ode4's step (s); only with --solver ode4",
+               "duration / 50", 1e-5),
         choice("controller", {"lqr", "pid", "off", "on"},
                "lqr: state feedback with the muscle states; pid: the paper's PID cascade; off: "
                "the static-optimisation excitations alone (the pole falls); on: the default",
@@ -104,7 +105,12 @@ void apply_pole_run_options(const cli::Args &a, PoleDemoOptions &o, std::string 
         }
     }
     o.solver.reltol = a.number("reltol", o.solver.reltol);
-    o.solver.fixed_step = a.number("fixed-step", o.solver.fixed_step);
+    if (a.has("fixed-step")) {
+        if (o.solver.kind != SolverKind::Rk4)
+            throw cli::UsageError("--fixed-step: only with --solver ode4 (the variable-step "
+                                  "solvers choose their steps)");
+        o.solver.fixed_step = a.number("fixed-step", o.solver.fixed_step);
+    }
     if (const std::string *c = a.text("controller"); c && *c != "on")
         o.controller = parse_pole_controller(*c);
     if (const std::string *h = a.text("hand-loop")) o.hand_loop = *h == "on";
@@ -261,9 +267,12 @@ int plot_single_run(const std::string &p, const std::string &model, const PoleSe
 }
 
 void print_run_header(const PoleDemoOptions &o, const std::string &seeds) {
-    std::printf("pole demo: %g s, %s, pushes +-%g N every %g s, %s reltol %g, controller %s\n",
+    const bool fixed = o.solver.kind == SolverKind::Rk4;
+    const double step = o.solver.fixed_step > 0 ? o.solver.fixed_step : o.duration / 50;
+    std::printf("pole demo: %g s, %s, pushes +-%g N every %g s, %s %s %g, controller %s\n",
                 o.duration, seeds.c_str(), o.amplitude, o.period, solver_kind_name(o.solver.kind),
-                o.solver.reltol, pole_controller_name(o.controller));
+                fixed ? "step" : "reltol", fixed ? step : o.solver.reltol,
+                pole_controller_name(o.controller));
 }
 
 int single_run(const PoleDemoOptions &o, const PoleSetup &setup, const std::string &model,

@@ -443,7 +443,8 @@ std::string pole_description(const PoleDemoOptions &o, const PoleSetup &setup) {
     d += "name pole_balance\n";
     d += "time 0 " + num(o.duration) + "\n";
     d += std::string("solver ") + solver_kind_name(o.solver.kind) +
-         " reltol=" + num(o.solver.reltol) + "\n";
+         " reltol=" + num(o.solver.reltol) +
+         (o.solver.fixed_step > 0 ? " fixed_step=" + num(o.solver.fixed_step) : "") + "\n";
     d += "# the push: horizontal, at the pole's centre of mass, a new value every period\n";
     d += "block disturbance random lo=" + num(-o.amplitude) + " hi=" + num(o.amplitude) +
          " period=" + num(o.period) + " seed=" + std::to_string(o.seed) + "\n";
