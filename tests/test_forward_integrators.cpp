@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "io/compare.h"
 #include "test_support.h"
@@ -125,6 +127,40 @@ TEST(ForwardIntegrators, EveryIntegratorNameRunsWithReportInterval) {
         EXPECT_NEAR(r.states.rows.back()[0], 0.2, 1e-12) << integrator;
         EXPECT_GT(r.derivative_evaluations, 0) << integrator;
     }
+}
+
+// --max-steps bounds the whole run of the pipeline's integrators in both reporting modes: the
+// run stops after that many steps with the step-limit failure and keeps what it reached.
+TEST(ForwardIntegrators, PipelineIntegratorsStopAtTheStepLimit) {
+    const int limit = 5;
+    const std::vector<std::string> integrators = {"rk-merson", "cvode-bdf", "cvode-adams"};
+    int checked = 0;
+    for (const std::string &integrator : integrators) {
+        for (double interval : {0.0, 0.01}) {
+            ForwardOptions o;
+            o.model_file = test::source_path("models/arm26.osim");
+            o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
+            o.results_directory = test::scratch_dir("forward_integrators");
+            o.name = "limit_" + integrator;
+            o.quiet = true;
+            o.final_time = 0.2;
+            o.report_interval = interval;
+            o.max_steps = limit;
+            o.integrator = integrator;
+            ForwardResult r = run_forward(o);
+            const std::string what = integrator + " interval " + std::to_string(interval);
+            EXPECT_FALSE(r.ok) << what;
+            EXPECT_NE(r.message.find("reached maximum_number_of_integrator_steps (5)"),
+                      std::string::npos)
+                << what << ": " << r.message;
+            EXPECT_EQ(r.steps, limit) << what;
+            EXPECT_FALSE(r.partial_path.empty()) << what;
+            ASSERT_FALSE(r.states.rows.empty()) << what;
+            EXPECT_LT(r.states.rows.back()[0], 0.2) << what;
+            ++checked;
+        }
+    }
+    EXPECT_EQ(checked, 6);
 }
 
 }  // namespace

@@ -300,7 +300,6 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
     // default is not imposed as a floor here; any other value is.
     if (options.min_step != kDefaultMinStep) CVodeSetMinStep(mem, options.min_step);
-    CVodeSetMaxNumSteps(mem, options.max_steps);
     CVodeSetStopTime(mem, tf);
     if (bdf) {
         A = SUNDenseMatrix(n, n, ctx);
@@ -314,17 +313,27 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     }
     double t = t0;
     run.result.ok = true;
+    const std::string step_limit_text =
+        "reached maximum_number_of_integrator_steps (" + std::to_string(options.max_steps) + ")";
     while (t < tf) {
         double target = run.fixed_interval() ? run.next_report_time() : tf;
+        // CVODE's step limit counts the steps of one CVode call: the run's limit is what is
+        // left of it. A target already passed needs no step (CVODE interpolates).
+        const int steps_left = options.max_steps - run.result.steps;
+        sunrealtype t_reached = t;
+        CVodeGetCurrentTime(mem, &t_reached);
+        if (steps_left <= 0 && (!run.fixed_interval() || t_reached < target)) {
+            run.fail(t_reached, step_limit_text, true);
+            break;
+        }
+        CVodeSetMaxNumSteps(mem, std::max(steps_left, 1));
         int flag = CVode(mem, target, y, &t, run.fixed_interval() ? CV_NORMAL : CV_ONE_STEP);
         long steps = 0;
         CVodeGetNumSteps(mem, &steps);
         run.result.steps = static_cast<int>(steps);
         if (flag < 0) {
             const bool step_limit = flag == CV_TOO_MUCH_WORK;
-            std::string why = step_limit ? "reached maximum_number_of_integrator_steps (" +
-                                               std::to_string(options.max_steps) + ")"
-                                         : "CVODE flag " + std::to_string(flag);
+            std::string why = step_limit ? step_limit_text : "CVODE flag " + std::to_string(flag);
             if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
             run.fail(t, why, step_limit);
             break;
