@@ -163,4 +163,33 @@ TEST(ForwardIntegrators, PipelineIntegratorsStopAtTheStepLimit) {
     EXPECT_EQ(checked, 6);
 }
 
+// CVODE's auto absolute tolerances grow with the states at its internal steps, not at the
+// written rows: the steps taken do not depend on --report-interval, and the end state agrees.
+TEST(ForwardIntegrators, CvodeStepsDoNotDependOnTheReportInterval) {
+    SINEW_REQUIRE_REFERENCE(kSetup, "arm26.osim",
+                            "opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
+    for (const std::string integrator : {"cvode-bdf", "cvode-adams"}) {
+        std::vector<ForwardResult> runs;
+        for (double interval : {0.0, 0.01, 0.1}) {
+            ForwardOptions o = arm26_setup(integrator, "interval_" + integrator);
+            o.report_interval = interval;
+            runs.push_back(run_forward(o));
+            ASSERT_TRUE(runs.back().ok) << integrator << " " << interval << runs.back().message;
+        }
+        const std::vector<double> &end = runs[0].states.rows.back();
+        ASSERT_GT(end.size(), 2u);
+        const double tolerance = 1e-12;  // per state, relative to 1 + |x|
+        for (size_t k = 1; k < runs.size(); ++k) {
+            EXPECT_EQ(runs[k].steps, runs[0].steps) << integrator << " run " << k;
+            const std::vector<double> &other = runs[k].states.rows.back();
+            ASSERT_EQ(other.size(), end.size());
+            for (size_t i = 0; i < end.size(); ++i)
+                EXPECT_NEAR(other[i], end[i], tolerance * (1 + std::fabs(end[i])))
+                    << integrator << " run " << k << " column " << i;
+        }
+        std::printf("%s: %d steps at report intervals 0, 0.01 and 0.1\n", integrator.c_str(),
+                    runs[0].steps);
+    }
+}
+
 }  // namespace

@@ -63,16 +63,18 @@ struct CvodeData {
     const ExcitationProvider *controls;
     std::vector<double> u;  // the inputs at the current t (zeros without controls)
     std::string failure;
-    const AutoTolerances *tolerances = nullptr;
+    AutoTolerances *tolerances = nullptr;
 };
 
 // CVODE's error weights from the live tolerances: sqrt(n) / (reltol |y_i| + atol_i). The
 // sqrt(n) turns CVODE's weighted RMS norm into the Euclidean norm of the scaled errors, so no
-// state may exceed its own tolerance (as the stub host's ode15s, hosts/stub/src/solvers.cpp);
-// a weight function because the auto tolerances grow between steps.
+// state may exceed its own tolerance (as the stub host's ode15s, hosts/stub/src/solvers.cpp).
+// CVODE calls it at the start and after every accepted step: the auto tolerances grow there,
+// from the state of each internal step, whatever rows are written.
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
-    const auto &tol = *static_cast<CvodeData *>(user)->tolerances;
+    auto &tol = *static_cast<CvodeData *>(user)->tolerances;
     const double *yv = N_VGetArrayPointer(y);
+    tol.observe(yv);
     double *w = N_VGetArrayPointer(ewt);
     const auto &atol = tol.atol();
     const double scale = std::sqrt(static_cast<double>(atol.size()));
@@ -315,19 +317,24 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     run.result.ok = true;
     const std::string step_limit_text =
         "reached maximum_number_of_integrator_steps (" + std::to_string(options.max_steps) + ")";
-    while (t < tf) {
-        double target = run.fixed_interval() ? run.next_report_time() : tf;
+    // The first step is one CVODE step towards tf in both modes: CVODE sizes it from the
+    // distance to its target, and the first report time must not shrink it.
+    bool first_step = true;
+    while (t < tf) {  // t: the last row written
+        const bool one_step = !run.fixed_interval() || first_step;
+        const double target = one_step ? tf : run.next_report_time();
         // CVODE's step limit counts the steps of one CVode call: the run's limit is what is
         // left of it. A target already passed needs no step (CVODE interpolates).
         const int steps_left = options.max_steps - run.result.steps;
         sunrealtype t_reached = t;
         CVodeGetCurrentTime(mem, &t_reached);
-        if (steps_left <= 0 && (!run.fixed_interval() || t_reached < target)) {
+        if (steps_left <= 0 && (one_step || t_reached < target)) {
             run.fail(t_reached, step_limit_text, true);
             break;
         }
         CVodeSetMaxNumSteps(mem, std::max(steps_left, 1));
-        int flag = CVode(mem, target, y, &t, run.fixed_interval() ? CV_NORMAL : CV_ONE_STEP);
+        sunrealtype t_returned = t;
+        int flag = CVode(mem, target, y, &t_returned, one_step ? CV_ONE_STEP : CV_NORMAL);
         long steps = 0;
         CVodeGetNumSteps(mem, &steps);
         run.result.steps = static_cast<int>(steps);
@@ -335,12 +342,15 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
             const bool step_limit = flag == CV_TOO_MUCH_WORK;
             std::string why = step_limit ? step_limit_text : "CVODE flag " + std::to_string(flag);
             if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
-            run.fail(t, why, step_limit);
+            run.fail(t_returned, why, step_limit);
             break;
         }
+        const bool row = !(run.fixed_interval() && first_step);
+        first_step = false;
+        if (!row) continue;  // the rows come from the report times' calls
+        t = t_returned;
         if (run.fixed_interval()) ++run.report_index;
         run.record(t, N_VGetArrayPointer(y));
-        tolerances.observe(N_VGetArrayPointer(y));
     }
     // All of them: CVODE's own count leaves out those of its difference-quotient Jacobian.
     run.result.derivative_evaluations = instance.num_derivative_calls() - calls_before;
