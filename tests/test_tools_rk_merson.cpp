@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "tools/rk_merson.h"
 
@@ -17,12 +18,19 @@ namespace {
 class Oscillator : public OdeFunction {
   public:
     double refuse_after = 1e300;
+    long refuse_call = -1;     // refuses this one evaluation (counted from 1)
+    double nan_after = 1e300;  // gives NaN derivatives at t > nan_after
+    long calls = 0;
     bool derivatives(double t, const double *x, double *xdot) override {
+        if (++calls == refuse_call) {
+            message_ = "refused call " + std::to_string(calls);
+            return false;
+        }
         if (t > refuse_after) {
             message_ = "refused at t > " + std::to_string(refuse_after);
             return false;
         }
-        xdot[0] = x[1];
+        xdot[0] = t > nan_after ? std::nan("") : x[1];
         xdot[1] = -x[0];
         return true;
     }
@@ -144,6 +152,50 @@ TEST(RkMerson, FailsWithTheReasonWhenTheModelCannotBeEvaluated) {
     EXPECT_NEAR(rk.state()[0], std::cos(rk.time()), 1e-5);
     EXPECT_NE(rk.failure().find("refused at t > 0.5"), std::string::npos) << rk.failure();
     EXPECT_NE(rk.failure().find("minimum"), std::string::npos) << rk.failure();
+}
+
+// A step whose end point cannot be evaluated is not taken: time, state and step count stay at
+// the last accepted step.
+TEST(RkMerson, KeepsTheLastAcceptedStepWhenTheStepsEndCannotBeEvaluated) {
+    Oscillator f;
+    RkMersonSettings s;
+    s.accuracy = 1e-2;
+    RkMerson rk(f, oscillator_weights(), s);
+    const double x0[2] = {1, 0};
+    ASSERT_TRUE(rk.initialize(0, x0));
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(rk.step(10.0));
+    const double t = rk.time();
+    const std::vector<double> x = rk.state();
+    const int steps = rk.steps();
+    // An accepted attempt takes 4 evaluations; the 5th is the end point's.
+    f.refuse_call = f.calls + 5;
+    ASSERT_FALSE(rk.step(10.0)) << "the end point was evaluated";
+    EXPECT_EQ(rk.time(), t);
+    EXPECT_EQ(rk.state(), x);
+    EXPECT_EQ(rk.steps(), steps);
+    EXPECT_NE(rk.failure().find("end of the step"), std::string::npos) << rk.failure();
+    EXPECT_NE(rk.failure().find("refused call"), std::string::npos) << rk.failure();
+}
+
+// A step whose error estimate is not finite fails, down to the minimum step, rather than being
+// accepted there: the last accepted (finite) state stays current.
+TEST(RkMerson, FailsRatherThanAcceptANonFiniteError) {
+    Oscillator f;
+    f.nan_after = 0.5;
+    RkMersonSettings s;
+    s.accuracy = 1e-6;
+    s.min_step = 1e-6;
+    RkMerson rk(f, oscillator_weights(), s);
+    const double x0[2] = {1, 0};
+    ASSERT_TRUE(rk.initialize(0, x0));
+    bool ok = true;
+    while (ok && rk.time() < 1.0) ok = rk.step(1.0);
+    ASSERT_FALSE(ok) << "a NaN step was accepted";
+    EXPECT_LE(rk.time(), 0.5);
+    EXPECT_GT(rk.time(), 0.4);
+    EXPECT_TRUE(std::isfinite(rk.state()[0]) && std::isfinite(rk.state()[1]));
+    EXPECT_NEAR(rk.state()[0], std::cos(rk.time()), 1e-5);
+    EXPECT_NE(rk.failure().find("not finite"), std::string::npos) << rk.failure();
 }
 
 }  // namespace

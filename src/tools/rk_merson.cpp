@@ -85,9 +85,13 @@ double RkMerson::error_norm() {
         sum[weights_.group[i]] += e * e;
     }
     double norm = 0;
-    for (int g = 0; g < weights_.num_groups; ++g)
-        if (group_size_[g] > 0) norm = std::max(norm, std::sqrt(sum[g] / group_size_[g]));
-    return std::isfinite(norm) ? norm : kInfinity;
+    for (int g = 0; g < weights_.num_groups; ++g) {
+        if (group_size_[g] == 0) continue;
+        const double rms = std::sqrt(sum[g] / group_size_[g]);
+        if (!std::isfinite(rms)) return kInfinity;  // std::max would drop a NaN
+        norm = std::max(norm, rms);
+    }
+    return norm;
 }
 
 bool RkMerson::adjust_step(double error, bool limited) {
@@ -107,7 +111,7 @@ bool RkMerson::adjust_step(double error, bool limited) {
     if (next < h_) next = error <= accuracy ? h_ : std::min(next, hysteresis_low * h_);
     next = std::clamp(next, min_shrink * h_, max_grow * h_);
     next = std::clamp(next, settings_.min_step, settings_.max_step);
-    const bool accepted = next >= h_;
+    const bool accepted = std::isfinite(error) && next >= h_;  // never a NaN step
     h_ = next;
     return accepted;
 }
@@ -142,20 +146,27 @@ bool RkMerson::step(double t_max) {
             converged = f_.project(t1, x_.data());
         if (!converged) error = kInfinity;
         const bool at_min_step = h_ <= settings_.min_step;
-        if (!converged && at_min_step) {
-            failure_ = "the model could not be evaluated in a step of the minimum size (" +
-                       time_text(settings_.min_step) + " s) from t = " + time_text(t0) + ": " +
-                       f_.message();
+        if (!std::isfinite(error) && at_min_step) {
+            failure_ = converged
+                           ? "the error estimate of a step of the minimum size (" +
+                                 time_text(settings_.min_step) + " s) from t = " + time_text(t0) +
+                                 " is not finite (NaN or infinite state)"
+                           : "the model could not be evaluated in a step of the minimum "
+                             "size (" +
+                                 time_text(settings_.min_step) + " s) from t = " + time_text(t0) +
+                                 ": " + f_.message();
             break;
         }
         if (!adjust_step(error, limited)) continue;
-        t_ = t1;
-        ++steps_;
-        if (evaluate(t_, x_.data(), f_now_.data())) return true;
+        if (evaluate(t1, x_.data(), f_now_.data())) {
+            t_ = t1;
+            ++steps_;
+            return true;
+        }
         failure_ =
             "the derivative cannot be evaluated at the end of the step to t = " + time_text(t1) +
             ": " + f_.message();
-        return false;
+        break;
     }
     // Nothing was advanced: the last accepted state stays current.
     t_ = t_prev_;

@@ -45,8 +45,9 @@ class RkMerson {
     // Starts at (t0, x0); false if the derivative cannot be evaluated there.
     bool initialize(double t0, const double *x0);
     // One accepted step, ending no later than t_max. False with failure() set when no step
-    // could be taken (an evaluation failed at the minimum step, or the step's end point could
-    // not be evaluated).
+    // could be taken (an evaluation failed or the error estimate was not finite at the minimum
+    // step, or the step's end point could not be evaluated); the last accepted step stays
+    // current.
     bool step(double t_max);
 
     double time() const { return t_; }
