@@ -192,4 +192,34 @@ TEST(ForwardIntegrators, CvodeStepsDoNotDependOnTheReportInterval) {
     }
 }
 
+// A model without states: SUNDIALS makes no 0 x 0 matrix (CVODE BDF crashed on the null it
+// returned). CVODE refuses it with the reason; rk-merson runs it.
+TEST(ForwardIntegrators, CvodeRefusesAModelWithoutStates) {
+    const std::string model = test::scratch_dir("forward_integrators") + "/no_states.osim";
+    std::FILE *file = std::fopen(model.c_str(), "w");
+    ASSERT_NE(file, nullptr) << model;
+    std::fputs(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument "
+        "Version=\"40000\">\n  <Model name=\"no_states\" />\n</OpenSimDocument>\n",
+        file);
+    std::fclose(file);
+    for (const std::string integrator : {"cvode-bdf", "cvode-adams", "rk-merson"}) {
+        ForwardOptions o;
+        o.model_file = model;
+        o.results_directory = test::scratch_dir("forward_integrators");
+        o.name = "no_states_" + integrator;
+        o.quiet = true;
+        o.final_time = 0.1;
+        o.integrator = integrator;
+        ForwardResult r = run_forward(o);
+        if (integrator == "rk-merson") {
+            EXPECT_TRUE(r.ok) << r.message;
+            continue;
+        }
+        EXPECT_FALSE(r.ok) << integrator;
+        EXPECT_NE(r.message.find("no continuous states"), std::string::npos)
+            << integrator << ": " << r.message;
+    }
+}
+
 }  // namespace

@@ -272,47 +272,99 @@ void integrate_pipeline(Run &run, Instance &instance, const ExcitationProvider *
     run.result.derivative_evaluations = rk.evaluations();
 }
 
+// What integrate_cvode allocates, freed in any case.
+struct CvodeResources {
+    SUNContext ctx = nullptr;
+    N_Vector y = nullptr;
+    void *mem = nullptr;
+    SUNMatrix A = nullptr;
+    SUNLinearSolver LS = nullptr;
+    SUNNonlinearSolver NLS = nullptr;
+    numerics::DenseLu lu;
+    CvodeResources() = default;
+    CvodeResources(const CvodeResources &) = delete;
+    CvodeResources &operator=(const CvodeResources &) = delete;
+    ~CvodeResources() {
+        if (mem) CVodeFree(&mem);
+        if (LS) SUNLinSolFree(LS);
+        if (A) SUNMatDestroy(A);
+        if (NLS) SUNNonlinSolFree(NLS);
+        if (y) N_VDestroy(y);
+        if (ctx) SUNContext_Free(&ctx);
+    }
+};
+
+// Throws sinew::Error naming the SUNDIALS call that failed (with CVODE's message, if any).
+void require(bool ok, const char *call, const CvodeData &data) {
+    if (ok) return;
+    std::string why = std::string(call) + " failed";
+    if (!data.failure.empty()) why += ": " + data.failure;
+    throw Error(why);
+}
+
+// Creates CVODE for the run's options with its vectors, tolerances and solvers, from x at t0.
+void setup_cvode(CvodeResources &r, CvodeData &data, const ForwardOptions &options, int n,
+                 const std::vector<double> &x) {
+    // SUNDIALS makes no 0 x 0 matrix, and CVODE's Adams corrector fails on an empty state.
+    if (n == 0) throw Error("the model has no continuous states for CVODE (rk-merson runs it)");
+    require(SUNContext_Create(nullptr, &r.ctx) == 0 && r.ctx, "SUNContext_Create", data);
+    r.y = N_VNew_Serial(n, r.ctx);
+    require(r.y != nullptr, "N_VNew_Serial", data);
+    numerics::use_small_vector_ops(r.y);  // CVODE's vectors are clones of y: they inherit them
+    for (int i = 0; i < n; ++i) NV_Ith_S(r.y, i) = x[i];
+    const bool bdf = options.integrator == "cvode-bdf";
+    r.mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, r.ctx);
+    require(r.mem != nullptr, "CVodeCreate", data);
+    require(CVodeSetErrHandlerFn(r.mem, cvode_error, &data) == CV_SUCCESS, "CVodeSetErrHandlerFn",
+            data);
+    require(CVodeInit(r.mem, cvode_rhs, options.initial_time, r.y) == CV_SUCCESS, "CVodeInit",
+            data);
+    require(CVodeSetUserData(r.mem, &data) == CV_SUCCESS, "CVodeSetUserData", data);
+    require(CVodeWFtolerances(r.mem, cvode_error_weights) == CV_SUCCESS, "CVodeWFtolerances", data);
+    require(CVodeSetMaxStep(r.mem, options.max_step) == CV_SUCCESS, "CVodeSetMaxStep", data);
+    // CVODE fails outright when its error test fails at the minimum step, and its first steps
+    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
+    // default is not imposed as a floor here; any other value is.
+    if (options.min_step != kDefaultMinStep)
+        require(CVodeSetMinStep(r.mem, options.min_step) == CV_SUCCESS, "CVodeSetMinStep", data);
+    require(CVodeSetStopTime(r.mem, options.final_time) == CV_SUCCESS, "CVodeSetStopTime", data);
+    if (bdf) {
+        r.A = SUNDenseMatrix(n, n, r.ctx);
+        require(r.A != nullptr, "SUNDenseMatrix", data);
+        numerics::use_small_matrix_ops(r.A);
+        r.LS = numerics::make_dense_lu_solver(r.lu, n, r.ctx);
+        require(r.LS != nullptr, "the dense LU solver's creation", data);
+        require(CVodeSetLinearSolver(r.mem, r.LS, r.A) == CV_SUCCESS, "CVodeSetLinearSolver", data);
+        require(CVodeSetNonlinConvCoef(r.mem, std::min(0.1, kCorrectorRelativeError /
+                                                                options.tolerance)) == CV_SUCCESS,
+                "CVodeSetNonlinConvCoef", data);
+    } else {
+        r.NLS = SUNNonlinSol_FixedPoint(r.y, 0, r.ctx);
+        require(r.NLS != nullptr, "SUNNonlinSol_FixedPoint", data);
+        require(CVodeSetNonlinearSolver(r.mem, r.NLS) == CV_SUCCESS, "CVodeSetNonlinearSolver",
+                data);
+    }
+}
+
 void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *controls,
                      const std::vector<double> &x) {
     const ForwardOptions &options = run.options;
     const int n = run.plant.num_states();
     const double t0 = options.initial_time, tf = options.final_time;
-    SUNContext ctx = nullptr;
-    SUNContext_Create(nullptr, &ctx);
-    N_Vector y = N_VNew_Serial(n, ctx);
-    numerics::use_small_vector_ops(y);  // CVODE's vectors are clones of y: they inherit them
-    for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
-    const bool bdf = options.integrator == "cvode-bdf";
-    void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
     CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
     data.failure.reserve(512);
     AutoTolerances tolerances(options.tolerance, x);
     data.tolerances = &tolerances;
-    SUNMatrix A = nullptr;
-    SUNLinearSolver LS = nullptr;
-    SUNNonlinearSolver NLS = nullptr;
-    numerics::DenseLu lu;
-    const long calls_before = instance.num_derivative_calls();
-    CVodeInit(mem, cvode_rhs, t0, y);
-    CVodeSetUserData(mem, &data);
-    CVodeWFtolerances(mem, cvode_error_weights);
-    CVodeSetErrHandlerFn(mem, cvode_error, &data);
-    CVodeSetMaxStep(mem, options.max_step);
-    // CVODE fails outright when its error test fails at the minimum step, and its first steps
-    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
-    // default is not imposed as a floor here; any other value is.
-    if (options.min_step != kDefaultMinStep) CVodeSetMinStep(mem, options.min_step);
-    CVodeSetStopTime(mem, tf);
-    if (bdf) {
-        A = SUNDenseMatrix(n, n, ctx);
-        numerics::use_small_matrix_ops(A);
-        LS = numerics::make_dense_lu_solver(lu, n, ctx);
-        CVodeSetLinearSolver(mem, LS, A);
-        CVodeSetNonlinConvCoef(mem, std::min(0.1, kCorrectorRelativeError / options.tolerance));
-    } else {
-        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-        CVodeSetNonlinearSolver(mem, NLS);
+    CvodeResources r;
+    try {
+        setup_cvode(r, data, options, n, x);
+    } catch (const Error &e) {
+        run.fail(t0, std::string("CVODE cannot start: ") + e.what(), false);
+        return;
     }
+    void *mem = r.mem;
+    N_Vector y = r.y;
+    const long calls_before = instance.num_derivative_calls();
     double t = t0;
     run.result.ok = true;
     const std::string step_limit_text =
@@ -354,12 +406,6 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     }
     // All of them: CVODE's own count leaves out those of its difference-quotient Jacobian.
     run.result.derivative_evaluations = instance.num_derivative_calls() - calls_before;
-    CVodeFree(&mem);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (NLS) SUNNonlinSolFree(NLS);
-    N_VDestroy(y);
-    SUNContext_Free(&ctx);
 }
 
 }  // namespace
