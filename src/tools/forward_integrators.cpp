@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "model/error.h"
+#include "numerics/auto_tolerances.h"
 #include "numerics/small_cvode.h"
 #include "tools/forward_run.h"
 #include "tools/rk_merson.h"
@@ -37,53 +38,25 @@ std::string fastest_states(const Plant &plant, const std::vector<std::vector<dou
     return first_names(names, 3);
 }
 
-// Per-state absolute tolerances as the stub host's ode15s keeps them with abstol "auto"
-// (Simulink's rule): reltol * 1e-3 at first (1e-6 above reltol 1e-3), growing to reltol times
-// the largest |x_i| reached.
-class AutoTolerances {
-  public:
-    AutoTolerances(double reltol, const std::vector<double> &x0)
-        : reltol_(reltol), atol_(x0.size(), reltol <= 1e-3 ? reltol * 1e-3 : 1e-6) {
-        observe(x0.data());
-    }
-    void observe(const double *x) {
-        for (size_t i = 0; i < atol_.size(); ++i)
-            atol_[i] = std::max(atol_[i], reltol_ * std::fabs(x[i]));
-    }
-    double reltol() const { return reltol_; }
-    const std::vector<double> &atol() const { return atol_; }
-
-  private:
-    double reltol_;
-    std::vector<double> atol_;
-};
-
 struct CvodeData {
     Instance *instance;
     const ExcitationProvider *controls;
     std::vector<double> u;  // the inputs at the current t (zeros without controls)
     std::string failure;
-    AutoTolerances *tolerances = nullptr;
+    // Per-state absolute tolerances, the stub host's abstol "auto" (numerics/auto_tolerances.h):
+    // reltol is the run's tolerance.
+    double reltol;
+    std::vector<double> atol;
 };
 
-// CVODE's error weights from the live tolerances: sqrt(n) / (reltol |y_i| + atol_i). The
-// sqrt(n) turns CVODE's weighted RMS norm into the Euclidean norm of the scaled errors, so no
-// state may exceed its own tolerance (as the stub host's ode15s, hosts/stub/src/solvers.cpp).
-// CVODE calls it at the start and after every accepted step: the auto tolerances grow there,
-// from the state of each internal step, whatever rows are written.
+// CVODE's error weights from the live tolerances (numerics::cvode_error_weights, as the stub
+// host's ode15s). CVODE calls it at the start and after every accepted step: the auto
+// tolerances grow there, from the state of each internal step, whatever rows are written.
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
-    auto &tol = *static_cast<CvodeData *>(user)->tolerances;
+    auto &d = *static_cast<CvodeData *>(user);
     const double *yv = N_VGetArrayPointer(y);
-    tol.observe(yv);
-    double *w = N_VGetArrayPointer(ewt);
-    const auto &atol = tol.atol();
-    const double scale = std::sqrt(static_cast<double>(atol.size()));
-    for (size_t i = 0; i < atol.size(); ++i) {
-        const double denom = tol.reltol() * std::fabs(yv[i]) + atol[i];
-        if (!(denom > 0)) return -1;
-        w[i] = scale / denom;
-    }
-    return 0;
+    numerics::grow_auto_abstol(d.reltol, yv, d.atol);
+    return numerics::cvode_error_weights(d.reltol, d.atol, yv, N_VGetArrayPointer(ewt)) ? 0 : -1;
 }
 
 // Newton's corrector in CVODE BDF converges, by CVODE's default, until its error estimate is
@@ -351,10 +324,14 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     const ForwardOptions &options = run.options;
     const int n = run.plant.num_states();
     const double t0 = options.initial_time, tf = options.final_time;
-    CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
+    CvodeData data{&instance,
+                   controls,
+                   std::vector<double>(run.plant.num_inputs(), 0.0),
+                   "",
+                   options.tolerance,
+                   std::vector<double>(n, numerics::initial_auto_abstol(options.tolerance))};
     data.failure.reserve(512);
-    AutoTolerances tolerances(options.tolerance, x);
-    data.tolerances = &tolerances;
+    numerics::grow_auto_abstol(data.reltol, x.data(), data.atol);
     CvodeResources r;
     try {
         setup_cvode(r, data, options, n, x);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "host_error.h"
+#include "numerics/auto_tolerances.h"
 #include "solvers.h"
 
 namespace sinew::stub::detail {
@@ -37,7 +38,7 @@ class Tolerances {
                             " values but the diagram has " + std::to_string(x0.size()) +
                             " continuous states");
         for (size_t i = 0; i < x0.size(); ++i) {
-            double a = auto_ ? absolute_tolerance_auto(reltol_)
+            double a = auto_ ? numerics::initial_auto_abstol(reltol_)
                              : options.abstol[options.abstol.size() == 1 ? 0 : i];
             if (!(a > 0)) throw HostError("solver: abstol must be > 0, got " + time_text(a));
             atol_[i] = a;
@@ -46,16 +47,7 @@ class Tolerances {
     }
     // Grows the auto tolerances with |x|; true if any changed.
     bool observe(const double *x) {
-        if (!scale_) return false;
-        bool changed = false;
-        for (size_t i = 0; i < atol_.size(); ++i) {
-            double a = reltol_ * std::fabs(x[i]);
-            if (a > atol_[i]) {
-                atol_[i] = a;
-                changed = true;
-            }
-        }
-        return changed;
+        return scale_ && numerics::grow_auto_abstol(reltol_, x, atol_);
     }
     double reltol() const { return reltol_; }
     const std::vector<double> &atol() const { return atol_; }

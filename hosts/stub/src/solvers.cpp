@@ -284,30 +284,19 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
 // The relative error to which CVODE BDF's Newton corrector converges at loose tolerances.
 constexpr double kCorrectorRelativeError = 1e-6;
 
-// The error weights from the live tolerances: sqrt(n) / (reltol |y_i| + abstol_i). A weight
-// function instead of CVodeSVtolerances, because SUNDIALS 6 cannot take new tolerance vectors
-// between steps without a reinitialisation, and auto tolerances grow with the states.
-// The sqrt(n): CVODE tests its local error in the weighted RMS norm, sqrt(mean (w_i e_i)^2),
-// which lets one state's error reach sqrt(n) times its tolerance when the others are small;
-// MATLAB's and Simulink's ode15s and ode113 (and ode45 here) test the largest scaled error.
-// With the factor CVODE's norm is the Euclidean norm of the scaled errors, never below their
-// maximum, so no state exceeds its tolerance. On arm26 at reltol 1e-3 (16 states) the plain RMS
-// test let the stiff fiber-length states go unresolved: ode15s ended 6 deg (shoulder) and
-// 15 deg (elbow) RMS from the 1e-10 answer, against 0.1-0.5 deg with the factor, in fewer steps
-// (docs/open_loop.md).
+// The error weights from the live tolerances (numerics::cvode_error_weights: sqrt(n) /
+// (reltol |y_i| + abstol_i), so that no state exceeds its tolerance). A weight function instead
+// of CVodeSVtolerances, because SUNDIALS 6 cannot take new tolerance vectors between steps
+// without a reinitialisation, and auto tolerances grow with the states. On arm26 at reltol
+// 1e-3 (16 states) the plain RMS test (no sqrt(n)) let the stiff fiber-length states go
+// unresolved: ode15s ended 6 deg (shoulder) and 15 deg (elbow) RMS from the 1e-10 answer,
+// against 0.1-0.5 deg with the factor, in fewer steps (docs/open_loop.md).
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
-    auto *d = static_cast<CvodeData *>(user);
-    const double *yv = NV_DATA_S(y);
-    double *w = NV_DATA_S(ewt);
-    const auto &atol = d->tol->atol();
-    const double rtol = d->tol->reltol();
-    const double scale = std::sqrt(static_cast<double>(atol.size()));
-    for (size_t i = 0; i < atol.size(); ++i) {
-        double denom = rtol * std::fabs(yv[i]) + atol[i];
-        if (!(denom > 0)) return -1;
-        w[i] = scale / denom;
-    }
-    return 0;
+    const auto *d = static_cast<CvodeData *>(user);
+    return numerics::cvode_error_weights(d->tol->reltol(), d->tol->atol(), NV_DATA_S(y),
+                                         NV_DATA_S(ewt))
+               ? 0
+               : -1;
 }
 
 void cvode_error_handler(int code, const char *module, const char *function, char *msg,
@@ -475,7 +464,7 @@ const char *solver_kind_name(SolverKind kind) {
 }
 
 double absolute_tolerance_auto(double reltol) {
-    return reltol <= 1e-3 ? reltol * 1e-3 : 1e-6;
+    return numerics::initial_auto_abstol(reltol);
 }
 
 SolveStats solve(OdeSystem &system, double t0, double tf, std::vector<double> &x,
