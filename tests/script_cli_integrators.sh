@@ -31,3 +31,20 @@ for integrator in rk-feldberg rk3 cvode-bdf cvode-adams simbody-rk-merson; do
   done
 done
 echo "6 integrators agree"
+
+# --max-steps bounds the whole run of the pipeline's integrators, every step or at report times:
+# exit 1 with the step-limit failure and a .partial.sto, as rk-merson.
+for integrator in rk-merson cvode-bdf cvode-adams; do
+  for interval in 0 0.01; do
+    name="limit_${integrator}_$interval"
+    if "$SINEW_BIN" forward --model "$models/arm26.osim" --controls "$models/arm26_flexion_controls.xml" \
+      --integrator "$integrator" --report-interval "$interval" --max-steps 5 --results-dir "$out" \
+      --name "$name" --quiet 2> "$out/$name.err"; then
+      fail "$integrator (interval $interval) ran past --max-steps 5 with exit 0"
+    fi
+    grep -q "reached maximum_number_of_integrator_steps (5)" "$out/$name.err" ||
+      fail "$integrator (interval $interval): no step-limit failure: $(cat "$out/$name.err")"
+    [ -s "$out/${name}_states.partial.sto" ] || fail "$integrator (interval $interval): no .partial.sto"
+  done
+done
+echo "rk-merson, cvode-bdf and cvode-adams stop at --max-steps"
