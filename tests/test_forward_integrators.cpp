@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "io/compare.h"
 #include "test_support.h"
@@ -124,6 +126,99 @@ TEST(ForwardIntegrators, EveryIntegratorNameRunsWithReportInterval) {
         ASSERT_EQ(r.states.rows.size(), 21u) << integrator;
         EXPECT_NEAR(r.states.rows.back()[0], 0.2, 1e-12) << integrator;
         EXPECT_GT(r.derivative_evaluations, 0) << integrator;
+    }
+}
+
+// --max-steps bounds the whole run of the pipeline's integrators in both reporting modes: the
+// run stops after that many steps with the step-limit failure and keeps what it reached.
+TEST(ForwardIntegrators, PipelineIntegratorsStopAtTheStepLimit) {
+    const int limit = 5;
+    const std::vector<std::string> integrators = {"rk-merson", "cvode-bdf", "cvode-adams"};
+    int checked = 0;
+    for (const std::string &integrator : integrators) {
+        for (double interval : {0.0, 0.01}) {
+            ForwardOptions o;
+            o.model_file = test::source_path("models/arm26.osim");
+            o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
+            o.results_directory = test::scratch_dir("forward_integrators");
+            o.name = "limit_" + integrator;
+            o.quiet = true;
+            o.final_time = 0.2;
+            o.report_interval = interval;
+            o.max_steps = limit;
+            o.integrator = integrator;
+            ForwardResult r = run_forward(o);
+            const std::string what = integrator + " interval " + std::to_string(interval);
+            EXPECT_FALSE(r.ok) << what;
+            EXPECT_NE(r.message.find("reached maximum_number_of_integrator_steps (5)"),
+                      std::string::npos)
+                << what << ": " << r.message;
+            EXPECT_EQ(r.steps, limit) << what;
+            EXPECT_FALSE(r.partial_path.empty()) << what;
+            ASSERT_FALSE(r.states.rows.empty()) << what;
+            EXPECT_LT(r.states.rows.back()[0], 0.2) << what;
+            ++checked;
+        }
+    }
+    EXPECT_EQ(checked, 6);
+}
+
+// CVODE's auto absolute tolerances grow with the states at its internal steps, not at the
+// written rows: the steps taken do not depend on --report-interval, and the end state agrees.
+TEST(ForwardIntegrators, CvodeStepsDoNotDependOnTheReportInterval) {
+    SINEW_REQUIRE_REFERENCE(kSetup, "arm26.osim",
+                            "opensim-core/HEAD/Forward/arm26_StaticOptimization_controls.xml");
+    for (const std::string integrator : {"cvode-bdf", "cvode-adams"}) {
+        std::vector<ForwardResult> runs;
+        for (double interval : {0.0, 0.01, 0.1}) {
+            ForwardOptions o = arm26_setup(integrator, "interval_" + integrator);
+            o.report_interval = interval;
+            runs.push_back(run_forward(o));
+            ASSERT_TRUE(runs.back().ok) << integrator << " " << interval << runs.back().message;
+        }
+        const std::vector<double> &end = runs[0].states.rows.back();
+        ASSERT_GT(end.size(), 2u);
+        const double tolerance = 1e-12;  // per state, relative to 1 + |x|
+        for (size_t k = 1; k < runs.size(); ++k) {
+            EXPECT_EQ(runs[k].steps, runs[0].steps) << integrator << " run " << k;
+            const std::vector<double> &other = runs[k].states.rows.back();
+            ASSERT_EQ(other.size(), end.size());
+            for (size_t i = 0; i < end.size(); ++i)
+                EXPECT_NEAR(other[i], end[i], tolerance * (1 + std::fabs(end[i])))
+                    << integrator << " run " << k << " column " << i;
+        }
+        std::printf("%s: %d steps at report intervals 0, 0.01 and 0.1\n", integrator.c_str(),
+                    runs[0].steps);
+    }
+}
+
+// A model without states: SUNDIALS makes no 0 x 0 matrix (CVODE BDF crashed on the null it
+// returned). CVODE refuses it with the reason; rk-merson runs it.
+TEST(ForwardIntegrators, CvodeRefusesAModelWithoutStates) {
+    const std::string model = test::scratch_dir("forward_integrators") + "/no_states.osim";
+    std::FILE *file = std::fopen(model.c_str(), "w");
+    ASSERT_NE(file, nullptr) << model;
+    std::fputs(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument "
+        "Version=\"40000\">\n  <Model name=\"no_states\" />\n</OpenSimDocument>\n",
+        file);
+    std::fclose(file);
+    for (const std::string integrator : {"cvode-bdf", "cvode-adams", "rk-merson"}) {
+        ForwardOptions o;
+        o.model_file = model;
+        o.results_directory = test::scratch_dir("forward_integrators");
+        o.name = "no_states_" + integrator;
+        o.quiet = true;
+        o.final_time = 0.1;
+        o.integrator = integrator;
+        ForwardResult r = run_forward(o);
+        if (integrator == "rk-merson") {
+            EXPECT_TRUE(r.ok) << r.message;
+            continue;
+        }
+        EXPECT_FALSE(r.ok) << integrator;
+        EXPECT_NE(r.message.find("no continuous states"), std::string::npos)
+            << integrator << ": " << r.message;
     }
 }
 

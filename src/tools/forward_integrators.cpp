@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "model/error.h"
+#include "numerics/auto_tolerances.h"
 #include "numerics/small_cvode.h"
 #include "tools/forward_run.h"
 #include "tools/rk_merson.h"
@@ -37,51 +38,25 @@ std::string fastest_states(const Plant &plant, const std::vector<std::vector<dou
     return first_names(names, 3);
 }
 
-// Per-state absolute tolerances as the stub host's ode15s keeps them with abstol "auto"
-// (Simulink's rule): reltol * 1e-3 at first (1e-6 above reltol 1e-3), growing to reltol times
-// the largest |x_i| reached.
-class AutoTolerances {
-  public:
-    AutoTolerances(double reltol, const std::vector<double> &x0)
-        : reltol_(reltol), atol_(x0.size(), reltol <= 1e-3 ? reltol * 1e-3 : 1e-6) {
-        observe(x0.data());
-    }
-    void observe(const double *x) {
-        for (size_t i = 0; i < atol_.size(); ++i)
-            atol_[i] = std::max(atol_[i], reltol_ * std::fabs(x[i]));
-    }
-    double reltol() const { return reltol_; }
-    const std::vector<double> &atol() const { return atol_; }
-
-  private:
-    double reltol_;
-    std::vector<double> atol_;
-};
-
 struct CvodeData {
     Instance *instance;
     const ExcitationProvider *controls;
     std::vector<double> u;  // the inputs at the current t (zeros without controls)
     std::string failure;
-    const AutoTolerances *tolerances = nullptr;
+    // Per-state absolute tolerances, the stub host's abstol "auto" (numerics/auto_tolerances.h):
+    // reltol is the run's tolerance.
+    double reltol;
+    std::vector<double> atol;
 };
 
-// CVODE's error weights from the live tolerances: sqrt(n) / (reltol |y_i| + atol_i). The
-// sqrt(n) turns CVODE's weighted RMS norm into the Euclidean norm of the scaled errors, so no
-// state may exceed its own tolerance (as the stub host's ode15s, hosts/stub/src/solvers.cpp);
-// a weight function because the auto tolerances grow between steps.
+// CVODE's error weights from the live tolerances (numerics::cvode_error_weights, as the stub
+// host's ode15s). CVODE calls it at the start and after every accepted step: the auto
+// tolerances grow there, from the state of each internal step, whatever rows are written.
 int cvode_error_weights(N_Vector y, N_Vector ewt, void *user) {
-    const auto &tol = *static_cast<CvodeData *>(user)->tolerances;
+    auto &d = *static_cast<CvodeData *>(user);
     const double *yv = N_VGetArrayPointer(y);
-    double *w = N_VGetArrayPointer(ewt);
-    const auto &atol = tol.atol();
-    const double scale = std::sqrt(static_cast<double>(atol.size()));
-    for (size_t i = 0; i < atol.size(); ++i) {
-        const double denom = tol.reltol() * std::fabs(yv[i]) + atol[i];
-        if (!(denom > 0)) return -1;
-        w[i] = scale / denom;
-    }
-    return 0;
+    numerics::grow_auto_abstol(d.reltol, yv, d.atol);
+    return numerics::cvode_error_weights(d.reltol, d.atol, yv, N_VGetArrayPointer(ewt)) ? 0 : -1;
 }
 
 // Newton's corrector in CVODE BDF converges, by CVODE's default, until its error estimate is
@@ -270,77 +245,144 @@ void integrate_pipeline(Run &run, Instance &instance, const ExcitationProvider *
     run.result.derivative_evaluations = rk.evaluations();
 }
 
+// What integrate_cvode allocates, freed in any case.
+struct CvodeResources {
+    SUNContext ctx = nullptr;
+    N_Vector y = nullptr;
+    void *mem = nullptr;
+    SUNMatrix A = nullptr;
+    SUNLinearSolver LS = nullptr;
+    SUNNonlinearSolver NLS = nullptr;
+    numerics::DenseLu lu;
+    CvodeResources() = default;
+    CvodeResources(const CvodeResources &) = delete;
+    CvodeResources &operator=(const CvodeResources &) = delete;
+    ~CvodeResources() {
+        if (mem) CVodeFree(&mem);
+        if (LS) SUNLinSolFree(LS);
+        if (A) SUNMatDestroy(A);
+        if (NLS) SUNNonlinSolFree(NLS);
+        if (y) N_VDestroy(y);
+        if (ctx) SUNContext_Free(&ctx);
+    }
+};
+
+// Throws sinew::Error naming the SUNDIALS call that failed (with CVODE's message, if any).
+void require(bool ok, const char *call, const CvodeData &data) {
+    if (ok) return;
+    std::string why = std::string(call) + " failed";
+    if (!data.failure.empty()) why += ": " + data.failure;
+    throw Error(why);
+}
+
+// Creates CVODE for the run's options with its vectors, tolerances and solvers, from x at t0.
+void setup_cvode(CvodeResources &r, CvodeData &data, const ForwardOptions &options, int n,
+                 const std::vector<double> &x) {
+    // SUNDIALS makes no 0 x 0 matrix, and CVODE's Adams corrector fails on an empty state.
+    if (n == 0) throw Error("the model has no continuous states for CVODE (rk-merson runs it)");
+    require(SUNContext_Create(nullptr, &r.ctx) == 0 && r.ctx, "SUNContext_Create", data);
+    r.y = N_VNew_Serial(n, r.ctx);
+    require(r.y != nullptr, "N_VNew_Serial", data);
+    numerics::use_small_vector_ops(r.y);  // CVODE's vectors are clones of y: they inherit them
+    for (int i = 0; i < n; ++i) NV_Ith_S(r.y, i) = x[i];
+    const bool bdf = options.integrator == "cvode-bdf";
+    r.mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, r.ctx);
+    require(r.mem != nullptr, "CVodeCreate", data);
+    require(CVodeSetErrHandlerFn(r.mem, cvode_error, &data) == CV_SUCCESS, "CVodeSetErrHandlerFn",
+            data);
+    require(CVodeInit(r.mem, cvode_rhs, options.initial_time, r.y) == CV_SUCCESS, "CVodeInit",
+            data);
+    require(CVodeSetUserData(r.mem, &data) == CV_SUCCESS, "CVodeSetUserData", data);
+    require(CVodeWFtolerances(r.mem, cvode_error_weights) == CV_SUCCESS, "CVodeWFtolerances", data);
+    require(CVodeSetMaxStep(r.mem, options.max_step) == CV_SUCCESS, "CVodeSetMaxStep", data);
+    // CVODE fails outright when its error test fails at the minimum step, and its first steps
+    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
+    // default is not imposed as a floor here; any other value is.
+    if (options.min_step != kDefaultMinStep)
+        require(CVodeSetMinStep(r.mem, options.min_step) == CV_SUCCESS, "CVodeSetMinStep", data);
+    require(CVodeSetStopTime(r.mem, options.final_time) == CV_SUCCESS, "CVodeSetStopTime", data);
+    if (bdf) {
+        r.A = SUNDenseMatrix(n, n, r.ctx);
+        require(r.A != nullptr, "SUNDenseMatrix", data);
+        numerics::use_small_matrix_ops(r.A);
+        r.LS = numerics::make_dense_lu_solver(r.lu, n, r.ctx);
+        require(r.LS != nullptr, "the dense LU solver's creation", data);
+        require(CVodeSetLinearSolver(r.mem, r.LS, r.A) == CV_SUCCESS, "CVodeSetLinearSolver", data);
+        require(CVodeSetNonlinConvCoef(r.mem, std::min(0.1, kCorrectorRelativeError /
+                                                                options.tolerance)) == CV_SUCCESS,
+                "CVodeSetNonlinConvCoef", data);
+    } else {
+        r.NLS = SUNNonlinSol_FixedPoint(r.y, 0, r.ctx);
+        require(r.NLS != nullptr, "SUNNonlinSol_FixedPoint", data);
+        require(CVodeSetNonlinearSolver(r.mem, r.NLS) == CV_SUCCESS, "CVodeSetNonlinearSolver",
+                data);
+    }
+}
+
 void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *controls,
                      const std::vector<double> &x) {
     const ForwardOptions &options = run.options;
     const int n = run.plant.num_states();
     const double t0 = options.initial_time, tf = options.final_time;
-    SUNContext ctx = nullptr;
-    SUNContext_Create(nullptr, &ctx);
-    N_Vector y = N_VNew_Serial(n, ctx);
-    numerics::use_small_vector_ops(y);  // CVODE's vectors are clones of y: they inherit them
-    for (int i = 0; i < n; ++i) NV_Ith_S(y, i) = x[i];
-    const bool bdf = options.integrator == "cvode-bdf";
-    void *mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
-    CvodeData data{&instance, controls, std::vector<double>(run.plant.num_inputs(), 0.0), ""};
+    CvodeData data{&instance,
+                   controls,
+                   std::vector<double>(run.plant.num_inputs(), 0.0),
+                   "",
+                   options.tolerance,
+                   std::vector<double>(n, numerics::initial_auto_abstol(options.tolerance))};
     data.failure.reserve(512);
-    AutoTolerances tolerances(options.tolerance, x);
-    data.tolerances = &tolerances;
-    SUNMatrix A = nullptr;
-    SUNLinearSolver LS = nullptr;
-    SUNNonlinearSolver NLS = nullptr;
-    numerics::DenseLu lu;
-    const long calls_before = instance.num_derivative_calls();
-    CVodeInit(mem, cvode_rhs, t0, y);
-    CVodeSetUserData(mem, &data);
-    CVodeWFtolerances(mem, cvode_error_weights);
-    CVodeSetErrHandlerFn(mem, cvode_error, &data);
-    CVodeSetMaxStep(mem, options.max_step);
-    // CVODE fails outright when its error test fails at the minimum step, and its first steps
-    // at tight tolerances are far below OpenSim's default 1e-8 (meant for Runge-Kutta): that
-    // default is not imposed as a floor here; any other value is.
-    if (options.min_step != kDefaultMinStep) CVodeSetMinStep(mem, options.min_step);
-    CVodeSetMaxNumSteps(mem, options.max_steps);
-    CVodeSetStopTime(mem, tf);
-    if (bdf) {
-        A = SUNDenseMatrix(n, n, ctx);
-        numerics::use_small_matrix_ops(A);
-        LS = numerics::make_dense_lu_solver(lu, n, ctx);
-        CVodeSetLinearSolver(mem, LS, A);
-        CVodeSetNonlinConvCoef(mem, std::min(0.1, kCorrectorRelativeError / options.tolerance));
-    } else {
-        NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-        CVodeSetNonlinearSolver(mem, NLS);
+    numerics::grow_auto_abstol(data.reltol, x.data(), data.atol);
+    CvodeResources r;
+    try {
+        setup_cvode(r, data, options, n, x);
+    } catch (const Error &e) {
+        run.fail(t0, std::string("CVODE cannot start: ") + e.what(), false);
+        return;
     }
+    void *mem = r.mem;
+    N_Vector y = r.y;
+    const long calls_before = instance.num_derivative_calls();
     double t = t0;
     run.result.ok = true;
-    while (t < tf) {
-        double target = run.fixed_interval() ? run.next_report_time() : tf;
-        int flag = CVode(mem, target, y, &t, run.fixed_interval() ? CV_NORMAL : CV_ONE_STEP);
+    const std::string step_limit_text =
+        "reached maximum_number_of_integrator_steps (" + std::to_string(options.max_steps) + ")";
+    // The first step is one CVODE step towards tf in both modes: CVODE sizes it from the
+    // distance to its target, and the first report time must not shrink it.
+    bool first_step = true;
+    while (t < tf) {  // t: the last row written
+        const bool one_step = !run.fixed_interval() || first_step;
+        const double target = one_step ? tf : run.next_report_time();
+        // CVODE's step limit counts the steps of one CVode call: the run's limit is what is
+        // left of it. A target already passed needs no step (CVODE interpolates).
+        const int steps_left = options.max_steps - run.result.steps;
+        sunrealtype t_reached = t;
+        CVodeGetCurrentTime(mem, &t_reached);
+        if (steps_left <= 0 && (one_step || t_reached < target)) {
+            run.fail(t_reached, step_limit_text, true);
+            break;
+        }
+        CVodeSetMaxNumSteps(mem, std::max(steps_left, 1));
+        sunrealtype t_returned = t;
+        int flag = CVode(mem, target, y, &t_returned, one_step ? CV_ONE_STEP : CV_NORMAL);
         long steps = 0;
         CVodeGetNumSteps(mem, &steps);
         run.result.steps = static_cast<int>(steps);
         if (flag < 0) {
             const bool step_limit = flag == CV_TOO_MUCH_WORK;
-            std::string why = step_limit ? "reached maximum_number_of_integrator_steps (" +
-                                               std::to_string(options.max_steps) + ")"
-                                         : "CVODE flag " + std::to_string(flag);
+            std::string why = step_limit ? step_limit_text : "CVODE flag " + std::to_string(flag);
             if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
-            run.fail(t, why, step_limit);
+            run.fail(t_returned, why, step_limit);
             break;
         }
+        const bool row = !(run.fixed_interval() && first_step);
+        first_step = false;
+        if (!row) continue;  // the rows come from the report times' calls
+        t = t_returned;
         if (run.fixed_interval()) ++run.report_index;
         run.record(t, N_VGetArrayPointer(y));
-        tolerances.observe(N_VGetArrayPointer(y));
     }
     // All of them: CVODE's own count leaves out those of its difference-quotient Jacobian.
     run.result.derivative_evaluations = instance.num_derivative_calls() - calls_before;
-    CVodeFree(&mem);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (NLS) SUNNonlinSolFree(NLS);
-    N_VDestroy(y);
-    SUNContext_Free(&ctx);
 }
 
 }  // namespace
