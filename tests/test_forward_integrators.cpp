@@ -129,11 +129,12 @@ TEST(ForwardIntegrators, EveryIntegratorNameRunsWithReportInterval) {
     }
 }
 
-// --max-steps bounds the whole run of the pipeline's integrators in both reporting modes: the
+// --max-steps bounds the whole run of every integrator in both reporting modes: the
 // run stops after that many steps with the step-limit failure and keeps what it reached.
-TEST(ForwardIntegrators, PipelineIntegratorsStopAtTheStepLimit) {
+TEST(ForwardIntegrators, EveryIntegratorStopsAtTheStepLimit) {
     const int limit = 5;
-    const std::vector<std::string> integrators = {"rk-merson", "cvode-bdf", "cvode-adams"};
+    const std::vector<std::string> integrators = {"rk-merson",   "cvode-bdf",         "cvode-adams",
+                                                  "rk-feldberg", "simbody-rk-merson", "rk3"};
     int checked = 0;
     for (const std::string &integrator : integrators) {
         for (double interval : {0.0, 0.01}) {
@@ -160,7 +161,7 @@ TEST(ForwardIntegrators, PipelineIntegratorsStopAtTheStepLimit) {
             ++checked;
         }
     }
-    EXPECT_EQ(checked, 6);
+    EXPECT_EQ(checked, 12);
 }
 
 // CVODE's auto absolute tolerances grow with the states at its internal steps, not at the

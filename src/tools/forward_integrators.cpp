@@ -106,6 +106,18 @@ void integrate_simbody(Run &run, SimTK::State &state) {
         integ->initialize(state);
         while (true) {
             double target = run.fixed_interval() ? run.next_report_time() : options.final_time;
+            if (run.fixed_interval()) {
+                // Simbody's limit counts per stepTo call: hand it what is left of the run's.
+                const int left = options.max_steps - integ->getNumStepsTaken();
+                if (left <= 0) {
+                    run.fail(integ->getState().getTime(),
+                             "reached maximum_number_of_integrator_steps (" +
+                                 std::to_string(options.max_steps) + ")",
+                             true);
+                    break;
+                }
+                integ->setInternalStepLimit(left);
+            }
             auto status = integ->stepTo(target);
             if (status == SimTK::Integrator::StartOfContinuousInterval) continue;
             const SimTK::State &s = integ->getState();

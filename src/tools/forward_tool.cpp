@@ -245,9 +245,10 @@ void validate_forward_options(const ForwardOptions &o) {
     if (!std::isfinite(o.min_step) || !(o.min_step > 0))
         fail(range_error("minimum_integrator_step_size", "--min-step", o.min_step, "> 0"));
     if (o.min_step > o.max_step)
-        fail("minimum_integrator_step_size (--min-step) = " + iotext::format_general(o.min_step, 6) +
-             " is above maximum_integrator_step_size (--max-step) = " +
-             iotext::format_general(o.max_step, 6));
+        fail(
+            "minimum_integrator_step_size (--min-step) = " + iotext::format_general(o.min_step, 6) +
+            " is above maximum_integrator_step_size (--max-step) = " +
+            iotext::format_general(o.max_step, 6));
     if (o.max_steps < 1)
         fail(range_error("maximum_number_of_integrator_steps", "--max-steps", o.max_steps, ">= 1"));
     if (o.precision != kRoundTripPrecision && (o.precision < 1 || o.precision > 20))
@@ -258,11 +259,11 @@ void validate_forward_options(const ForwardOptions &o) {
                  1e-12 * std::max(std::abs(o.initial_time), std::abs(o.final_time)));
     if (!std::isfinite(o.report_interval) || o.report_interval < 0 ||
         (o.report_interval > 0 && o.report_interval < shortest_interval))
-        fail(range_error("report interval", "--report-interval", o.report_interval,
-                         ("0 (every step) or at least " +
-                          iotext::format_general(shortest_interval, 6) + " (at most " +
-                          iotext::format_general(kMaxReportRows, 6) + " rows)")
-                             .c_str()));
+        fail(range_error(
+            "report interval", "--report-interval", o.report_interval,
+            ("0 (every step) or at least " + iotext::format_general(shortest_interval, 6) +
+             " (at most " + iotext::format_general(kMaxReportRows, 6) + " rows)")
+                .c_str()));
     const auto &known = forward_integrators();
     if (std::find(known.begin(), known.end(), o.integrator) == known.end()) {
         std::string list;

@@ -107,8 +107,9 @@ void apply_pole_run_options(const cli::Args &a, PoleDemoOptions &o, std::string 
     o.solver.reltol = a.number("reltol", o.solver.reltol);
     if (a.has("fixed-step")) {
         if (o.solver.kind != SolverKind::Rk4)
-            throw cli::UsageError("--fixed-step: only with --solver ode4 (the variable-step "
-                                  "solvers choose their steps)");
+            throw cli::UsageError(
+                "--fixed-step: only with --solver ode4 (the variable-step "
+                "solvers choose their steps)");
         o.solver.fixed_step = a.number("fixed-step", o.solver.fixed_step);
     }
     if (const std::string *c = a.text("controller"); c && *c != "on")
