@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "io/osim_reader_impl.h"
+#include "io/rotations.h"
 
 namespace sinew::osim {
 
@@ -29,8 +30,9 @@ void Reader::read_constraints(const Element *model, bool new_layout) {
                 attach("socket_line_body", "line_body", "point_on_line", cs.body1, cs.point1);
             attach("socket_follower_body", "follower_body", "point_on_follower", cs.body2,
                    cs.point2);
-            cs.line_direction = rotate(rotation_xyz(lf.placement.xyz_body_rotation),
-                                       opt_vec3(c, "line_direction_vec", {1, 0, 0}));
+            cs.line_direction =
+                rotations::rotate(rotations::from_body_xyz(lf.placement.xyz_body_rotation),
+                                  opt_vec3(c, "line_direction_vec", {1, 0, 0}));
             const auto &d = cs.line_direction;
             if (!(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 0))
                 fail(c, "line_direction_vec must be nonzero");

@@ -4,6 +4,7 @@
 
 #include "io/osim_known_names.h"
 #include "io/osim_reader_impl.h"
+#include "io/rotations.h"
 
 namespace sinew::osim {
 
@@ -33,45 +34,6 @@ std::string resolve_path(const std::string &context, const std::string &path) {
     return out.empty() ? "/" : out;
 }
 
-namespace {
-
-Vec3d angles_xyz(const Mat3 &r) {
-    const double y = std::atan2(r[0][2], std::sqrt(r[0][0] * r[0][0] + r[0][1] * r[0][1]));
-    if (std::sqrt(r[0][0] * r[0][0] + r[0][1] * r[0][1]) < 1e-12) {
-        // Gimbal lock: put all of the remaining rotation on x.
-        return {std::atan2(r[2][1], r[1][1]), y, 0.0};
-    }
-    return {std::atan2(-r[1][2], r[2][2]), y, std::atan2(-r[0][1], r[0][0])};
-}
-
-Mat3 multiply(const Mat3 &a, const Mat3 &b) {
-    Mat3 c{};
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-            for (int k = 0; k < 3; ++k) c[i][j] += a[i][k] * b[k][j];
-    return c;
-}
-
-}  // namespace
-
-Mat3 rotation_xyz(const Vec3d &a) {
-    const double cx = std::cos(a[0]), sx = std::sin(a[0]);
-    const double cy = std::cos(a[1]), sy = std::sin(a[1]);
-    const double cz = std::cos(a[2]), sz = std::sin(a[2]);
-    // Rx(a0) * Ry(a1) * Rz(a2)
-    Mat3 r;
-    r[0] = {cy * cz, -cy * sz, sy};
-    r[1] = {cx * sz + sx * sy * cz, cx * cz - sx * sy * sz, -sx * cy};
-    r[2] = {sx * sz - cx * sy * cz, sx * cz + cx * sy * sz, cx * cy};
-    return r;
-}
-
-Vec3d rotate(const Mat3 &r, const Vec3d &v) {
-    return {r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
-            r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
-            r[2][0] * v[0] + r[2][1] * v[1] + r[2][2] * v[2]};
-}
-
 bool is_identity(const Placement &p) {
     for (int i = 0; i < 3; ++i)
         if (p.translation[i] != 0 || p.xyz_body_rotation[i] != 0) return false;
@@ -81,17 +43,12 @@ bool is_identity(const Placement &p) {
 Placement compose(const Placement &outer, const Placement &inner) {
     if (is_identity(outer)) return inner;
     if (is_identity(inner)) return outer;
-    const Mat3 ro = rotation_xyz(outer.xyz_body_rotation);
-    Placement out;
-    const Vec3d moved = rotate(ro, inner.translation);
-    for (int i = 0; i < 3; ++i) out.translation[i] = outer.translation[i] + moved[i];
-    out.xyz_body_rotation = angles_xyz(multiply(ro, rotation_xyz(inner.xyz_body_rotation)));
-    return out;
+    return rotations::to_placement(
+        rotations::compose(rotations::from_placement(outer), rotations::from_placement(inner)));
 }
 
 Vec3d transform_point(const Placement &p, const Vec3d &v) {
-    const Vec3d r = rotate(rotation_xyz(p.xyz_body_rotation), v);
-    return {p.translation[0] + r[0], p.translation[1] + r[1], p.translation[2] + r[2]};
+    return rotations::transform_point(rotations::from_placement(p), v);
 }
 
 void Reader::register_offset_frame(const Element *f, const std::string &owner_path) {

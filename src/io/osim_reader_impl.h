@@ -48,11 +48,6 @@ std::string last_path_component(const std::string &path);
 // ".." steps; absolute paths (leading '/') ignore the context.
 std::string resolve_path(const std::string &context, const std::string &path);
 
-using Mat3 = std::array<std::array<double, 3>, 3>;
-
-// Body-fixed X-Y-Z angles: Rx(a0) * Ry(a1) * Rz(a2).
-Mat3 rotation_xyz(const Vec3d &a);
-Vec3d rotate(const Mat3 &r, const Vec3d &v);
 bool is_identity(const Placement &p);
 // outer * inner: the placement of a frame given in `outer`'s frame, expressed in outer's base.
 Placement compose(const Placement &outer, const Placement &inner);

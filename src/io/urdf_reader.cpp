@@ -19,14 +19,14 @@
 #include <vector>
 
 #include "io/osim_reader.h"
-#include "io/urdf_math.h"
+#include "io/rotations.h"
 #include "model/error.h"
 
 namespace sinew {
 namespace {
 
 using Element = tinyxml2::XMLElement;
-using namespace urdf_math;
+using namespace rotations;
 
 constexpr double kStandardGravity = 9.80665;
 // OpenSim's Coordinate default range, for joints without limits.

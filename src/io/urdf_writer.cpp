@@ -7,13 +7,13 @@
 #include <sstream>
 
 #include "io/io_text.h"
-#include "io/urdf_math.h"
+#include "io/rotations.h"
 #include "model/error.h"
 
 namespace sinew {
 namespace {
 
-using namespace urdf_math;
+using namespace rotations;
 
 // Shortest text that reads back to the same double.
 std::string num(double v) {

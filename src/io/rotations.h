@@ -1,13 +1,13 @@
-// Small rotation helpers shared by the URDF reader and writer: 3x3 matrices, OpenSim's
-// body-fixed X-Y-Z angles (R = Rx(a) Ry(b) Rz(c)) and URDF's roll-pitch-yaw about fixed axes
-// (R = Rz(yaw) Ry(pitch) Rx(roll)), and rigid placements composed from them.
+// Small rotation helpers shared by the .osim and URDF readers and the URDF writer: 3x3 matrices,
+// OpenSim's body-fixed X-Y-Z angles (R = Rx(a) Ry(b) Rz(c)) and URDF's roll-pitch-yaw about fixed
+// axes (R = Rz(yaw) Ry(pitch) Rx(roll)), and rigid placements composed from them.
 #pragma once
 #include <array>
 #include <cmath>
 
 #include "model/model_spec.h"
 
-namespace sinew::urdf_math {
+namespace sinew::rotations {
 
 using Mat3 = std::array<std::array<double, 3>, 3>;
 
@@ -164,4 +164,4 @@ inline std::array<double, 6> rotate_inertia(const Mat3 &R, const std::array<doub
             0.5 * (J[1][2] + J[2][1])};
 }
 
-}  // namespace sinew::urdf_math
+}  // namespace sinew::rotations
