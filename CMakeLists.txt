@@ -170,12 +170,37 @@ target_compile_options(sinew_cli_options PRIVATE ${SINEW_WARNINGS})
 set_target_properties(sinew_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(sinew_commands MODULE ${SINEW_CLI_SOURCES})
 set_target_properties(sinew_commands PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
-  # It needs only system libraries, so no runpath: CMake pads an empty build-tree runpath with
-  # colons for the install's, and an empty entry makes the loader search the working directory.
-  SKIP_BUILD_RPATH ON)
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(sinew_commands PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial sinew_core
   sinew_cli_options)
+# Its runpath names the directories of the shared libraries it needs that the loader does not
+# search by default (none where Simbody and SUNDIALS are system packages), the same in the
+# build tree and installed: CMake pads a build-tree runpath shorter than the install's with
+# colons, and an empty entry makes the loader search the working directory.
+set(sinew_commands_runpath "")
+foreach(dependency IN LISTS Simbody_LIBRARIES
+                   ITEMS SUNDIALS::cvode SUNDIALS::nvecserial tinyxml2::tinyxml2 urdfdom::urdfdom_model)
+  set(dependency_file "${dependency}")
+  if(TARGET ${dependency})
+    get_target_property(dependency_file ${dependency} LOCATION)
+  endif()
+  if(IS_ABSOLUTE "${dependency_file}")
+    get_filename_component(dependency_dir "${dependency_file}" DIRECTORY)
+    get_filename_component(dependency_dir "${dependency_dir}" REALPATH)
+    if(NOT dependency_dir IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES
+       AND NOT dependency_dir IN_LIST CMAKE_PLATFORM_IMPLICIT_LINK_DIRECTORIES
+       AND NOT dependency_dir IN_LIST sinew_commands_runpath)
+      list(APPEND sinew_commands_runpath "${dependency_dir}")
+    endif()
+  endif()
+endforeach()
+if(sinew_commands_runpath)
+  message(STATUS "sinew_commands runpath: ${sinew_commands_runpath}")
+  set_target_properties(sinew_commands PROPERTIES BUILD_RPATH "${sinew_commands_runpath}"
+    INSTALL_RPATH "${sinew_commands_runpath}" BUILD_RPATH_USE_ORIGIN OFF)
+else()
+  set_target_properties(sinew_commands PROPERTIES SKIP_BUILD_RPATH ON)
+endif()
 target_compile_options(sinew_commands PRIVATE ${SINEW_WARNINGS})
 add_executable(sinew_cli src/launcher/launcher.cpp)
 set_target_properties(sinew_cli PROPERTIES OUTPUT_NAME sinew)
