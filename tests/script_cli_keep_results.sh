@@ -36,6 +36,7 @@ must_fail "$SINEW_BIN" forward --model "$models/arm26.osim" --final-time 0.2 --m
   --results-dir "$out" --name arm --mot --quiet
 cmp "$out/arm_coordinates.mot" "$out/good.mot" || fail "forward: a failed run replaced the good .mot"
 [ -s "$out/arm_coordinates.partial.mot" ] || fail "forward: no partial .mot"
+grep -q "arm_coordinates.partial.mot" "$out/err.txt" || fail "forward: the message names no partial .mot"
 "$SINEW_BIN" forward --model "$models/arm26.osim" --final-time 0.05 --results-dir "$out" --name arm --mot --quiet
 [ ! -e "$out/arm_coordinates.partial.mot" ] || fail "forward: a good run left the partial .mot"
 

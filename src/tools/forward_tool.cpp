@@ -351,18 +351,6 @@ ForwardResult run_forward(const ForwardOptions &options) {
     result.integration_seconds =
         std::chrono::duration<double>(Clock::now() - integration_start).count();
     writer.close();
-    if (options.write_mot) {
-        // A failed run's motion goes beside its partial states, sparing an earlier .mot; a
-        // good run removes a failed one's.
-        const std::string stem = options.results_directory + "/" + name + "_coordinates";
-        result.mot_path = stem + (result.ok ? ".mot" : ".partial.mot");
-        if (result.ok) {
-            std::error_code ignored;
-            std::filesystem::remove(stem + ".partial.mot", ignored);
-        }
-        write_storage(result.mot_path, coordinates_motion(*plant, result.states),
-                      options.precision);
-    }
     progress.finish();
     if (controls) warn_of_clamped_controls(options, *controls, *plant, result.warnings);
     if (result.ok) {
@@ -371,6 +359,21 @@ ForwardResult run_forward(const ForwardOptions &options) {
         if (ec)
             throw Error(result.partial_path + ": could not rename to " + result.states_path + ": " +
                         ec.message());
+    }
+    if (options.write_mot) {
+        // After the states' rename, so that a good .mot never sits beside older states. A
+        // failed run's motion goes beside its partial states, sparing an earlier .mot; a good
+        // run removes a failed one's.
+        const std::string stem = options.results_directory + "/" + name + "_coordinates";
+        result.mot_path = stem + (result.ok ? ".mot" : ".partial.mot");
+        if (result.ok) {
+            std::error_code ignored;
+            std::filesystem::remove(stem + ".partial.mot", ignored);
+        } else {
+            result.message += " (the coordinates in " + result.mot_path + ")";
+        }
+        write_storage(result.mot_path, coordinates_motion(*plant, result.states),
+                      options.precision);
     }
     result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return result;
