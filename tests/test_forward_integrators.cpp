@@ -4,12 +4,16 @@
 // that every integrator name runs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "io/compare.h"
+#include "io/model_reader.h"
+#include "plant/load_options.h"
+#include "plant/plant.h"
 #include "test_support.h"
 #include "tools/forward_tool.h"
 
@@ -25,6 +29,19 @@ ForwardOptions arm26_setup(const std::string &integrator, const std::string &nam
     o.results_directory = test::scratch_dir("forward_integrators");
     o.name = name;
     o.quiet = true;
+    o.integrator = integrator;
+    return o;
+}
+
+// 0.2 s of the bundled arm26 under its flexion controls (no reference data needed).
+ForwardOptions arm26_flexion(const std::string &integrator, const std::string &name) {
+    ForwardOptions o;
+    o.model_file = test::source_path("models/arm26.osim");
+    o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
+    o.results_directory = test::scratch_dir("forward_integrators");
+    o.name = name;
+    o.quiet = true;
+    o.final_time = 0.2;
     o.integrator = integrator;
     return o;
 }
@@ -110,17 +127,53 @@ TEST(ForwardIntegrators, OwnRkMersonAgreesWithSimbodysOnAConstrainedModel) {
                 c.columns.size(), c.rows, tolerance);
 }
 
+// CVODE has no projection of its own: the forward tool puts its states back on the pole's
+// PointOnLineConstraint, so that at every row the wrist stays on its line within the
+// constraint tolerance (1e-6 m at the default 1e-5) and its speed off the line within ten
+// times it, in both reporting modes. Simbody's projection holds the RMS of the constraint's
+// two equations to the tolerance.
+TEST(ForwardIntegrators, CvodeKeepsAConstrainedModelOnItsConstraints) {
+    const auto plant = Plant::build(read_model_file(test::source_path("models/arm26_pole.osim")),
+                                    parse_load_options(""));
+    ASSERT_GT(plant->num_constraints(), 0);
+    SimTK::State state = plant->system().getDefaultState();
+    const double position_tolerance = 1e-6, speed_tolerance = 1e-5;
+    for (const std::string integrator : {"cvode-bdf", "cvode-adams"}) {
+        for (double interval : {0.0, 0.01}) {
+            ForwardOptions o;
+            o.model_file = test::source_path("models/arm26_pole.osim");
+            o.results_directory = test::scratch_dir("forward_integrators");
+            o.name = "pole_" + integrator;
+            o.quiet = true;
+            o.final_time = 1.0;
+            o.report_interval = interval;
+            o.integrator = integrator;
+            ForwardResult r = run_forward(o);
+            const std::string what = integrator + " interval " + std::to_string(interval);
+            ASSERT_TRUE(r.ok) << what << ": " << r.message;
+            ASSERT_GT(r.states.rows.size(), 50u) << what;
+            double position_error = 0, speed_error = 0;
+            for (const auto &row : r.states.rows) {
+                ASSERT_EQ(static_cast<int>(row.size()), plant->num_states() + 1);
+                state.setTime(row[0]);
+                plant->x_to_state(row.data() + 1, state);
+                plant->system().realize(state, SimTK::Stage::Velocity);
+                ASSERT_GT(state.getQErr().size(), 0);
+                position_error = std::max(position_error, state.getQErr().normRMS());
+                speed_error = std::max(speed_error, state.getUErr().normRMS());
+            }
+            EXPECT_LT(position_error, 1.5 * position_tolerance) << what;
+            EXPECT_LT(speed_error, 1.5 * speed_tolerance) << what;
+            std::printf("%s: %d steps, %zu rows, largest constraint errors %.2e m, %.2e m/s\n",
+                        what.c_str(), r.steps, r.states.rows.size(), position_error, speed_error);
+        }
+    }
+}
+
 TEST(ForwardIntegrators, EveryIntegratorNameRunsWithReportInterval) {
     for (const std::string &integrator : forward_integrators()) {
-        ForwardOptions o;
-        o.model_file = test::source_path("models/arm26.osim");
-        o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
-        o.results_directory = test::scratch_dir("forward_integrators");
-        o.name = "every_" + integrator;
-        o.quiet = true;
-        o.final_time = 0.2;
+        ForwardOptions o = arm26_flexion(integrator, "every_" + integrator);
         o.report_interval = 0.01;
-        o.integrator = integrator;
         ForwardResult r = run_forward(o);
         ASSERT_TRUE(r.ok) << integrator << ": " << r.message;
         ASSERT_EQ(r.states.rows.size(), 21u) << integrator;
@@ -138,16 +191,9 @@ TEST(ForwardIntegrators, EveryIntegratorStopsAtTheStepLimit) {
     int checked = 0;
     for (const std::string &integrator : integrators) {
         for (double interval : {0.0, 0.01}) {
-            ForwardOptions o;
-            o.model_file = test::source_path("models/arm26.osim");
-            o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
-            o.results_directory = test::scratch_dir("forward_integrators");
-            o.name = "limit_" + integrator;
-            o.quiet = true;
-            o.final_time = 0.2;
+            ForwardOptions o = arm26_flexion(integrator, "limit_" + integrator);
             o.report_interval = interval;
             o.max_steps = limit;
-            o.integrator = integrator;
             ForwardResult r = run_forward(o);
             const std::string what = integrator + " interval " + std::to_string(interval);
             EXPECT_FALSE(r.ok) << what;

@@ -42,7 +42,9 @@ struct CvodeData {
     Instance *instance;
     const ExcitationProvider *controls;
     std::vector<double> u;  // the inputs at the current t (zeros without controls)
-    std::string failure;
+    // Since the last successful CVode call: the model's last refusal and CVODE's last message.
+    std::string model_failure;
+    std::string cvode_message;
     // Per-state absolute tolerances, the stub host's abstol "auto" (numerics/auto_tolerances.h):
     // reltol is the run's tolerance.
     double reltol;
@@ -72,14 +74,48 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     Status st =
         d->instance->derivatives(t, N_VGetArrayPointer(y), d->u.data(), N_VGetArrayPointer(ydot));
     if (st == Status::Ok || st == Status::Warning) return 0;
-    d->failure = d->instance->message();
+    d->model_failure = d->instance->message();
     return st == Status::Discard ? 1 : -1;  // positive: CVODE retries with a smaller step
 }
 
 // CVODE's own messages go into the failure text rather than straight to stderr.
 void cvode_error(int, const char *, const char *, char *message, void *user) {
     auto *d = static_cast<CvodeData *>(user);
-    if (d->failure.empty()) d->failure = message;
+    d->cvode_message = message;
+}
+
+// CVODE's message for a failed CVode call, and the model's refusal where the model's
+// evaluation is what failed.
+std::string cvode_failure_reason(int flag, const CvodeData &data) {
+    std::string why;
+    if (!data.cvode_message.empty()) why += ": " + data.cvode_message;
+    const bool model_failed = flag == CV_RHSFUNC_FAIL || flag == CV_REPTD_RHSFUNC_ERR ||
+                              flag == CV_UNREC_RHSFUNC_ERR || flag == CV_FIRST_RHSFUNC_ERR ||
+                              flag == CV_CONV_FAILURE;
+    if (model_failed && !data.model_failure.empty()) why += "; the model: " + data.model_failure;
+    return why;
+}
+
+// CVODE has no projection step. At each row the state is put back on the constraint manifold
+// once it is farther off than the constraint tolerance (the speeds: ten times it), to a
+// thousandth of that (as the S-function does at major steps); `moved` says whether y changed,
+// and CVODE must then restart. A restart costs CVODE its order: with the speeds held to the
+// constraint tolerance itself, arm26_pole took 3.9 times the steps (docs/design_notes.md).
+constexpr double kSpeedTrigger = 10;
+bool project_for_cvode(Instance &instance, double t, N_Vector y, double tolerance,
+                       std::vector<double> &projected, bool &moved) {
+    double *yv = N_VGetArrayPointer(y);
+    const size_t n = projected.size();
+    std::copy(yv, yv + n, projected.begin());
+    if (instance.project(t, projected.data(), tolerance, kSpeedTrigger * tolerance) != Status::Ok)
+        return false;
+    moved = !std::equal(projected.begin(), projected.end(), yv);
+    if (!moved) return true;
+    if (instance.project(t, projected.data(), tolerance * 1e-3, kSpeedTrigger * tolerance * 1e-3) !=
+        Status::Ok)
+        return false;
+    std::copy(projected.begin(), projected.end(), yv);
+    return true;
 }
 
 void integrate_simbody(Run &run, SimTK::State &state) {
@@ -283,7 +319,7 @@ struct CvodeResources {
 void require(bool ok, const char *call, const CvodeData &data) {
     if (ok) return;
     std::string why = std::string(call) + " failed";
-    if (!data.failure.empty()) why += ": " + data.failure;
+    if (!data.cvode_message.empty()) why += ": " + data.cvode_message;
     throw Error(why);
 }
 
@@ -340,9 +376,11 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
                    controls,
                    std::vector<double>(run.plant.num_inputs(), 0.0),
                    "",
+                   "",
                    options.tolerance,
                    std::vector<double>(n, numerics::initial_auto_abstol(options.tolerance))};
-    data.failure.reserve(512);
+    data.model_failure.reserve(512);
+    data.cvode_message.reserve(512);
     numerics::grow_auto_abstol(data.reltol, x.data(), data.atol);
     CvodeResources r;
     try {
@@ -361,7 +399,10 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     // The first step is one CVODE step towards tf in both modes: CVODE sizes it from the
     // distance to its target, and the first report time must not shrink it.
     bool first_step = true;
-    while (t < tf) {  // t: the last row written
+    const bool constrained = run.plant.num_constraints() > 0;
+    std::vector<double> projected(constrained ? n : 0);
+    int steps_before_restart = 0;  // CVodeReInit starts CVODE's step count again
+    while (t < tf) {               // t: the last row written
         const bool one_step = !run.fixed_interval() || first_step;
         const double target = one_step ? tf : run.next_report_time();
         // CVODE's step limit counts the steps of one CVode call: the run's limit is what is
@@ -378,18 +419,35 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
         int flag = CVode(mem, target, y, &t_returned, one_step ? CV_ONE_STEP : CV_NORMAL);
         long steps = 0;
         CVodeGetNumSteps(mem, &steps);
-        run.result.steps = static_cast<int>(steps);
+        run.result.steps = steps_before_restart + static_cast<int>(steps);
         if (flag < 0) {
             const bool step_limit = flag == CV_TOO_MUCH_WORK;
             std::string why = step_limit ? step_limit_text : "CVODE flag " + std::to_string(flag);
-            if (!data.failure.empty() && !step_limit) why += ": " + data.failure;
+            if (!step_limit) why += cvode_failure_reason(flag, data);
             run.fail(t_returned, why, step_limit);
             break;
         }
+        data.model_failure.clear();  // refusals CVODE recovered from are no reason
+        data.cvode_message.clear();
         const bool row = !(run.fixed_interval() && first_step);
         first_step = false;
         if (!row) continue;  // the rows come from the report times' calls
         t = t_returned;
+        if (constrained) {
+            bool moved = false;
+            if (!project_for_cvode(instance, t, y, constraint_tolerance_of(options), projected,
+                                   moved)) {
+                run.fail(t, "the constraint projection failed: " + instance.message(), false);
+                break;
+            }
+            if (moved) {  // CVODE goes on from the projected state, its history forgotten
+                steps_before_restart = run.result.steps;
+                if (CVodeReInit(mem, t, y) != CV_SUCCESS) {
+                    run.fail(t, "CVodeReInit failed" + cvode_failure_reason(0, data), false);
+                    break;
+                }
+            }
+        }
         if (run.fixed_interval()) ++run.report_index;
         run.record(t, N_VGetArrayPointer(y));
     }
