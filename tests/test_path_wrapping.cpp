@@ -846,9 +846,9 @@ TEST(PathWrapping, CylinderEarlyDecisionsMatchTheFullComputation) {
 }  // namespace
 
 // The cylinder refinement's tangency test decides without arc cosines where a bound settles it;
-// it must answer as OpenSim's test as written before (the cosines' difference where it exceeds
-// 0.1 degree, else the arc cosines' difference), for cosine pairs spread over [-1, 1] with
-// gaps around the threshold, near +-1, just outside [-1, 1], and NaN.
+// it must answer as the arc-cosine form of OpenSim's test (the cosines' difference where it
+// exceeds 0.1 degree, else the arc cosines' difference), for cosine pairs spread over [-1, 1]
+// with gaps around the threshold, near +-1, just outside [-1, 1], and NaN.
 TEST(PathWrapping, CylinderTangencyTestMatchesTheArcCosines) {
     const double threshold = 0.1 * M_PI / 180.0;
     auto reference = [&](double a, double b) {

@@ -134,24 +134,32 @@ TEST(RkMerson, KeepsToTheMaximumStep) {
     EXPECT_GE(rk.steps(), 20);
 }
 
-TEST(RkMerson, FailsWithTheReasonWhenTheModelCannotBeEvaluated) {
-    Oscillator f;
-    f.refuse_after = 0.5;
+// Steps an RK-Merson (accuracy 1e-6, minimum step 1e-6) on `f`, which goes bad after
+// t = 0.5, towards t = 1 until a step fails. The last accepted state must stay current: finite,
+// on the exact solution, at or just before 0.5. Returns the failure message.
+std::string expect_fails_keeping_the_last_accepted_state(Oscillator &f) {
     RkMersonSettings s;
     s.accuracy = 1e-6;
     s.min_step = 1e-6;
     RkMerson rk(f, oscillator_weights(), s);
     const double x0[2] = {1, 0};
-    ASSERT_TRUE(rk.initialize(0, x0));
+    EXPECT_TRUE(rk.initialize(0, x0));
     bool ok = true;
     while (ok && rk.time() < 1.0) ok = rk.step(1.0);
-    ASSERT_FALSE(ok);
-    // The last accepted state stays current, at or before the refusal.
+    EXPECT_FALSE(ok) << "no step failed";
     EXPECT_LE(rk.time(), 0.5);
     EXPECT_GT(rk.time(), 0.4);
+    EXPECT_TRUE(std::isfinite(rk.state()[0]) && std::isfinite(rk.state()[1]));
     EXPECT_NEAR(rk.state()[0], std::cos(rk.time()), 1e-5);
-    EXPECT_NE(rk.failure().find("refused at t > 0.5"), std::string::npos) << rk.failure();
-    EXPECT_NE(rk.failure().find("minimum"), std::string::npos) << rk.failure();
+    return rk.failure();
+}
+
+TEST(RkMerson, FailsWithTheReasonWhenTheModelCannotBeEvaluated) {
+    Oscillator f;
+    f.refuse_after = 0.5;
+    const std::string failure = expect_fails_keeping_the_last_accepted_state(f);
+    EXPECT_NE(failure.find("refused at t > 0.5"), std::string::npos) << failure;
+    EXPECT_NE(failure.find("minimum"), std::string::npos) << failure;
 }
 
 // A step whose end point cannot be evaluated is not taken: time, state and step count stay at
@@ -182,20 +190,8 @@ TEST(RkMerson, KeepsTheLastAcceptedStepWhenTheStepsEndCannotBeEvaluated) {
 TEST(RkMerson, FailsRatherThanAcceptANonFiniteError) {
     Oscillator f;
     f.nan_after = 0.5;
-    RkMersonSettings s;
-    s.accuracy = 1e-6;
-    s.min_step = 1e-6;
-    RkMerson rk(f, oscillator_weights(), s);
-    const double x0[2] = {1, 0};
-    ASSERT_TRUE(rk.initialize(0, x0));
-    bool ok = true;
-    while (ok && rk.time() < 1.0) ok = rk.step(1.0);
-    ASSERT_FALSE(ok) << "a NaN step was accepted";
-    EXPECT_LE(rk.time(), 0.5);
-    EXPECT_GT(rk.time(), 0.4);
-    EXPECT_TRUE(std::isfinite(rk.state()[0]) && std::isfinite(rk.state()[1]));
-    EXPECT_NEAR(rk.state()[0], std::cos(rk.time()), 1e-5);
-    EXPECT_NE(rk.failure().find("not finite"), std::string::npos) << rk.failure();
+    const std::string failure = expect_fails_keeping_the_last_accepted_state(f);
+    EXPECT_NE(failure.find("not finite"), std::string::npos) << failure;
 }
 
 }  // namespace

@@ -12,8 +12,10 @@
 
 namespace sinew {
 
-// The system the method integrates. Calls return false when the point cannot be evaluated
-// (the step is retried smaller); message() then says why.
+// The system the method integrates. Calls return false when the point cannot be evaluated;
+// message() then says why. A failed stage is retried with a smaller step, down to the minimum
+// (a trial state of a step too long, NaN included, may be what failed); a failure at the end
+// point of an accepted step ends the run, as in Simbody.
 class OdeFunction {
   public:
     virtual ~OdeFunction() = default;
