@@ -11,6 +11,8 @@ dir=$SINEW_BINARY_DIR/test_tmp/script_sweep
 rm -rf "$dir"
 mkdir -p "$dir"
 cd "$dir"
+# The ranks killed below cannot remove their temporary files: keep them in this folder.
+export TMPDIR=$dir
 # Open MPI refuses root unless told; CI runs as root.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 fail() { echo "FAIL: $*"; exit 1; }

@@ -38,3 +38,21 @@ end_of_skips() {
     "$(collection_description)"
   exit 77
 }
+
+# use_system_python_with_libsinew: sets py to the system interpreter, which has Debian's
+# python3-numpy and python3-scipy (a python3 earlier on PATH, pyenv or a venv, may not), and
+# points the python/sinew package at the build's libsinew.so (with the ASan runtime preloaded
+# when the library is sanitized).
+use_system_python_with_libsinew() {
+  py=/usr/bin/python3
+  "$py" -c 'import numpy, scipy' || { echo "need python3-numpy and python3-scipy for $py"; exit 1; }
+  export SINEW_LIBRARY=$SINEW_BINARY_DIR/libsinew.so
+  export SINEW_TEST_TMP=$SINEW_BINARY_DIR/test_tmp
+  [ -f "$SINEW_LIBRARY" ] || { echo "missing $SINEW_LIBRARY"; exit 1; }
+  if [ "${SINEW_SANITIZED:-0}" = 1 ]; then
+    # An ASan-built library inside an uninstrumented interpreter needs the runtime preloaded.
+    LD_PRELOAD=$(gcc -print-file-name=libasan.so)
+    export LD_PRELOAD
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
+  fi
+}

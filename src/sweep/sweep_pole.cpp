@@ -122,31 +122,6 @@ const PoleParameter *find_parameter(const std::string &name) {
     return nullptr;
 }
 
-// A setup that shares the nominal one's controller design (baseline, gains) but loads the
-// simulated arm with other model options (the set: parameters of a run).
-void copy_setup(const stub::PoleSetup &from, stub::PoleSetup &to, const std::string &overrides) {
-    to.model = from.model;
-    to.model_options = from.model_options + (overrides.empty() ? "" : ";" + overrides);
-    to.muscles = from.muscles;
-    to.baseline = from.baseline;
-    to.x0 = from.x0;
-    to.state_names = from.state_names;
-    to.residual = from.residual;
-    to.max_residual = from.max_residual;
-    to.drive = from.drive;
-    to.max_isometric_force = from.max_isometric_force;
-    to.gain_matrix = from.gain_matrix;
-    to.hand_x0 = from.hand_x0;
-    to.reduced_map = from.reduced_map;
-    to.y0 = from.y0;
-    for (int k = 0; k < 3; ++k) {
-        to.line_point[k] = from.line_point[k];
-        to.line_direction[k] = from.line_direction[k];
-    }
-    to.initial_states_file = from.initial_states_file;
-    to.owns_initial_states_file = false;
-}
-
 // Removes a run's scratch tables (PREFIX_states.sto ...) when it goes out of scope, whether
 // the run ended or threw; a failed run's .partial.sto files stay, as its message names them.
 class RunFiles {
@@ -193,8 +168,13 @@ class PoleRunner : public KindRunner {
         PoleDemoOptions o = options(values);
         const stub::PoleSetup &nominal = *setups_.at(o.baseline_floor);
         const std::string overrides = model_overrides(values);
+        // A run with model parameters set keeps the nominal controller design (baseline,
+        // gains) and loads the simulated arm with its options.
         stub::PoleSetup varied;
-        if (!overrides.empty()) copy_setup(nominal, varied, overrides);
+        if (!overrides.empty()) {
+            varied = nominal;
+            varied.model_options += ";" + overrides;
+        }
         const stub::PoleSetup &setup = overrides.empty() ? nominal : varied;
         const bool files = needs_tables_ || !spec_.sto_dir.empty();
         if (files) {

@@ -177,9 +177,8 @@ PoleController parse_pole_controller(const std::string &name) {
     throw HostError("controller '" + name + "': must be one of pid, lqr, off");
 }
 
-PoleSetup::~PoleSetup() {
-    if (owns_initial_states_file && !initial_states_file.empty())
-        std::remove(initial_states_file.c_str());
+TemporaryFile::~TemporaryFile() {
+    std::remove(path.c_str());
 }
 
 namespace {
@@ -262,7 +261,7 @@ void write_pole_initial_states(PoleSetup &setup, const ModelSpec &spec, const st
     st.rows.push_back(row);
     if (!dir.empty()) {
         setup.initial_states_file = dir + "/pole_initial_states.sto";
-        setup.owns_initial_states_file = false;
+        setup.temporary_initial_states.reset();
     } else {
         const char *tmp = std::getenv("TMPDIR");
         std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/sinew_pole_XXXXXX.sto";
@@ -272,7 +271,7 @@ void write_pole_initial_states(PoleSetup &setup, const ModelSpec &spec, const st
         if (fd < 0) throw HostError("pole demo: cannot create a temporary file " + pattern);
         close(fd);
         setup.initial_states_file = buf.data();
-        setup.owns_initial_states_file = true;
+        setup.temporary_initial_states = std::make_shared<TemporaryFile>(buf.data());
     }
     write_storage(setup.initial_states_file, st, kRoundTripPrecision);
 }

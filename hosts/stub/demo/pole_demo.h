@@ -9,7 +9,9 @@
 // added to the static-optimisation baseline, clamped to [0.01, 1].
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "diagram.h"
@@ -55,6 +57,15 @@ PoleController parse_pole_controller(const std::string &name);
 
 // What the diagram is built from, computed once per model: the static-optimisation baseline at
 // the initial pose and the muscle gains.
+// A file removed when the last owner lets go of it.
+struct TemporaryFile {
+    std::string path;
+    explicit TemporaryFile(std::string p) : path(std::move(p)) {}
+    TemporaryFile(const TemporaryFile &) = delete;
+    TemporaryFile &operator=(const TemporaryFile &) = delete;
+    ~TemporaryFile();
+};
+
 struct PoleSetup {
     std::string model;                 // the .osim file
     std::string model_options;         // the S-function's model_options
@@ -80,12 +91,8 @@ struct PoleSetup {
     std::vector<double> reduced_map;
     std::vector<double> y0;
     std::string initial_states_file;  // the x0 written as .sto for the S-function
-    bool owns_initial_states_file = false;
-
-    PoleSetup() = default;
-    PoleSetup(const PoleSetup &) = delete;
-    PoleSetup &operator=(const PoleSetup &) = delete;
-    ~PoleSetup();
+    // Set when initial_states_file is a temporary file: removed with the last copy of the setup.
+    std::shared_ptr<const TemporaryFile> temporary_initial_states;
 };
 
 // Loads the model, runs static optimisation at its default pose, computes the muscle gains and
@@ -144,4 +151,3 @@ std::string pole_description(const PoleDemoOptions &options, const PoleSetup &se
 PoleDemoResult run_pole_demo(const PoleDemoOptions &options, const PoleSetup &setup);
 
 }  // namespace sinew::stub
-
