@@ -178,22 +178,45 @@ target_link_libraries(sinew_commands PRIVATE SUNDIALS::cvode SUNDIALS::nvecseria
 # build tree and installed: CMake pads a build-tree runpath shorter than the install's with
 # colons, and an empty entry makes the loader search the working directory.
 set(sinew_commands_runpath "")
-foreach(dependency IN LISTS Simbody_LIBRARIES
-                   ITEMS SUNDIALS::cvode SUNDIALS::nvecserial tinyxml2::tinyxml2 urdfdom::urdfdom_model)
+set(sinew_system_lib_dirs "")
+foreach(dir IN LISTS CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES CMAKE_PLATFORM_IMPLICIT_LINK_DIRECTORIES)
+  get_filename_component(dir "${dir}" REALPATH)
+  list(APPEND sinew_system_lib_dirs "${dir}")
+endforeach()
+# The dependencies' library files: imported targets by their location, interface targets (such
+# as SUNDIALS::cvode, an alias of SUNDIALS::cvode_shared) through what they link.
+set(sinew_pending ${Simbody_LIBRARIES} SUNDIALS::cvode SUNDIALS::nvecserial tinyxml2::tinyxml2
+  urdfdom::urdfdom_model)
+set(sinew_seen "")
+while(sinew_pending)
+  list(GET sinew_pending 0 dependency)
+  list(REMOVE_AT sinew_pending 0)
+  if(dependency IN_LIST sinew_seen)
+    continue()
+  endif()
+  list(APPEND sinew_seen "${dependency}")
   set(dependency_file "${dependency}")
   if(TARGET ${dependency})
-    get_target_property(dependency_file ${dependency} LOCATION)
+    get_target_property(dependency_type ${dependency} TYPE)
+    set(dependency_file "")
+    if(dependency_type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(linked ${dependency} INTERFACE_LINK_LIBRARIES)
+      if(linked)
+        list(APPEND sinew_pending ${linked})
+      endif()
+    elseif(dependency_type STREQUAL "SHARED_LIBRARY" OR dependency_type STREQUAL "UNKNOWN_LIBRARY")
+      get_target_property(dependency_file ${dependency} LOCATION)
+    endif()
   endif()
-  if(IS_ABSOLUTE "${dependency_file}")
+  if(dependency_file AND IS_ABSOLUTE "${dependency_file}")
     get_filename_component(dependency_dir "${dependency_file}" DIRECTORY)
     get_filename_component(dependency_dir "${dependency_dir}" REALPATH)
-    if(NOT dependency_dir IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES
-       AND NOT dependency_dir IN_LIST CMAKE_PLATFORM_IMPLICIT_LINK_DIRECTORIES
+    if(NOT dependency_dir IN_LIST sinew_system_lib_dirs
        AND NOT dependency_dir IN_LIST sinew_commands_runpath)
       list(APPEND sinew_commands_runpath "${dependency_dir}")
     endif()
   endif()
-endforeach()
+endwhile()
 if(sinew_commands_runpath)
   message(STATUS "sinew_commands runpath: ${sinew_commands_runpath}")
   set_target_properties(sinew_commands PROPERTIES BUILD_RPATH "${sinew_commands_runpath}"

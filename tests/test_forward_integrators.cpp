@@ -33,16 +33,23 @@ ForwardOptions arm26_setup(const std::string &integrator, const std::string &nam
     return o;
 }
 
-// 0.2 s of the bundled arm26 under its flexion controls (no reference data needed).
-ForwardOptions arm26_flexion(const std::string &integrator, const std::string &name) {
+// A quiet run of a bundled model (no reference data needed).
+ForwardOptions bundled_run(const char *model, const std::string &integrator,
+                           const std::string &name, double final_time) {
     ForwardOptions o;
-    o.model_file = test::source_path("models/arm26.osim");
-    o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
+    o.model_file = test::source_path(std::string("models/") + model);
     o.results_directory = test::scratch_dir("forward_integrators");
     o.name = name;
     o.quiet = true;
-    o.final_time = 0.2;
+    o.final_time = final_time;
     o.integrator = integrator;
+    return o;
+}
+
+// 0.2 s of the bundled arm26 under its flexion controls.
+ForwardOptions arm26_flexion(const std::string &integrator, const std::string &name) {
+    ForwardOptions o = bundled_run("arm26.osim", integrator, name, 0.2);
+    o.controls_file = test::source_path("models/arm26_flexion_controls.xml");
     return o;
 }
 
@@ -103,15 +110,9 @@ TEST(ForwardIntegrators, CvodeBdfMeetsOpenSimAccuracyOnArm26) {
 // reach the same motion at a tight tolerance.
 TEST(ForwardIntegrators, OwnRkMersonAgreesWithSimbodysOnAConstrainedModel) {
     auto run = [](const std::string &integrator) {
-        ForwardOptions o;
-        o.model_file = test::source_path("models/arm26_pole.osim");
-        o.results_directory = test::scratch_dir("forward_integrators");
-        o.name = "pole_" + integrator;
-        o.quiet = true;
-        o.final_time = 0.3;
+        ForwardOptions o = bundled_run("arm26_pole.osim", integrator, "pole_" + integrator, 0.3);
         o.tolerance = 1e-8;
         o.report_interval = 0.01;  // the same times in both: no interpolation in the comparison
-        o.integrator = integrator;
         ForwardResult r = run_forward(o);
         EXPECT_TRUE(r.ok) << integrator << ": " << r.message;
         return r;
@@ -140,14 +141,9 @@ TEST(ForwardIntegrators, CvodeKeepsAConstrainedModelOnItsConstraints) {
     const double position_tolerance = 1e-6, speed_tolerance = 1e-5;
     for (const std::string integrator : {"cvode-bdf", "cvode-adams"}) {
         for (double interval : {0.0, 0.01}) {
-            ForwardOptions o;
-            o.model_file = test::source_path("models/arm26_pole.osim");
-            o.results_directory = test::scratch_dir("forward_integrators");
-            o.name = "pole_" + integrator;
-            o.quiet = true;
-            o.final_time = 1.0;
+            ForwardOptions o =
+                bundled_run("arm26_pole.osim", integrator, "pole_" + integrator, 1.0);
             o.report_interval = interval;
-            o.integrator = integrator;
             ForwardResult r = run_forward(o);
             const std::string what = integrator + " interval " + std::to_string(interval);
             ASSERT_TRUE(r.ok) << what << ": " << r.message;
@@ -167,6 +163,24 @@ TEST(ForwardIntegrators, CvodeKeepsAConstrainedModelOnItsConstraints) {
             std::printf("%s: %d steps, %zu rows, largest constraint errors %.2e m, %.2e m/s\n",
                         what.c_str(), r.steps, r.states.rows.size(), position_error, speed_error);
         }
+    }
+}
+
+// The restarts after a projection do not reset the run's step count: --max-steps still stops a
+// constrained CVODE run at that many steps.
+TEST(ForwardIntegrators, CvodeStepLimitCountsAcrossRestarts) {
+    const int limit = 600;  // the run needs about 950; its restarts begin after 300
+    for (double interval : {0.0, 0.01}) {
+        ForwardOptions o = bundled_run("arm26_pole.osim", "cvode-bdf", "pole_limit", 1.0);
+        o.report_interval = interval;
+        o.max_steps = limit;
+        ForwardResult r = run_forward(o);
+        EXPECT_FALSE(r.ok) << interval;
+        EXPECT_EQ(r.steps, limit) << interval;
+        EXPECT_NE(r.message.find("maximum_number_of_integrator_steps"), std::string::npos)
+            << r.message;
+        ASSERT_FALSE(r.states.rows.empty());
+        EXPECT_LT(r.states.rows.back()[0], 1.0);
     }
 }
 

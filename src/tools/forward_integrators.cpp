@@ -89,10 +89,12 @@ void cvode_error(int, const char *, const char *, char *message, void *user) {
 std::string cvode_failure_reason(int flag, const CvodeData &data) {
     std::string why;
     if (!data.cvode_message.empty()) why += ": " + data.cvode_message;
+    // CVODE BDF's difference-quotient Jacobian (CV_LSETUP_FAIL) evaluates the model too.
     const bool model_failed = flag == CV_RHSFUNC_FAIL || flag == CV_REPTD_RHSFUNC_ERR ||
                               flag == CV_UNREC_RHSFUNC_ERR || flag == CV_FIRST_RHSFUNC_ERR ||
-                              flag == CV_CONV_FAILURE;
-    if (model_failed && !data.model_failure.empty()) why += "; the model: " + data.model_failure;
+                              flag == CV_CONV_FAILURE || flag == CV_LSETUP_FAIL;
+    if (model_failed && !data.model_failure.empty())
+        why += "; the model's last refusal: " + data.model_failure;
     return why;
 }
 
@@ -100,7 +102,8 @@ std::string cvode_failure_reason(int flag, const CvodeData &data) {
 // once it is farther off than the constraint tolerance (the speeds: ten times it), to a
 // thousandth of that (as the S-function does at major steps); `moved` says whether y changed,
 // and CVODE must then restart. A restart costs CVODE its order: with the speeds held to the
-// constraint tolerance itself, arm26_pole took 3.9 times the steps (docs/design_notes.md).
+// constraint tolerance itself, arm26_pole took 3.1 times the steps it takes with the factor
+// (docs/design_notes.md item 50).
 constexpr double kSpeedTrigger = 10;
 bool project_for_cvode(Instance &instance, double t, N_Vector y, double tolerance,
                        std::vector<double> &projected, bool &moved) {
@@ -396,8 +399,9 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     run.result.ok = true;
     const std::string step_limit_text =
         "reached maximum_number_of_integrator_steps (" + std::to_string(options.max_steps) + ")";
-    // The first step is one CVODE step towards tf in both modes: CVODE sizes it from the
-    // distance to its target, and the first report time must not shrink it.
+    // The first step (and the first after a restart) is one CVODE step towards tf in both
+    // modes: CVODE sizes it from the distance to its target, and the next report time must not
+    // shrink it.
     bool first_step = true;
     const bool constrained = run.plant.num_constraints() > 0;
     std::vector<double> projected(constrained ? n : 0);
@@ -446,6 +450,7 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
                     run.fail(t, "CVodeReInit failed" + cvode_failure_reason(0, data), false);
                     break;
                 }
+                first_step = true;
             }
         }
         if (run.fixed_interval()) ++run.report_index;
@@ -465,7 +470,8 @@ void Run::fail(double t, const std::string &why, bool step_limit) {
     std::snprintf(last, sizeof last, "%.6g", last_time());
     result.message = "integration failed " + std::string(when) + ": " + why +
                      "; last good state (t = " + last + ") kept with every row before it in " +
-                     result.partial_path;
+                     result.partial_path +
+                     (result.mot_path.empty() ? "" : " (its coordinates in " + result.mot_path + ")");
     std::string fastest = fastest_states(plant, result.states.rows);
     if (!fastest.empty()) result.message += "; fastest-changing states: " + fastest;
     if (step_limit)

@@ -328,6 +328,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
     std::string name = options.name.empty() ? spec.name : options.name;
     result.states_path = options.results_directory + "/" + name + "_states.sto";
     result.partial_path = options.results_directory + "/" + name + "_states.partial.sto";
+    const std::string mot_stem = options.results_directory + "/" + name + "_coordinates";
+    if (options.write_mot) result.mot_path = mot_stem + ".partial.mot";  // named by a failure
     std::vector<std::string> labels{"time"};
     const auto &state_labels =
         options.state_path_names ? plant->state_path_names() : plant->state_names();
@@ -364,13 +366,10 @@ ForwardResult run_forward(const ForwardOptions &options) {
         // After the states' rename, so that a good .mot never sits beside older states. A
         // failed run's motion goes beside its partial states, sparing an earlier .mot; a good
         // run removes a failed one's.
-        const std::string stem = options.results_directory + "/" + name + "_coordinates";
-        result.mot_path = stem + (result.ok ? ".mot" : ".partial.mot");
+        result.mot_path = mot_stem + (result.ok ? ".mot" : ".partial.mot");
         if (result.ok) {
             std::error_code ignored;
-            std::filesystem::remove(stem + ".partial.mot", ignored);
-        } else {
-            result.message += " (the coordinates in " + result.mot_path + ")";
+            std::filesystem::remove(mot_stem + ".partial.mot", ignored);
         }
         write_storage(result.mot_path, coordinates_motion(*plant, result.states),
                       options.precision);

@@ -55,8 +55,6 @@ enum class PoleController { Pid, Lqr, Off };
 const char *pole_controller_name(PoleController c);
 PoleController parse_pole_controller(const std::string &name);
 
-// What the diagram is built from, computed once per model: the static-optimisation baseline at
-// the initial pose and the muscle gains.
 // A file removed when the last owner lets go of it.
 struct TemporaryFile {
     std::string path;
@@ -66,6 +64,8 @@ struct TemporaryFile {
     ~TemporaryFile();
 };
 
+// What the diagram is built from, computed once per model: the static-optimisation baseline at
+// the initial pose and the muscle gains.
 struct PoleSetup {
     std::string model;                 // the .osim file
     std::string model_options;         // the S-function's model_options
