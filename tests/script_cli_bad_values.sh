@@ -109,5 +109,19 @@ expect 1 "minabovemax.xml:7: <minimum_integrator_step_size> of ForwardTool 'mina
 # A flag mends the setup's bad value: the merged options are what is checked.
 expect 0 "" forward "$(setup mended minimum_integrator_step_size 0)" --min-step 1e-6 --quiet
 
+# A results folder that cannot be made, a solver setting refused before any file is opened,
+# an input named in the wrong case.
+touch "$out/afile"
+expect 1 "results folder (--results-dir, <results_directory>) '$out/afile': cannot create the folder" \
+  forward --model "$model" --results-dir "$out/afile" --quiet
+expect 1 "solver: reltol must be > 0, got 0" simulate --preset arm26-open-loop --reltol 0 \
+  --out "$out/reltol0.sto"
+if [ -e "$out/reltol0.partial.sto" ]; then
+  echo "FAILED: a refused solver setting left $out/reltol0.partial.sto"; failed=$((failed + 1))
+fi
+expect 0 "" forward --model "$model" --final-time 0.01 --results-dir "$out" --name point --quiet
+expect 2 "--inputs: the model has no input 'BICLONG' (did you mean BIClong?)" \
+  linearize "$model" --states "$out/point_states.sto" --inputs BICLONG=0.2 -o "$out/lin.txt"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ] && [ "$passed" -ge 15 ]

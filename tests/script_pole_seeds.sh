@@ -36,6 +36,14 @@ single=$(sed -n 's/.*largest |pole angle from vertical|  *\([0-9.]*\) deg.*/\1/p
 row=$(echo "$rows" | awk '$1==53{printf "%.4f", $2}')
 [ -n "$single" ] && [ "$single" = "$row" ] || fail "seed 53: single run $single deg, table $row deg"
 
+# The printed diagram runs again as it is, from another folder, after the demo has ended: the
+# initial states it names are kept under --out.
+"$SINEW_BIN" demo pole --seed 53 --print-diagram --out "$out/printed" > "$out/pole_diagram.txt" ||
+  fail "--print-diagram"
+(cd "$out/printed" && "$SINEW_BIN" simulate "$out/pole_diagram.txt" > "$out/printed_run.txt" 2>&1) ||
+  fail "sinew simulate of the printed diagram: $(tail -2 "$out/printed_run.txt")"
+grep -q "t = 0 .. 1 with ode45" "$out/printed_run.txt" || fail "the printed diagram did not run 1 s"
+
 expect_usage() {
   local want=$1
   shift

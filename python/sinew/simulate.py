@@ -66,12 +66,19 @@ def simulate(model, t_span, controls=None, method="RK45", rtol=1e-6, atol=None, 
     message, as solve_ivp does.
     """
     from scipy.integrate import solve_ivp
+    t0, tf = float(t_span[0]), float(t_span[1])
+    if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
+        raise ValueError(f"t_span must go forward between finite times, got ({t0:g}, {tf:g})")
+    tolerances = {"rtol": rtol, "atol": rtol if atol is None else atol}
+    for name, value in tolerances.items():
+        v = np.asarray(value, dtype=float)
+        if not (np.all(np.isfinite(v)) and np.all(v > 0)):
+            raise ValueError(f"{name} must be positive and finite, got {value!r}")
     own = not isinstance(model, Model)
     if own:
         model = Model(model, options)
     try:
         u = _input_function(model, controls, strict)
-        t0, tf = float(t_span[0]), float(t_span[1])
         with Instance(model) as inst:
             x = inst.initial_states(t0) if x0 is None else np.array(x0, dtype=float)
             if equilibrate:

@@ -600,4 +600,10 @@ void StorageWriter::close() {
     }
 }
 
+void create_results_folder(const std::string &path, const std::string &what) {
+    std::error_code ec;
+    std::filesystem::create_directories(path, ec);
+    if (ec) throw Error(what + " '" + path + "': cannot create the folder: " + ec.message());
+}
+
 }  // namespace sinew

@@ -61,6 +61,10 @@ void write_storage(const std::string &path, const Storage &s,
                    int precision = kOpenSimDefaultPrecision);
 std::string format_storage(const Storage &s, int precision = kOpenSimDefaultPrecision);
 
+// Creates the folder results go to, with its parents, if it is missing. Throws sinew::Error
+// naming the folder and `what` set it (an option or a setup property) when it cannot.
+void create_results_folder(const std::string &path, const std::string &what);
+
 // Replaces s.comments with the SIMM motion header OpenSim writes into *_states_degrees.mot
 // (blank line, "# SIMM Motion File Header:", name, datacolumns, datarows, otherdata 1,
 // range t0 t1) and sets in_degrees; call it after filling the rows.

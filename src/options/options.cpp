@@ -231,6 +231,11 @@ std::string usage(const Command &command) {
 std::string closest(const std::string &word, const std::vector<std::string> &candidates) {
     std::string best;
     std::size_t best_distance = std::string::npos;
+    // Letters compare without case: BICLONG is close to BIClong.
+    auto same = [](char a, char b) {
+        return std::tolower(static_cast<unsigned char>(a)) ==
+               std::tolower(static_cast<unsigned char>(b));
+    };
     for (const auto &c : candidates) {
         // Edit distance counting a swap of neighbours as one edit (optimal string alignment).
         const std::size_t n = word.size(), m = c.size();
@@ -240,8 +245,8 @@ std::string closest(const std::string &word, const std::vector<std::string> &can
         for (std::size_t i = 1; i <= n; ++i)
             for (std::size_t j = 1; j <= m; ++j) {
                 d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
-                                    d[i - 1][j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
-                if (i > 1 && j > 1 && word[i - 1] == c[j - 2] && word[i - 2] == c[j - 1])
+                                    d[i - 1][j - 1] + (same(word[i - 1], c[j - 1]) ? 0 : 1)});
+                if (i > 1 && j > 1 && same(word[i - 1], c[j - 2]) && same(word[i - 2], c[j - 1]))
                     d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
             }
         const std::size_t distance = d[n][m];

@@ -324,7 +324,8 @@ ForwardResult run_forward(const ForwardOptions &options) {
 
     // Rows stream into <name>_states.partial.sto, renamed to <name>_states.sto on success: a
     // failed run never replaces an earlier good result.
-    std::filesystem::create_directories(options.results_directory);
+    create_results_folder(options.results_directory,
+                          "results folder (--results-dir, <results_directory>)");
     std::string name = options.name.empty() ? spec.name : options.name;
     result.states_path = options.results_directory + "/" + name + "_states.sto";
     result.partial_path = options.results_directory + "/" + name + "_states.partial.sto";

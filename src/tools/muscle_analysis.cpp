@@ -170,7 +170,8 @@ MuscleAnalysisResult run_muscle_analysis(const MuscleAnalysisOptions &options,
             throw Error(inst.message());
         append_rows(*plant, inst.state(), t, quantities, result);
     }
-    std::filesystem::create_directories(options.results_directory);
+    create_results_folder(options.results_directory,
+                          "results folder (--results-dir, <results_directory>)");
     for (const auto &[q, s] : result) {
         const std::string path = options.results_directory + "/" + s.name + ".sto";
         write_storage(path, s);

@@ -653,7 +653,8 @@ void write_page(const std::string &output, const std::string &three, const std::
     page = substitute(page, "/*SINEW_ORBIT_CONTROLS*/", script_safe(orbit));
     page = substitute(page, "/*SINEW_DATA*/", j.text());
     fs::path out(output);
-    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    if (out.has_parent_path())
+        create_results_folder(out.parent_path().string(), "viewer page's folder");
     std::ofstream f(output, std::ios::binary);
     if (!f) throw Error(output + ": cannot write the viewer");
     f << page;

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <vector>
 
+#include "io/storage.h"
 #include "model/error.h"
 
 namespace sinew {
@@ -82,7 +83,7 @@ FrameResult write_viewer_frames(const FrameOptions &o) {
     const std::string browser = find_chromium(o.browser);
     if (browser.empty())
         throw Error("--frames needs Chromium (apt-get install chromium, or set SINEW_CHROMIUM)");
-    fs::create_directories(o.directory);
+    create_results_folder(o.directory, "frames folder (--frames)");
     const std::string url = "file://" + fs::absolute(o.html).lexically_normal().string();
     const double span_frames = std::floor((o.t1 - o.t0) * o.fps + 1e-9);
     if (!(span_frames >= 0 && span_frames < 100000))

@@ -356,6 +356,17 @@ class Simulate(unittest.TestCase):
         self.assertLess(rms_rad, np.radians(RMS_LIMIT_DEG))
 
 
+    def test_bad_tolerances_and_time_spans_raise_value_error(self):
+        for kwargs, text in [({"rtol": 0}, "rtol must be positive"),
+                             ({"rtol": float("nan")}, "rtol must be positive"),
+                             ({"atol": -1e-6}, "atol must be positive"),
+                             ({"atol": [1e-6, 0.0]}, "atol must be positive")]:
+            with self.assertRaisesRegex(ValueError, text):
+                sinew.simulate(ARM26, (0.0, 0.01), **kwargs)
+        for span in [(0.0, -1.0), (0.5, 0.5), (0.0, float("inf"))]:
+            with self.assertRaisesRegex(ValueError, "t_span must go forward"):
+                sinew.simulate(ARM26, span)
+
     def test_equilibrate_matches_the_forward_tool_equilibrating(self):
         os.makedirs(TMP, exist_ok=True)
         subprocess.run([SINEW_BIN, "forward", "--model", ARM26, "--controls", FLEXION,

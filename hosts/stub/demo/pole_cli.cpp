@@ -204,7 +204,9 @@ const sinew::cli::Command &demo_command() {
               opt("stop-angle", Kind::Number, "DEG", "end the run once |pole angle| passes DEG",
                   "never", 0, true),
               opt("no-plots", Kind::Flag, "", "skip the PNG plots"),
-              opt("print-diagram", Kind::Flag, "", "print the diagram description and exit")})
+              opt("print-diagram", Kind::Flag, "",
+                  "print the diagram description and exit (its initial states written to "
+                  "OUT/pole_initial_states.sto, which it names)")})
             cmd.options.push_back(o);
         return cmd;
     }();
@@ -287,8 +289,9 @@ int single_run(const PoleDemoOptions &o, const PoleSetup &setup, const std::stri
     for (size_t m = 0; m < setup.drive.size(); ++m)
         std::printf(" %s %.1f", setup.muscles[m].c_str(), setup.drive[m]);
     std::printf("\n");
-    std::printf("  largest |pole angle from vertical|  %.4f deg (paper: 1.19 deg over 1 s)\n",
-                r.max_pole_angle_deg);
+    // The paper's figure is for its 1 s run.
+    std::printf("  largest |pole angle from vertical|  %.4f deg%s\n", r.max_pole_angle_deg,
+                o.duration == 1.0 ? " (paper: 1.19 deg over 1 s)" : "");
     if (r.stopped) std::printf("  %s\n", r.message.c_str());
     if (r.fall_time >= 0) std::printf("  the pole fell: past 30 deg at t = %.3f s\n", r.fall_time);
     std::printf("  largest hand excursion from start   %.4f m\n", r.max_hand_excursion);
@@ -362,13 +365,16 @@ int demo(const sinew::cli::Args &a) {
     const std::string name = a.text("name") ? *a.text("name") : "pole";
     const bool print = a.has("print-diagram"), plots = !a.has("no-plots");
     model = resolve_pole_model(model);
-    if (!print) {
+    {
+        // The printed diagram names its initial states file too: it must outlive the command.
         std::error_code ec;  // in-process, without a shell
         std::filesystem::create_directories(out, ec);
-        if (ec) throw HostError("cannot create " + out + ": " + ec.message());
+        if (ec) throw HostError("--out " + out + ": cannot create the folder: " + ec.message());
     }
     PoleSetup setup;
-    prepare_pole_setup(setup, model, print ? std::string() : out, o.baseline_floor);
+    // Printed, by its absolute path, so that the saved diagram runs from any folder.
+    prepare_pole_setup(setup, model, print ? std::filesystem::absolute(out).string() : out,
+                       o.baseline_floor);
     o.out_dir = print ? std::string() : out;
     o.name = name;
     if (print) {

@@ -179,6 +179,7 @@ Description requested_description(const SimulateRequest &r) {
     for (const auto &kv : r.solver_settings) apply_solver_setting(d.solver, kv.first, kv.second);
     if (r.have_t0) d.t0 = r.t0;
     if (r.have_tf) d.tf = r.tf;
+    check_tolerances(d.solver);  // before the loggers open their files
     return d;
 }
 

@@ -31,8 +31,7 @@ class Tolerances {
           auto_(options.abstol.empty()),
           scale_(options.abstol.empty() && options.auto_scale_abstol),
           atol_(x0.size()) {
-        if (!(reltol_ > 0))
-            throw HostError("solver: reltol must be > 0, got " + time_text(reltol_));
+        check_tolerances(options);
         if (options.abstol.size() > 1 && options.abstol.size() != x0.size())
             throw HostError("solver: abstol has " + std::to_string(options.abstol.size()) +
                             " values but the diagram has " + std::to_string(x0.size()) +
@@ -40,7 +39,6 @@ class Tolerances {
         for (size_t i = 0; i < x0.size(); ++i) {
             double a = auto_ ? numerics::initial_auto_abstol(reltol_)
                              : options.abstol[options.abstol.size() == 1 ? 0 : i];
-            if (!(a > 0)) throw HostError("solver: abstol must be > 0, got " + time_text(a));
             atol_[i] = a;
         }
         observe(x0.data());

@@ -432,6 +432,13 @@ SolveStats solve_cvode(OdeSystem &sys, double t0, double tf, std::vector<double>
 
 }  // namespace
 
+void check_tolerances(const SolverOptions &options) {
+    if (!(options.reltol > 0))
+        throw HostError("solver: reltol must be > 0, got " + time_text(options.reltol));
+    for (double a : options.abstol)
+        if (!(a > 0)) throw HostError("solver: abstol must be > 0, got " + time_text(a));
+}
+
 SolverKind parse_solver_kind(const std::string &name) {
     if (name == "ode45" || name == "dopri5" || name == "dormand_prince")
         return SolverKind::DormandPrince45;

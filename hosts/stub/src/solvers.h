@@ -31,6 +31,10 @@ struct SolverOptions {
     long max_steps = 10000000;      // accepted + rejected steps
 };
 
+// Throws HostError when reltol or an abstol value is not > 0 (solve checks them too; a host
+// checks them before it opens its outputs).
+void check_tolerances(const SolverOptions &options);
+
 // What a solver integrates. The host's diagram implements it.
 class OdeSystem {
   public:
