@@ -468,10 +468,10 @@ void Run::fail(double t, const std::string &why, bool step_limit) {
     std::snprintf(when, sizeof when, "at t = %.6g s (of %g s)", t, options.final_time);
     char last[64];
     std::snprintf(last, sizeof last, "%.6g", last_time());
-    result.message = "integration failed " + std::string(when) + ": " + why +
-                     "; last good state (t = " + last + ") kept with every row before it in " +
-                     result.partial_path +
-                     (result.mot_path.empty() ? "" : " (its coordinates in " + result.mot_path + ")");
+    result.message =
+        "integration failed " + std::string(when) + ": " + why + "; last good state (t = " + last +
+        ") kept with every row before it in " + result.partial_path +
+        (result.mot_path.empty() ? "" : " (its coordinates in " + result.mot_path + ")");
     std::string fastest = fastest_states(plant, result.states.rows);
     if (!fastest.empty()) result.message += "; fastest-changing states: " + fastest;
     if (step_limit)
