@@ -149,10 +149,7 @@ void integrate_simbody(Run &run, SimTK::State &state) {
                 // Simbody's limit counts per stepTo call: hand it what is left of the run's.
                 const int left = options.max_steps - integ->getNumStepsTaken();
                 if (left <= 0) {
-                    run.fail(integ->getState().getTime(),
-                             "reached maximum_number_of_integrator_steps (" +
-                                 std::to_string(options.max_steps) + ")",
-                             true);
+                    run.fail_at_step_limit(integ->getState().getTime());
                     break;
                 }
                 integ->setInternalStepLimit(left);
@@ -177,10 +174,7 @@ void integrate_simbody(Run &run, SimTK::State &state) {
             if (status == SimTK::Integrator::EndOfSimulation || s.getTime() >= options.final_time)
                 break;
             if (run.result.steps >= options.max_steps) {
-                run.fail(s.getTime(),
-                         "reached maximum_number_of_integrator_steps (" +
-                             std::to_string(options.max_steps) + ")",
-                         true);
+                run.fail_at_step_limit(s.getTime());
                 break;
             }
         }
@@ -265,10 +259,7 @@ void integrate_pipeline(Run &run, Instance &instance, const ExcitationProvider *
     bool ok = rk.initialize(options.initial_time, x0.data());
     while (ok && rk.time() < tf) {
         if (rk.steps() >= options.max_steps) {
-            run.fail(rk.time(),
-                     "reached maximum_number_of_integrator_steps (" +
-                         std::to_string(options.max_steps) + ")",
-                     true);
+            run.fail_at_step_limit(rk.time());
             break;
         }
         ok = rk.step(tf);
@@ -397,8 +388,6 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
     const long calls_before = instance.num_derivative_calls();
     double t = t0;
     run.result.ok = true;
-    const std::string step_limit_text =
-        "reached maximum_number_of_integrator_steps (" + std::to_string(options.max_steps) + ")";
     // The first step (and the first after a restart) is one CVODE step towards tf in both
     // modes: CVODE sizes it from the distance to its target, and the next report time must not
     // shrink it.
@@ -415,7 +404,7 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
         sunrealtype t_reached = t;
         CVodeGetCurrentTime(mem, &t_reached);
         if (steps_left <= 0 && (one_step || t_reached < target)) {
-            run.fail(t_reached, step_limit_text, true);
+            run.fail_at_step_limit(t_reached);
             break;
         }
         CVodeSetMaxNumSteps(mem, std::max(steps_left, 1));
@@ -425,10 +414,12 @@ void integrate_cvode(Run &run, Instance &instance, const ExcitationProvider *con
         CVodeGetNumSteps(mem, &steps);
         run.result.steps = steps_before_restart + static_cast<int>(steps);
         if (flag < 0) {
-            const bool step_limit = flag == CV_TOO_MUCH_WORK;
-            std::string why = step_limit ? step_limit_text : "CVODE flag " + std::to_string(flag);
-            if (!step_limit) why += cvode_failure_reason(flag, data);
-            run.fail(t_returned, why, step_limit);
+            if (flag == CV_TOO_MUCH_WORK)
+                run.fail_at_step_limit(t_returned);
+            else
+                run.fail(t_returned,
+                         "CVODE flag " + std::to_string(flag) + cvode_failure_reason(flag, data),
+                         false);
             break;
         }
         data.model_failure.clear();  // refusals CVODE recovered from are no reason

@@ -91,6 +91,13 @@ struct Run {
     // A short failure message: where, why, where the rows are, the states to look at, and
     // what to try.
     void fail(double t, const std::string &why, bool step_limit);
+    // The failure of a run stopped by options.max_steps.
+    void fail_at_step_limit(double t) {
+        fail(t,
+             "reached maximum_number_of_integrator_steps (" + std::to_string(options.max_steps) +
+                 ")",
+             true);
+    }
 };
 
 // The projection tolerance: the option, or a tenth of the accuracy (as Simbody defaults it).
